@@ -6,6 +6,7 @@
 #include <omp.h>
 
 #include "denoise_common.hpp"
+#include "gmnf/core/batch_exp.hpp"
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/geometry.hpp"
 #include "gmnf/core/huge_pages.hpp"
@@ -69,6 +70,7 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
     neighborhoods = topological_neighborhoods(adjacency);
   }
   report.mean_neighborhood_size = neighborhoods.mean_count();
+  const std::size_t largest_neighborhood = neighborhoods.max_count();
   report.neighborhood_seconds = seconds_since(phase);
   phase = Clock::now();
   GuidancePatches patches;
@@ -78,6 +80,13 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
   const VertexUpdateParams vertex_params{params.vertex_iterations, params.fix_boundary, 0};
   std::vector<Vec3> filtered;
   resize_huge(filtered, face_count);
+  struct KernelPoint {
+    Vec3 centroid, range_normal;  // c_j and g_j of Eq. 4 (g_j = 0 without guidance)
+  };
+  std::vector<KernelPoint> kernel_points;
+  std::vector<Vec3> weighted_normals;
+  resize_huge(kernel_points, face_count);
+  resize_huge(weighted_normals, face_count);
   report.patch_seconds = seconds_since(phase);
   report.setup_seconds = seconds_since(start);
 
@@ -104,23 +113,40 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
 
     // Joint bilateral filter (Eq. 4 with the kernels of Eq. 2):
     //   nbar_i = normalize( sum_{j in N_i} A_j K_s(c_i, c_j) K_r(g_i, g_j) n_j ).
-    // The two Gaussians share one exp(); zero-area faces weigh nothing.
+    // The two Gaussians share one exp(); the exponents of a neighbourhood are
+    // collected first and exponentiated together (glibc's vector exp), then
+    // summed. Zero-area faces weigh nothing.
     phase = Clock::now();
     const double spatial_factor = -0.5 / (sigma_s * sigma_s);
     const double range_factor = -0.5 / (params.sigma_r * params.sigma_r);
-#pragma omp parallel for schedule(dynamic, 512)
-    for (long long i = 0; i < faces; ++i) {
-      const std::size_t is = static_cast<std::size_t>(i);
-      const Vec3& ci = centroids[is];
-      Vec3 sum = Vec3::Zero();
-      for (const int* j = neighborhoods.begin(is); j != neighborhoods.end(is); ++j) {
-        const std::size_t js = static_cast<std::size_t>(*j);
-        double exponent = spatial_factor * (ci - centroids[js]).squaredNorm();
-        if (range_normals) exponent += range_factor * ((*range_normals)[is] - (*range_normals)[js]).squaredNorm();
-        sum += (areas[js] * std::exp(exponent)) * normals[js];
+#pragma omp parallel
+    {
+      // What a neighbour j contributes, packed per face so that each loop
+      // below reads one record per j: (c_j, g_j) for the exponents, A_j n_j for the sum.
+#pragma omp for schedule(static)
+      for (long long j = 0; j < faces; ++j) {
+        const std::size_t js = static_cast<std::size_t>(j);
+        kernel_points[js] = {centroids[js], range_normals ? (*range_normals)[js] : Vec3::Zero()};
+        weighted_normals[js] = areas[js] * normals[js];
       }
-      const double length = sum.norm();
-      filtered[is] = length > 0.0 ? Vec3(sum / length) : normals[is];
+      std::vector<double> weight(largest_neighborhood + kExpPadding);
+#pragma omp for schedule(dynamic, 512)
+      for (long long i = 0; i < faces; ++i) {
+        const std::size_t is = static_cast<std::size_t>(i);
+        const KernelPoint& pi = kernel_points[is];
+        const int* first = neighborhoods.begin(is);
+        const std::size_t count = static_cast<std::size_t>(neighborhoods.end(is) - first);
+        for (std::size_t k = 0; k < count; ++k) {
+          const KernelPoint& pj = kernel_points[static_cast<std::size_t>(first[k])];
+          weight[k] = spatial_factor * (pi.centroid - pj.centroid).squaredNorm() +
+                      range_factor * (pi.range_normal - pj.range_normal).squaredNorm();
+        }
+        exp_in_place(weight.data(), count);
+        Vec3 sum = Vec3::Zero();
+        for (std::size_t k = 0; k < count; ++k) sum += weight[k] * weighted_normals[static_cast<std::size_t>(first[k])];
+        const double length = sum.norm();
+        filtered[is] = length > 0.0 ? Vec3(sum / length) : normals[is];
+      }
     }
     timing.filtering = seconds_since(phase);
 

@@ -62,16 +62,18 @@ void update_vertices(std::vector<Vec3>& positions, const std::vector<Triangle>& 
           next[vi] = p;
           continue;
         }
-        // sum_j n_j (n_j . (c_j - v)), with c_j - v = (a + b - 2 v) / 3 for the other corners a, b
+        // sum_j n_j (n_j . (c_j - v)), with c_j - v = (a + b - 2 v) / 3 for the
+        // other corners a, b; the 1/3 is applied once, after the sum.
+        const Vec3 two_p = 2.0 * p;
         Vec3 move = Vec3::Zero();
         for (int k = first; k < last; ++k) {
           const std::size_t ks = static_cast<std::size_t>(k);
           const std::array<int, 2>& others = w.incident_others[ks];
           const Vec3& n = normals[static_cast<std::size_t>(vertex_faces.indices[ks])];
-          const Vec3 to_centroid = (current[others[0]] + current[others[1]] - 2.0 * p) / 3.0;
-          move += n * n.dot(to_centroid);
+          const Vec3 to_centroid_3 = current[others[0]] + current[others[1]] - two_p;
+          move += n * n.dot(to_centroid_3);
         }
-        next[vi] = p + move / static_cast<double>(last - first);
+        next[vi] = p + move / (3.0 * static_cast<double>(last - first));
       }
       std::swap(current, next);
     }

@@ -24,6 +24,12 @@ struct CsrLists {
   const int* end(std::size_t i) const { return indices.data() + offsets[i + 1]; }
   /// Mean list length (0 for no lists).
   double mean_count() const { return lists() ? static_cast<double>(indices.size()) / static_cast<double>(lists()) : 0.0; }
+  /// Longest list length (0 for no lists).
+  std::size_t max_count() const {
+    std::size_t longest = 0;
+    for (std::size_t i = 0; i < lists(); ++i) longest = std::max(longest, count(i));
+    return longest;
+  }
 };
 
 

@@ -1,0 +1,19 @@
+#pragma once
+// exp() of many values at once, for the Gaussian kernels of the filters.
+#include <cstddef>
+
+namespace gmnf {
+
+/// How many elements past n exp_in_place may write: a buffer passed to it
+/// must hold at least n + kExpPadding doubles.
+constexpr std::size_t kExpPadding = 8;
+
+/// x[k] <- exp(x[k]) for k < n. On x86-64 with glibc this calls glibc's vector
+/// exp (libmvec: 8 lanes with AVX-512, 4 with AVX2, 2 otherwise; at most a few
+/// units in the last place from std::exp, 0 below the underflow limit);
+/// elsewhere std::exp. The same CPU always gives the same result for the same
+/// value, whatever its position in the buffer. x[n .. n + kExpPadding) is
+/// scratch: its contents are overwritten.
+void exp_in_place(double* x, std::size_t n);
+
+}  // namespace gmnf

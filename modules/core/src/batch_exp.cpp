@@ -1,0 +1,57 @@
+#include "gmnf/core/batch_exp.hpp"
+
+#include <cmath>
+
+#if defined(__x86_64__) && defined(__GLIBC__)
+#define GMNF_HAVE_LIBMVEC 1
+#include <immintrin.h>
+// glibc's vector exp, named by the x86-64 vector function ABI (b: SSE, 2 lanes;
+// d: AVX2, 4 lanes; e: AVX-512, 8 lanes); libm.so pulls in libmvec.so.
+extern "C" {
+__m128d _ZGVbN2v_exp(__m128d);
+__attribute__((target("avx2"))) __m256d _ZGVdN4v_exp(__m256d);
+__attribute__((target("avx512f"))) __m512d _ZGVeN8v_exp(__m512d);
+}
+#endif
+
+namespace gmnf {
+namespace {
+
+#ifdef GMNF_HAVE_LIBMVEC
+// Each kernel rounds n up to its lane count; the padding absorbs the overhang.
+void exp_sse(double* x, std::size_t n) {
+  for (std::size_t k = 0; k < n; k += 2) _mm_storeu_pd(x + k, _ZGVbN2v_exp(_mm_loadu_pd(x + k)));
+}
+
+__attribute__((target("avx2"))) void exp_avx2(double* x, std::size_t n) {
+  for (std::size_t k = 0; k < n; k += 4) _mm256_storeu_pd(x + k, _ZGVdN4v_exp(_mm256_loadu_pd(x + k)));
+}
+
+__attribute__((target("avx512f"))) void exp_avx512(double* x, std::size_t n) {
+  for (std::size_t k = 0; k < n; k += 8) _mm512_storeu_pd(x + k, _ZGVeN8v_exp(_mm512_loadu_pd(x + k)));
+}
+
+using ExpKernel = void (*)(double*, std::size_t);
+
+ExpKernel choose_kernel() {
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx512f")) return exp_avx512;
+  if (__builtin_cpu_supports("avx2")) return exp_avx2;
+  return exp_sse;
+}
+#endif
+
+}  // namespace
+
+void exp_in_place(double* x, std::size_t n) {
+#ifdef GMNF_HAVE_LIBMVEC
+  static const ExpKernel kernel = choose_kernel();
+  // The lanes past n hold whatever the caller left there; give them a harmless value.
+  for (std::size_t k = n; k < n + kExpPadding; ++k) x[k] = 0.0;
+  kernel(x, n);
+#else
+  for (std::size_t k = 0; k < n; ++k) x[k] = std::exp(x[k]);
+#endif
+}
+
+}  // namespace gmnf
