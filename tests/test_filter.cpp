@@ -128,6 +128,97 @@ TEST_CASE("guidance patches on a two-plane crease do not straddle it", "[filter]
   }
 }
 
+TEST_CASE("guidance equals a brute-force evaluation of Eq. 7-11 and Algorithm 2", "[filter]") {
+  // A noisy cube plus irregular pieces: a fin on an edge (non-manifold), a
+  // zero-area face, a face with a repeated corner, an exact duplicate face, a
+  // vertex of valence 3, a separate grid with a boundary, and a patch with an
+  // interior edge that touches none of its face's corners.
+  TriangleSoup s = test::cube(6);
+  test::jitter(s, 0.02, 5);
+  const int base = static_cast<int>(s.positions.size());
+  const TriangleSoup sheet = test::grid(5, 0.2);
+  for (const Vec3& p : sheet.positions) s.positions.push_back(p + Vec3(3.0, 0.0, 0.0));
+  for (const Triangle& t : sheet.triangles) s.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+  const Triangle first = s.triangles[0];
+  s.positions.push_back(Vec3(0.3, -0.4, 0.2));
+  const int apex = static_cast<int>(s.positions.size()) - 1;
+  s.triangles.push_back({first[0], first[1], apex});  // fin: edge (first[0], first[1]) now has three faces
+  s.positions.push_back(0.5 * (s.positions[static_cast<std::size_t>(first[0])] + s.positions[static_cast<std::size_t>(first[2])]));
+  s.triangles.push_back({first[0], first[2], static_cast<int>(s.positions.size()) - 1});  // zero area
+  s.triangles.push_back({s.triangles[40][0], s.triangles[40][0], s.triangles[40][1]});   // repeated corner
+  s.triangles.push_back(s.triangles[60]);                                                // duplicate
+  s.positions.push_back(Vec3(3.1, 0.1, 0.3));  // valence 3: a spike over one sheet triangle
+  const Triangle under = s.triangles[s.triangles.size() - 1 - 4 - 30];
+  const int spike = static_cast<int>(s.positions.size()) - 1;
+  s.triangles.push_back({under[0], under[1], spike});
+  s.triangles.push_back({under[1], under[2], spike});
+  s.triangles.push_back({under[2], under[0], spike});
+  // Face (a, b, c) and a fold (x, y, a), (y, x, b): edge xy lies inside P_(a,b,c) without touching its corners.
+  const int v0 = static_cast<int>(s.positions.size());
+  for (const Vec3& p : {Vec3(6, 0, 0), Vec3(7, 0, 0), Vec3(6.5, -1, 0), Vec3(6.4, 0.5, 0.6), Vec3(6.6, 0.5, -0.5)})
+    s.positions.push_back(p);
+  s.triangles.push_back({v0, v0 + 1, v0 + 2});
+  s.triangles.push_back({v0 + 3, v0 + 4, v0});
+  s.triangles.push_back({v0 + 4, v0 + 3, v0 + 1});
+
+  const MeshAdjacency a = mesh_adjacency(s.triangles, s.positions.size());
+  const auto normals = face_normals(s.positions, s.triangles);
+  const auto areas = face_areas(s.positions, s.triangles);
+  std::vector<Vec3> guidance;
+  std::vector<int> chosen;
+  GuidanceWorkspace workspace;
+  patch_guidance_normals(normals, areas, a, guidance_patches(a), guidance, workspace, 0, &chosen);
+
+  // Brute force, straight from the definitions: P_k = the faces sharing a vertex with f_k.
+  const std::size_t faces = s.triangles.size();
+  auto shares_vertex = [&](std::size_t f, std::size_t g) {
+    for (int u : s.triangles[f])
+      for (int w : s.triangles[g])
+        if (u == w) return true;
+    return false;
+  };
+  auto valid = [&](std::size_t f) { return areas[f] > 0.0 && normals[f].squaredNorm() > 0.0; };
+  std::vector<double> h(faces);
+  std::vector<Vec3> mean(faces);
+  for (std::size_t k = 0; k < faces; ++k) {
+    std::vector<std::size_t> patch;
+    for (std::size_t f = 0; f < faces; ++f)
+      if (shares_vertex(k, f)) patch.push_back(f);
+    double phi_patch = 0.0, max_phi = 0.0, sum_phi = 0.0;  // Phi(P) (Eq. 8), R(P) (Eq. 9)
+    Vec3 m = Vec3::Zero();
+    for (std::size_t x : patch) {
+      if (!valid(x)) continue;
+      m += areas[x] * normals[x];
+      for (std::size_t y : patch)
+        if (valid(y)) phi_patch = std::max(phi_patch, (normals[x] - normals[y]).norm());
+    }
+    for (const auto& e : a.interior_edges) {  // edges whose two faces are both in P_k
+      const std::size_t f0 = static_cast<std::size_t>(e[0]), f1 = static_cast<std::size_t>(e[1]);
+      if (!shares_vertex(k, f0) || !shares_vertex(k, f1) || !valid(f0) || !valid(f1)) continue;
+      const double phi = (normals[f0] - normals[f1]).norm();
+      max_phi = std::max(max_phi, phi);
+      sum_phi += phi;
+    }
+    h[k] = phi_patch * max_phi / (1e-9 + sum_phi);  // H(P) (Eq. 10)
+    mean[k] = m.norm() > 0.0 ? Vec3(m.normalized()) : Vec3::Zero();
+  }
+  for (std::size_t k = 0; k < faces; ++k) {
+    INFO("patch " << k);
+    CHECK(workspace.consistency[k] == Approx(h[k]).margin(1e-12));
+  }
+  // Algorithm 2: each face takes the mean normal of the patch of least H among those containing it.
+  for (std::size_t i = 0; i < faces; ++i) {
+    double best = 1e300;
+    for (std::size_t k = 0; k < faces; ++k)
+      if (shares_vertex(i, k)) best = std::min(best, h[k]);
+    const std::size_t k = static_cast<std::size_t>(chosen[i]);
+    INFO("face " << i << " chose patch " << k);
+    CHECK(shares_vertex(i, k));
+    CHECK(h[k] <= best + 1e-12);
+    CHECK((guidance[i] - mean[k]).norm() < 1e-12);
+  }
+}
+
 TEST_CASE("the thread count does not change the result", "[filter]") {
   TriangleSoup one = test::cube(12);
   test::jitter(one, 0.01, 21);
