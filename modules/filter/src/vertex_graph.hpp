@@ -1,5 +1,5 @@
 #pragma once
-// Private: vertex-to-vertex adjacency and connected balls around a vertex.
+// Private: connected balls around a vertex.
 #include <algorithm>
 #include <vector>
 
@@ -8,18 +8,6 @@
 #include "gmnf/neighbors/mesh_adjacency.hpp"
 
 namespace gmnf::detail {
-
-/// The vertices sharing an edge with each vertex, ascending.
-inline CsrLists vertex_neighbors(const std::vector<Triangle>& triangles, const MeshAdjacency& adjacency) {
-  return build_csr_parallel(adjacency.vertex_count, [&](std::size_t v, std::vector<int>& out) {
-    const std::size_t start = out.size();
-    for (const int* f = adjacency.vertex_faces.begin(v); f != adjacency.vertex_faces.end(v); ++f)
-      for (int u : triangles[static_cast<std::size_t>(*f)])
-        if (u != static_cast<int>(v)) out.push_back(u);
-    std::sort(out.begin() + static_cast<std::ptrdiff_t>(start), out.end());
-    out.erase(std::unique(out.begin() + static_cast<std::ptrdiff_t>(start), out.end()), out.end());
-  });
-}
 
 /// Per-thread buffers of vertex_ball: nothing is allocated per vertex once warm.
 struct VertexBallScratch {

@@ -14,7 +14,8 @@ void update_vertices(std::vector<Vec3>& positions, const std::vector<Triangle>& 
                      const VertexUpdateParams& params, VertexUpdateWorkspace* workspace) {
   if (params.iterations < 0) throw Error("vertex_iterations must be >= 0, got " + std::to_string(params.iterations));
   if (normals.size() != triangles.size() || adjacency.face_count != triangles.size() ||
-      adjacency.vertex_count != positions.size())
+      adjacency.vertex_count != positions.size() ||
+      adjacency.incident_others.size() != adjacency.vertex_faces.indices.size())
     throw Error("update_vertices: positions, triangles, adjacency and normals do not match");
   VertexUpdateWorkspace local;
   VertexUpdateWorkspace& w = workspace ? *workspace : local;
@@ -24,29 +25,8 @@ void update_vertices(std::vector<Vec3>& positions, const std::vector<Triangle>& 
   const long long vertex_count = static_cast<long long>(positions.size());
   const CsrLists& vertex_faces = adjacency.vertex_faces;
 
-  const std::size_t incidences = vertex_faces.indices.size();
-  const bool fill_others = w.incident_others.size() != incidences || w.incident_others_of != triangles.data();
-  if (fill_others) {
-    resize_huge(w.incident_others, incidences);
-    w.incident_others_of = triangles.data();
-  }
-
 #pragma omp parallel num_threads(threads)
   {
-    // The other two corners of each incident face, in the order a vertex reads them.
-    if (fill_others) {
-#pragma omp for schedule(static)
-      for (long long v = 0; v < vertex_count; ++v) {
-        const std::size_t vi = static_cast<std::size_t>(v);
-        for (int k = vertex_faces.offsets[vi]; k < vertex_faces.offsets[vi + 1]; ++k) {
-          const std::size_t ks = static_cast<std::size_t>(k);
-          const Triangle& t = triangles[static_cast<std::size_t>(vertex_faces.indices[ks])];
-          const int corner = t[0] == static_cast<int>(v) ? 0 : t[1] == static_cast<int>(v) ? 1 : 2;
-          w.incident_others[ks] = {t[(corner + 1) % 3], t[(corner + 2) % 3]};
-        }
-      }
-    }
-
     // Each thread keeps its own copy of the two buffers' roles and swaps them
     // after every sweep; the barrier at the end of the sweep orders the steps.
     Vec3* current = positions.data();
@@ -68,7 +48,7 @@ void update_vertices(std::vector<Vec3>& positions, const std::vector<Triangle>& 
         Vec3 move = Vec3::Zero();
         for (int k = first; k < last; ++k) {
           const std::size_t ks = static_cast<std::size_t>(k);
-          const std::array<int, 2>& others = w.incident_others[ks];
+          const std::array<int, 2>& others = adjacency.incident_others[ks];
           const Vec3& n = normals[static_cast<std::size_t>(vertex_faces.indices[ks])];
           const Vec3 to_centroid_3 = current[others[0]] + current[others[1]] - two_p;
           move += n * n.dot(to_centroid_3);

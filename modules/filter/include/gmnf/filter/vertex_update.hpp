@@ -14,14 +14,8 @@ struct VertexUpdateParams {
   int threads = 0;            ///< OpenMP threads; 0: OpenMP's default
 };
 
-/// Reusable buffers, so that repeated calls allocate nothing. The
-/// connectivity read on first use is kept for later calls with the same
-/// triangle array (same address and incidence count); another mesh refills it.
+/// Reusable buffers, so that repeated calls allocate nothing.
 struct VertexUpdateWorkspace {
-  /// For each (vertex v, incident face j) in the order of vertex_faces: the
-  /// other two vertices of j.
-  std::vector<std::array<int, 2>> incident_others;
-  const Triangle* incident_others_of = nullptr;  ///< the triangles they were read from
   std::vector<Vec3> next_positions;
 };
 

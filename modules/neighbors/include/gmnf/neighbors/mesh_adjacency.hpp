@@ -14,6 +14,9 @@ struct MeshAdjacency {
   std::size_t face_count = 0;
   /// Faces incident to each vertex, ascending (F_v of Eq. 6).
   CsrLists vertex_faces;
+  /// For each entry of vertex_faces (vertex v, face f): the other two corners
+  /// of f, in f's order after v; a loop over F_v reads them without `triangles`.
+  std::vector<std::array<int, 2>> incident_others;
   /// Faces sharing at least one vertex with each face, the face itself
   /// excluded, ascending: the vertex-based ring of Eq. 5, and with the face
   /// itself the guidance patch P_k of Sec. 3.
@@ -32,6 +35,10 @@ struct MeshAdjacency {
 /// Builds the adjacency of `triangles` over `vertex_count` vertices. Edges
 /// shared by more than two faces count as boundary. OpenMP-parallel.
 MeshAdjacency mesh_adjacency(const std::vector<Triangle>& triangles, std::size_t vertex_count);
+
+/// The vertices sharing an edge with each vertex, ascending (each edge in
+/// the lists of both its ends).
+CsrLists vertex_neighbors(const MeshAdjacency& adjacency);
 
 /// Mean distance between the centroids of edge-adjacent faces: the length
 /// unit of the guided filter's sigma_s and radius. Summed in fixed blocks
