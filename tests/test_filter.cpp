@@ -111,11 +111,11 @@ TEST_CASE("guidance patches on a two-plane crease do not straddle it", "[filter]
   const auto normals = face_normals(s.positions, s.triangles);
   const auto areas = face_areas(s.positions, s.triangles);
   const auto centroids = face_centroids(s.positions, s.triangles);
-  const GuidancePatches patches = guidance_patches(a);
+  const GuidancePatches patches = guidance_patches(s.triangles, a);
   std::vector<Vec3> guidance;
   std::vector<int> chosen;
   GuidanceWorkspace workspace;
-  patch_guidance_normals(normals, areas, a, patches, guidance, workspace, 0, &chosen);
+  patch_guidance_normals(normals, areas, s.triangles, a, patches, guidance, workspace, 0, &chosen);
   // Side of a face: which plane its centroid lies on (the fold is at x = n/2 in the unfolded grid).
   auto side = [&](int f) { return centroids[static_cast<std::size_t>(f)].z() > 1e-12; };
   for (std::size_t i = 0; i < s.triangles.size(); ++i) {
@@ -167,7 +167,11 @@ TEST_CASE("guidance equals a brute-force evaluation of Eq. 7-11 and Algorithm 2"
   std::vector<Vec3> guidance;
   std::vector<int> chosen;
   GuidanceWorkspace workspace;
-  patch_guidance_normals(normals, areas, a, guidance_patches(a), guidance, workspace, 0, &chosen);
+  const GuidancePatches patches = guidance_patches(s.triangles, a);
+  // Both ways of finding a patch's interior edges are exercised: the fold and the repeated corner are listed.
+  CHECK(std::count(patches.listed.begin(), patches.listed.end(), 1) >= 2);
+  CHECK(std::count(patches.listed.begin(), patches.listed.end(), 0) > 100);
+  patch_guidance_normals(normals, areas, s.triangles, a, patches, guidance, workspace, 0, &chosen);
 
   // Brute force, straight from the definitions: P_k = the faces sharing a vertex with f_k.
   const std::size_t faces = s.triangles.size();

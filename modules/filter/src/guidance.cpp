@@ -5,24 +5,45 @@
 
 #include <omp.h>
 
+#include "gmnf/core/error.hpp"
 #include "gmnf/core/huge_pages.hpp"
 
 namespace gmnf {
 namespace {
 constexpr double kSaliencyEpsilon = 1e-9;  // eps of R(P), Sec. 3
-}
 
-GuidancePatches guidance_patches(const MeshAdjacency& adjacency) {
-  // Per thread: stamp[f] == k + 1 marks f as a member of patch P_k (no clearing per patch).
+}  // namespace
+
+GuidancePatches guidance_patches(const std::vector<Triangle>& triangles, const MeshAdjacency& adjacency) {
+  if (triangles.size() != adjacency.face_count)
+    throw Error("guidance_patches: the triangles and the adjacency do not match");
+  const std::size_t face_count = triangles.size();
+  GuidancePatches p;
+  p.vertex_spokes = build_csr_parallel(adjacency.vertex_count, [&](std::size_t v, std::vector<int>& out) {
+    const std::size_t start = out.size();
+    for (const int* f = adjacency.vertex_faces.begin(v); f != adjacency.vertex_faces.end(v); ++f) {
+      const Triangle& t = triangles[static_cast<std::size_t>(*f)];
+      for (int k = 0; k < 3; ++k) {
+        const int e = adjacency.edge_ids[static_cast<std::size_t>(*f)][k];
+        if (e >= 0 && (t[k] == static_cast<int>(v) || t[(k + 1) % 3] == static_cast<int>(v))) out.push_back(e);
+      }
+    }
+    std::sort(out.begin() + static_cast<std::ptrdiff_t>(start), out.end());
+    out.erase(std::unique(out.begin() + static_cast<std::ptrdiff_t>(start), out.end()), out.end());
+  }, /*expected_per_item=*/8);
+
+  // The interior edges of each patch, kept only where they are not its corners' spokes.
+  assign_huge(p.listed, face_count, std::uint8_t{0});
   std::vector<std::vector<int>> stamps(static_cast<std::size_t>(omp_get_max_threads()));
-  GuidancePatches patches;
-  patches.interior_edges = build_csr_parallel(adjacency.face_count, [&](std::size_t k, std::vector<int>& out) {
+  p.listed_edges = build_csr_parallel(face_count, [&](std::size_t k, std::vector<int>& out) {
+    // stamp[f] == k + 1 marks f as a member of P_k (no clearing per patch).
     std::vector<int>& stamp = stamps[static_cast<std::size_t>(omp_get_thread_num())];
-    if (stamp.size() != adjacency.face_count) assign_huge(stamp, adjacency.face_count, 0);
+    if (stamp.size() != face_count) assign_huge(stamp, face_count, 0);
     const int mark = static_cast<int>(k) + 1;
     stamp[k] = mark;
     for (const int* f = adjacency.face_ring.begin(k); f != adjacency.face_ring.end(k); ++f)
       stamp[static_cast<std::size_t>(*f)] = mark;
+    const std::size_t start = out.size();
     auto add_edges_of = [&](int a) {
       for (int j = 0; j < 3; ++j) {
         const int b = adjacency.edge_neighbors[static_cast<std::size_t>(a)][j];
@@ -33,38 +54,69 @@ GuidancePatches guidance_patches(const MeshAdjacency& adjacency) {
     };
     add_edges_of(static_cast<int>(k));
     for (const int* f = adjacency.face_ring.begin(k); f != adjacency.face_ring.end(k); ++f) add_edges_of(*f);
-  }, /*expected_per_item=*/32);
-  return patches;
+    // Spokes are always interior edges of the patch; equal counts mean equal sets.
+    const Triangle& t = triangles[k];
+    std::size_t spokes = 0;
+    for (int c = 0; c < 3; ++c) {
+      spokes += p.vertex_spokes.count(static_cast<std::size_t>(t[c]));
+      spokes -= adjacency.edge_ids[k][c] >= 0;  // an edge of f_k is a spoke of both its ends
+    }
+    const bool distinct = t[0] != t[1] && t[1] != t[2] && t[0] != t[2];
+    if (distinct && spokes == out.size() - start)
+      out.resize(start);
+    else
+      p.listed[k] = 1;
+  });
+  return p;
 }
 
 void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<double>& areas,
-                            const MeshAdjacency& adjacency, const GuidancePatches& patches,
-                            std::vector<Vec3>& guidance, GuidanceWorkspace& w, int threads,
-                            std::vector<int>* chosen_patch) {
+                            const std::vector<Triangle>& triangles, const MeshAdjacency& adjacency,
+                            const GuidancePatches& patches, std::vector<Vec3>& guidance, GuidanceWorkspace& w,
+                            int threads, std::vector<int>* chosen_patch) {
+  if (triangles.size() != adjacency.face_count || normals.size() != adjacency.face_count ||
+      areas.size() != adjacency.face_count || patches.listed.size() != adjacency.face_count ||
+      patches.vertex_spokes.lists() != adjacency.vertex_count)
+    throw Error("patch_guidance_normals: normals, areas, triangles, adjacency and patches do not match");
   const long long face_count = static_cast<long long>(adjacency.face_count);
+  const long long vertex_count = static_cast<long long>(adjacency.vertex_count);
   const long long edge_count = static_cast<long long>(adjacency.interior_edges.size());
   const int team = threads > 0 ? threads : omp_get_max_threads();
   resize_huge(w.edge_saliency, static_cast<std::size_t>(edge_count));
+  resize_huge(w.spoke_sum, static_cast<std::size_t>(vertex_count));
+  resize_huge(w.spoke_max, static_cast<std::size_t>(vertex_count));
   resize_huge(w.consistency, static_cast<std::size_t>(face_count));
   resize_huge(w.mean_normal, static_cast<std::size_t>(face_count));
   resize_huge(guidance, static_cast<std::size_t>(face_count));
   if (chosen_patch) chosen_patch->resize(static_cast<std::size_t>(face_count));
-  auto is_zero = [&](int f) { return normals[static_cast<std::size_t>(f)].squaredNorm() == 0.0; };
-
 #pragma omp parallel num_threads(team)
   {
-    // phi(e) = |n_e1 - n_e2|; -1 marks edges next to a zero-area face (left out).
+    // phi(e) = |n_e1 - n_e2|; -1 marks edges next to a zero-normal face (left out of R).
 #pragma omp for schedule(static)
     for (long long e = 0; e < edge_count; ++e) {
       const auto& faces = adjacency.interior_edges[static_cast<std::size_t>(e)];
+      const Vec3& n0 = normals[static_cast<std::size_t>(faces[0])];
+      const Vec3& n1 = normals[static_cast<std::size_t>(faces[1])];
       w.edge_saliency[static_cast<std::size_t>(e)] =
-          is_zero(faces[0]) || is_zero(faces[1])
-              ? -1.0
-              : (normals[static_cast<std::size_t>(faces[0])] - normals[static_cast<std::size_t>(faces[1])]).norm();
+          n0.squaredNorm() == 0.0 || n1.squaredNorm() == 0.0 ? -1.0 : (n0 - n1).norm();
     }
 
-    // H(P_k) = Phi(P_k) R(P_k) and the mean normal of every patch. For unit
-    // normals |n_a - n_b|^2 = 2 - 2 n_a.n_b, so Phi needs the smallest dot.
+    // Per vertex: the sum and the largest phi over its spokes.
+#pragma omp for schedule(static)
+    for (long long v = 0; v < vertex_count; ++v) {
+      const std::size_t vs = static_cast<std::size_t>(v);
+      double sum = 0.0, largest = 0.0;
+      for (const int* e = patches.vertex_spokes.begin(vs); e != patches.vertex_spokes.end(vs); ++e) {
+        const double phi = w.edge_saliency[static_cast<std::size_t>(*e)];
+        if (phi < 0.0) continue;
+        sum += phi;
+        largest = std::max(largest, phi);
+      }
+      w.spoke_sum[vs] = sum;
+      w.spoke_max[vs] = largest;
+    }
+
+    // H(P_k) = Phi(P_k) R(P_k) and the mean normal of every patch.
     std::vector<Vec3> members;
     members.reserve(64);
 #pragma omp for schedule(dynamic, 256)
@@ -104,11 +156,26 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
       const double phi_patch = std::sqrt(std::max(0.0, 2.0 - 2.0 * min_dot));  // Phi(P)
 
       double max_saliency = 0.0, sum_saliency = 0.0;  // R(P)
-      for (const int* e = patches.interior_edges.begin(ks); e != patches.interior_edges.end(ks); ++e) {
-        const double phi = w.edge_saliency[static_cast<std::size_t>(*e)];
-        if (phi < 0.0) continue;
-        max_saliency = std::max(max_saliency, phi);
-        sum_saliency += phi;
+      if (patches.listed[ks]) {
+        for (const int* e = patches.listed_edges.begin(ks); e != patches.listed_edges.end(ks); ++e) {
+          const double phi = w.edge_saliency[static_cast<std::size_t>(*e)];
+          if (phi < 0.0) continue;
+          max_saliency = std::max(max_saliency, phi);
+          sum_saliency += phi;
+        }
+      } else {
+        // The spokes of the three corners; f_k's own edges are spokes of two corners each.
+        const Triangle& t = triangles[ks];
+        for (int c = 0; c < 3; ++c) {
+          const std::size_t corner = static_cast<std::size_t>(t[c]);
+          max_saliency = std::max(max_saliency, w.spoke_max[corner]);
+          sum_saliency += w.spoke_sum[corner];
+        }
+        for (int c = 0; c < 3; ++c) {
+          const int e = adjacency.edge_ids[ks][c];
+          if (e >= 0 && w.edge_saliency[static_cast<std::size_t>(e)] > 0.0) sum_saliency -= w.edge_saliency[static_cast<std::size_t>(e)];
+        }
+        sum_saliency = std::max(0.0, sum_saliency);  // round-off of the subtraction
       }
       w.consistency[ks] = phi_patch * max_saliency / (kSaliencyEpsilon + sum_saliency);
       const double length = mean.norm();

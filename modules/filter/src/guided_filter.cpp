@@ -75,7 +75,7 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
   phase = Clock::now();
   GuidancePatches patches;
   GuidanceWorkspace guidance_workspace;
-  if (params.guidance == Guidance::Patch) patches = guidance_patches(adjacency);
+  if (params.guidance == Guidance::Patch) patches = guidance_patches(triangles, adjacency);
   VertexUpdateWorkspace vertex_workspace;
   const VertexUpdateParams vertex_params{params.vertex_iterations, params.fix_boundary, 0};
   std::vector<Vec3> filtered;
@@ -104,7 +104,7 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
     phase = Clock::now();
     const std::vector<Vec3>* range_normals = nullptr;
     if (params.guidance == Guidance::Patch) {
-      patch_guidance_normals(normals, areas, adjacency, patches, guidance, guidance_workspace);
+      patch_guidance_normals(normals, areas, triangles, adjacency, patches, guidance, guidance_workspace);
       range_normals = &guidance;
     } else if (params.guidance == Guidance::Self) {
       range_normals = &normals;

@@ -1,5 +1,6 @@
 #pragma once
 /// Patch-based guidance normals (Zhang et al. 2015, Sec. 3, Eq. 7-11, Algorithm 2).
+#include <cstdint>
 #include <vector>
 
 #include "gmnf/core/mesh.hpp"
@@ -8,17 +9,27 @@
 
 namespace gmnf {
 
-/// The candidate patches, built once: patch P_k is face f_k and every face
-/// sharing a vertex with it. For each patch, the interior edges (both
-/// incident faces in P_k) as indices into MeshAdjacency::interior_edges.
+/// The candidate patches, built once. Patch P_k is face f_k and every face
+/// sharing a vertex with it. The interior edges of P_k (both faces in P_k)
+/// are the interior edges at f_k's corners (their "spokes"), whose phi sums
+/// and maxima are computed once per vertex; the exceptions are folds (an
+/// edge whose two faces are in P_k without touching f_k's corners) and faces
+/// with a repeated corner, whose patches keep an explicit list.
 struct GuidancePatches {
-  CsrLists interior_edges;
+  /// The interior edges at each vertex (indices into MeshAdjacency::interior_edges).
+  CsrLists vertex_spokes;
+  /// 1 for the patches whose interior edges are listed in `listed_edges`
+  /// (empty lists for all other patches).
+  std::vector<std::uint8_t> listed;
+  CsrLists listed_edges;
 };
-GuidancePatches guidance_patches(const MeshAdjacency& adjacency);
+GuidancePatches guidance_patches(const std::vector<Triangle>& triangles, const MeshAdjacency& adjacency);
 
 /// Buffers reused across iterations.
 struct GuidanceWorkspace {
-  std::vector<double> edge_saliency;  ///< phi(e) = |n_e1 - n_e2| per interior edge
+  std::vector<double> edge_saliency;  ///< phi(e) = |n_e1 - n_e2| per interior edge, -1 when left out
+  std::vector<double> spoke_sum;      ///< per vertex: the sum and the largest phi(e) over its spokes
+  std::vector<double> spoke_max;
   std::vector<double> consistency;    ///< H(P_k) per patch
   std::vector<Vec3> mean_normal;      ///< area-weighted mean normal of P_k, normalized
 };
@@ -31,10 +42,11 @@ struct GuidanceWorkspace {
 /// contain f_i (the patches P_k with k = i or k in the ring of i; on a tie the
 /// first in ascending order of k, then P_i). Faces with a zero normal
 /// (zero area) are left out of Phi, R and the means. `chosen_patch`, when
-/// given, receives k for every face.
+/// given, receives k for every face. `patches` must come from the same
+/// triangles and adjacency.
 void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<double>& areas,
-                            const MeshAdjacency& adjacency, const GuidancePatches& patches,
-                            std::vector<Vec3>& guidance, GuidanceWorkspace& workspace, int threads = 0,
-                            std::vector<int>* chosen_patch = nullptr);
+                            const std::vector<Triangle>& triangles, const MeshAdjacency& adjacency,
+                            const GuidancePatches& patches, std::vector<Vec3>& guidance,
+                            GuidanceWorkspace& workspace, int threads = 0, std::vector<int>* chosen_patch = nullptr);
 
 }  // namespace gmnf
