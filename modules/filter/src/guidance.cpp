@@ -119,7 +119,7 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
     // H(P_k) = Phi(P_k) R(P_k) and the mean normal of every patch.
     std::vector<Vec3> members;
     members.reserve(64);
-#pragma omp for schedule(dynamic, 256)
+#pragma omp for schedule(static)
     for (long long k = 0; k < face_count; ++k) {
       const std::size_t ks = static_cast<std::size_t>(k);
       members.clear();

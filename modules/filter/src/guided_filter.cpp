@@ -130,7 +130,7 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
         weighted_normals[js] = areas[js] * normals[js];
       }
       std::vector<double> weight(largest_neighborhood + kExpPadding);
-#pragma omp for schedule(dynamic, 512)
+#pragma omp for schedule(static)
       for (long long i = 0; i < faces; ++i) {
         const std::size_t is = static_cast<std::size_t>(i);
         const KernelPoint& pi = kernel_points[is];
