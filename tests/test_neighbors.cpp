@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <array>
 #include <random>
 #include <set>
 
@@ -109,13 +110,21 @@ TEST_CASE("topological neighbourhoods are the ring plus the face itself (Eq. 5)"
 }
 
 TEST_CASE("FLANN geometric neighbourhoods equal a brute-force computation", "[neighbors]") {
-  const TriangleSoup soup = random_mesh(25, 11);
+  // Faces in row order, and in Morton order (where consecutive faces are close,
+  // so that they are searched in groups), near the origin and far from it.
+  const TriangleSoup rows = random_mesh(25, 11);
+  TriangleSoup morton = rows;
+  morton.triangles = locality_order(rows.triangles, rows.positions.size(), face_centroids(rows.positions, rows.triangles)).triangles;
+  TriangleSoup far = morton;
+  for (Vec3& p : far.positions) p += Vec3(1e6, -2e6, 3e5);
+  for (const TriangleSoup* mesh : std::array<const TriangleSoup*, 3>{&rows, &morton, &far}) {
+  const TriangleSoup& soup = *mesh;
   const MeshAdjacency a = mesh_adjacency(soup.triangles, soup.positions.size());
   const std::vector<Vec3> centroids = face_centroids(soup.positions, soup.triangles);
   const std::size_t n = centroids.size();
-  for (double radius : {0.3, 1.1, 2.5}) {
+  for (double radius : {0.3, 1.1, 2.5, 6.0}) {
     const CsrLists geometric = geometric_neighborhoods(centroids, a, radius);
-    for (std::size_t f = 0; f < n; f += 7) {
+    for (std::size_t f = 0; f < n; f += (radius > 3.0 ? 13 : 3)) {
       // Brute force: grow from f over faces sharing a vertex, keeping those within the radius.
       std::vector<char> inside(n), seen(n);
       for (std::size_t g = 0; g < n; ++g) inside[g] = (centroids[g] - centroids[f]).norm() <= radius;
@@ -133,8 +142,10 @@ TEST_CASE("FLANN geometric neighbourhoods equal a brute-force computation", "[ne
           }
         }
       std::sort(queue.begin(), queue.end());
+      INFO("radius " << radius << ", face " << f);
       REQUIRE(list(geometric, f) == queue);
     }
+  }
   }
 }
 
