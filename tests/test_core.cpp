@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <vector>
 
@@ -118,32 +119,42 @@ TEST_CASE("huge-page reservations keep the contents and only grow", "[core]") {
   advise_huge_pages(nullptr, 1u << 30);  // a hint: never fails
 }
 
-TEST_CASE("exp_in_place agrees with std::exp, at any length and position", "[core]") {
+TEST_CASE("exp_in_place agrees with std::exp, at any length and position, with every kernel", "[core]") {
   // Values across the whole range: underflow to 0 (and subnormal results),
   // 0, tiny magnitudes, the Gaussian kernels' usual [-50, 0], and large results.
   std::vector<double> values{-1000.0, -745.0, -720.0, -708.0, -50.0, -1.0, -1e-300, 0.0, 1e-300, 0.5, 1.0, 700.0};
   for (int k = 0; k <= 400; ++k) values.push_back(-40.0 + 0.1 * k);
-  for (std::size_t n : {std::size_t{0}, std::size_t{1}, std::size_t{3}, std::size_t{7}, std::size_t{8}, std::size_t{9},
-                        values.size()}) {
-    for (std::size_t offset : {std::size_t{0}, std::size_t{5}}) {
-      if (offset + n > values.size()) continue;
-      std::vector<double> x(values.begin() + static_cast<std::ptrdiff_t>(offset),
-                            values.begin() + static_cast<std::ptrdiff_t>(offset + n));
-      x.resize(n + kExpPadding, std::numeric_limits<double>::quiet_NaN());  // scratch tail
-      exp_in_place(x.data(), n);
-      for (std::size_t k = 0; k < n; ++k) {
-        const double expected = std::exp(values[offset + k]);
-        INFO("exp(" << values[offset + k] << ") at " << k << " of " << n);
-        if (expected < std::numeric_limits<double>::min())
-          CHECK(std::abs(x[k]) <= std::numeric_limits<double>::min());  // 0 or subnormal
-        else
-          CHECK(std::abs(x[k] - expected) <= 4.0 * std::numeric_limits<double>::epsilon() * expected);
+  // kernel(x, n) runs one implementation; false when this CPU lacks it.
+  auto check = [&](const std::function<bool(double*, std::size_t)>& kernel, const char* name) {
+    for (std::size_t n : {std::size_t{0}, std::size_t{1}, std::size_t{3}, std::size_t{7}, std::size_t{8}, std::size_t{9},
+                          values.size()}) {
+      for (std::size_t offset : {std::size_t{0}, std::size_t{5}}) {
+        if (offset + n > values.size()) continue;
+        std::vector<double> x(values.begin() + static_cast<std::ptrdiff_t>(offset),
+                              values.begin() + static_cast<std::ptrdiff_t>(offset + n));
+        x.resize(n + kExpPadding, std::numeric_limits<double>::quiet_NaN());  // scratch tail
+        if (!kernel(x.data(), n)) {
+          WARN(name << " is not available on this CPU; not tested");
+          return;
+        }
+        for (std::size_t k = 0; k < n; ++k) {
+          const double expected = std::exp(values[offset + k]);
+          INFO(name << ": exp(" << values[offset + k] << ") at " << k << " of " << n);
+          if (expected < std::numeric_limits<double>::min())
+            CHECK(std::abs(x[k]) <= std::numeric_limits<double>::min());  // 0 or subnormal
+          else
+            CHECK(std::abs(x[k] - expected) <= 4.0 * std::numeric_limits<double>::epsilon() * expected);
+        }
       }
     }
-  }
-  // The same value gives the same result wherever it sits in the buffer.
-  std::vector<double> a(16 + kExpPadding, -3.25), b(3 + kExpPadding, -3.25);
-  exp_in_place(a.data(), 16);
-  exp_in_place(b.data(), 3);
-  for (std::size_t k = 0; k < 16; ++k) CHECK(a[k] == b[0]);
+    // The same value gives the same result wherever it sits in the buffer.
+    std::vector<double> a(16 + kExpPadding, -3.25), b(3 + kExpPadding, -3.25);
+    kernel(a.data(), 16);
+    kernel(b.data(), 3);
+    for (std::size_t k = 0; k < 16; ++k) CHECK(a[k] == b[0]);
+  };
+  check([](double* x, std::size_t n) { exp_in_place(x, n); return true; }, "exp_in_place");
+  for (int lanes : {2, 4, 8})
+    check([lanes](double* x, std::size_t n) { return detail::exp_in_place_lanes(x, n, lanes); },
+          lanes == 2 ? "SSE2 kernel" : lanes == 4 ? "AVX2 kernel" : "AVX-512 kernel");
 }

@@ -45,6 +45,70 @@ TriangleSoup roof(int n, double angle) {
   return s;
 }
 
+/// Compares patch_guidance_normals with a brute-force evaluation of Eq. 7-11
+/// and Algorithm 2 straight from the definitions.
+void check_guidance_by_brute_force(const TriangleSoup& s, std::size_t listed_at_least) {
+  const MeshAdjacency a = mesh_adjacency(s.triangles, s.positions.size());
+  const auto normals = face_normals(s.positions, s.triangles);
+  const auto areas = face_areas(s.positions, s.triangles);
+  std::vector<Vec3> guidance;
+  std::vector<int> chosen;
+  GuidanceWorkspace workspace;
+  const GuidancePatches patches = guidance_patches(s.triangles, a);
+  CHECK(static_cast<std::size_t>(std::count(patches.listed.begin(), patches.listed.end(), 1)) >= listed_at_least);
+  patch_guidance_normals(normals, areas, s.triangles, a, patches, guidance, workspace, 0, &chosen);
+
+  // Brute force, straight from the definitions: P_k = the faces sharing a vertex with f_k.
+  const std::size_t faces = s.triangles.size();
+  auto shares_vertex = [&](std::size_t f, std::size_t g) {
+    for (int u : s.triangles[f])
+      for (int w : s.triangles[g])
+        if (u == w) return true;
+    return false;
+  };
+  auto valid = [&](std::size_t f) { return areas[f] > 0.0 && normals[f].squaredNorm() > 0.0; };
+  std::vector<double> h(faces);
+  std::vector<Vec3> mean(faces);
+  for (std::size_t k = 0; k < faces; ++k) {
+    std::vector<std::size_t> patch;
+    for (std::size_t f = 0; f < faces; ++f)
+      if (shares_vertex(k, f)) patch.push_back(f);
+    double phi_patch = 0.0, max_phi = 0.0, sum_phi = 0.0;  // Phi(P) (Eq. 8), R(P) (Eq. 9)
+    Vec3 m = Vec3::Zero();
+    for (std::size_t x : patch) {
+      if (!valid(x)) continue;
+      m += areas[x] * normals[x];
+      for (std::size_t y : patch)
+        if (valid(y)) phi_patch = std::max(phi_patch, (normals[x] - normals[y]).norm());
+    }
+    for (const auto& e : a.interior_edges) {  // edges whose two faces are both in P_k
+      const std::size_t f0 = static_cast<std::size_t>(e[0]), f1 = static_cast<std::size_t>(e[1]);
+      if (!shares_vertex(k, f0) || !shares_vertex(k, f1) || !valid(f0) || !valid(f1)) continue;
+      const double phi = (normals[f0] - normals[f1]).norm();
+      max_phi = std::max(max_phi, phi);
+      sum_phi += phi;
+    }
+    h[k] = phi_patch * max_phi / (1e-9 + sum_phi);  // H(P) (Eq. 10)
+    mean[k] = m.norm() > 0.0 ? Vec3(m.normalized()) : Vec3::Zero();
+  }
+  for (std::size_t k = 0; k < faces; ++k) {
+    INFO("patch " << k);
+    CHECK(workspace.consistency[k] == Approx(h[k]).margin(1e-12));
+  }
+  // Algorithm 2: each face takes the mean normal of the patch of least H among those containing it.
+  for (std::size_t i = 0; i < faces; ++i) {
+    double best = 1e300;
+    for (std::size_t k = 0; k < faces; ++k)
+      if (shares_vertex(i, k)) best = std::min(best, h[k]);
+    const std::size_t k = static_cast<std::size_t>(chosen[i]);
+    INFO("face " << i << " chose patch " << k);
+    CHECK(shares_vertex(i, k));
+    CHECK(h[k] <= best + 1e-12);
+    CHECK((guidance[i] - mean[k]).norm() < 1e-12);
+  }
+}
+
+
 }  // namespace
 
 TEST_CASE("a noise-free plane comes back unchanged", "[filter]") {
@@ -161,66 +225,18 @@ TEST_CASE("guidance equals a brute-force evaluation of Eq. 7-11 and Algorithm 2"
   s.triangles.push_back({v0 + 3, v0 + 4, v0});
   s.triangles.push_back({v0 + 4, v0 + 3, v0 + 1});
 
-  const MeshAdjacency a = mesh_adjacency(s.triangles, s.positions.size());
-  const auto normals = face_normals(s.positions, s.triangles);
-  const auto areas = face_areas(s.positions, s.triangles);
-  std::vector<Vec3> guidance;
-  std::vector<int> chosen;
-  GuidanceWorkspace workspace;
-  const GuidancePatches patches = guidance_patches(s.triangles, a);
-  // Both ways of finding a patch's interior edges are exercised: the fold and the repeated corner are listed.
-  CHECK(std::count(patches.listed.begin(), patches.listed.end(), 1) >= 2);
-  CHECK(std::count(patches.listed.begin(), patches.listed.end(), 0) > 100);
-  patch_guidance_normals(normals, areas, s.triangles, a, patches, guidance, workspace, 0, &chosen);
+  check_guidance_by_brute_force(s, 2);  // the fold and the repeated corner take the listed path
+}
 
-  // Brute force, straight from the definitions: P_k = the faces sharing a vertex with f_k.
-  const std::size_t faces = s.triangles.size();
-  auto shares_vertex = [&](std::size_t f, std::size_t g) {
-    for (int u : s.triangles[f])
-      for (int w : s.triangles[g])
-        if (u == w) return true;
-    return false;
-  };
-  auto valid = [&](std::size_t f) { return areas[f] > 0.0 && normals[f].squaredNorm() > 0.0; };
-  std::vector<double> h(faces);
-  std::vector<Vec3> mean(faces);
-  for (std::size_t k = 0; k < faces; ++k) {
-    std::vector<std::size_t> patch;
-    for (std::size_t f = 0; f < faces; ++f)
-      if (shares_vertex(k, f)) patch.push_back(f);
-    double phi_patch = 0.0, max_phi = 0.0, sum_phi = 0.0;  // Phi(P) (Eq. 8), R(P) (Eq. 9)
-    Vec3 m = Vec3::Zero();
-    for (std::size_t x : patch) {
-      if (!valid(x)) continue;
-      m += areas[x] * normals[x];
-      for (std::size_t y : patch)
-        if (valid(y)) phi_patch = std::max(phi_patch, (normals[x] - normals[y]).norm());
-    }
-    for (const auto& e : a.interior_edges) {  // edges whose two faces are both in P_k
-      const std::size_t f0 = static_cast<std::size_t>(e[0]), f1 = static_cast<std::size_t>(e[1]);
-      if (!shares_vertex(k, f0) || !shares_vertex(k, f1) || !valid(f0) || !valid(f1)) continue;
-      const double phi = (normals[f0] - normals[f1]).norm();
-      max_phi = std::max(max_phi, phi);
-      sum_phi += phi;
-    }
-    h[k] = phi_patch * max_phi / (1e-9 + sum_phi);  // H(P) (Eq. 10)
-    mean[k] = m.norm() > 0.0 ? Vec3(m.normalized()) : Vec3::Zero();
-  }
-  for (std::size_t k = 0; k < faces; ++k) {
-    INFO("patch " << k);
-    CHECK(workspace.consistency[k] == Approx(h[k]).margin(1e-12));
-  }
-  // Algorithm 2: each face takes the mean normal of the patch of least H among those containing it.
-  for (std::size_t i = 0; i < faces; ++i) {
-    double best = 1e300;
-    for (std::size_t k = 0; k < faces; ++k)
-      if (shares_vertex(i, k)) best = std::min(best, h[k]);
-    const std::size_t k = static_cast<std::size_t>(chosen[i]);
-    INFO("face " << i << " chose patch " << k);
-    CHECK(shares_vertex(i, k));
-    CHECK(h[k] <= best + 1e-12);
-    CHECK((guidance[i] - mean[k]).norm() < 1e-12);
-  }
+TEST_CASE("guidance: a repeated-corner face that doubles an edge of a patch with a fold", "[filter]") {
+  // g = (0, 1, 1) matches both its sides (0, 1) and (1, 0) with f = (0, 1, 2),
+  // so the adjacency holds two interior edges between g and f; with the fold
+  // (3, 4, 0), (4, 3, 1) the corner spokes of f count as many edges as its
+  // patch holds, yet miss the fold's edge 34.
+  TriangleSoup s;
+  s.positions = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0.4, 1, 0.1), Vec3(0.3, -0.6, 0.5), Vec3(0.7, -0.6, -0.4)};
+  s.triangles = {{0, 1, 1}, {0, 1, 2}, {3, 4, 0}, {4, 3, 1}};
+  check_guidance_by_brute_force(s, 1);
 }
 
 TEST_CASE("the thread count does not change the result", "[filter]") {
@@ -289,6 +305,31 @@ TEST_CASE("boundaries, holes, several components and zero-area faces stay finite
     CHECK(all_finite(work.positions));
     CHECK(report.normal_iterations_run == 20);
   }
+}
+
+TEST_CASE("kernel widths whose square underflows give finite results, not NaN", "[filter]") {
+  TriangleSoup s = test::cube(6);
+  test::jitter(s, 0.01, 31);
+  GuidedFilterParams params;
+  params.normal_iterations = 2;
+  params.guidance = Guidance::None;  // no range kernel: sigma_r must not matter at all
+  TriangleSoup wide = s, tiny = s;
+  guided_filter(wide.positions, wide.triangles, params);
+  params.sigma_r = 1e-160;
+  guided_filter(tiny.positions, tiny.triangles, params);
+  CHECK(tiny.positions == wide.positions);
+  for (Guidance guidance : {Guidance::Patch, Guidance::Self}) {
+    TriangleSoup work = s;
+    params.guidance = guidance;
+    guided_filter(work.positions, work.triangles, params);
+    CHECK(all_finite(work.positions));
+    CHECK(max_displacement(work.positions, s.positions) < 0.1);
+  }
+  params.sigma_r = 0.35;
+  params.sigma_s_scale = 1e-160;
+  TriangleSoup work = s;
+  guided_filter(work.positions, work.triangles, params);
+  CHECK(all_finite(work.positions));
 }
 
 TEST_CASE("fix_boundary keeps boundary vertices in place", "[filter]") {

@@ -54,4 +54,25 @@ void exp_in_place(double* x, std::size_t n) {
 #endif
 }
 
+namespace detail {
+bool exp_in_place_lanes(double* x, std::size_t n, int lanes) {
+#ifdef GMNF_HAVE_LIBMVEC
+  __builtin_cpu_init();
+  ExpKernel kernel = nullptr;
+  if (lanes == 2) kernel = exp_sse;
+  if (lanes == 4 && __builtin_cpu_supports("avx2")) kernel = exp_avx2;
+  if (lanes == 8 && __builtin_cpu_supports("avx512f")) kernel = exp_avx512;
+  if (!kernel) return false;
+  for (std::size_t k = n; k < n + kExpPadding; ++k) x[k] = 0.0;
+  kernel(x, n);
+  return true;
+#else
+  (void)x;
+  (void)n;
+  (void)lanes;
+  return false;
+#endif
+}
+}  // namespace detail
+
 }  // namespace gmnf

@@ -54,15 +54,37 @@ GuidancePatches guidance_patches(const std::vector<Triangle>& triangles, const M
     };
     add_edges_of(static_cast<int>(k));
     for (const int* f = adjacency.face_ring.begin(k); f != adjacency.face_ring.end(k); ++f) add_edges_of(*f);
-    // Spokes are always interior edges of the patch; equal counts mean equal sets.
+    // The per-vertex sums give the patch's sum exactly when (1) the spokes of
+    // the three corners are all of its interior edges and (2) the spokes in
+    // two corners' lists (an edge has two ends, so never three) are just
+    // f_k's own interior edges, which R then subtracts once each. Spokes are
+    // always interior edges of the patch and f_k's own are always in two
+    // lists, so comparing counts proves both.
     const Triangle& t = triangles[k];
-    std::size_t spokes = 0;
-    for (int c = 0; c < 3; ++c) {
-      spokes += p.vertex_spokes.count(static_cast<std::size_t>(t[c]));
-      spokes -= adjacency.edge_ids[k][c] >= 0;  // an edge of f_k is a spoke of both its ends
+    std::size_t in_lists = 0, distinct_spokes = 0;
+    {
+      const int* at[3] = {p.vertex_spokes.begin(static_cast<std::size_t>(t[0])),
+                          p.vertex_spokes.begin(static_cast<std::size_t>(t[1])),
+                          p.vertex_spokes.begin(static_cast<std::size_t>(t[2]))};
+      const int* end[3] = {p.vertex_spokes.end(static_cast<std::size_t>(t[0])),
+                           p.vertex_spokes.end(static_cast<std::size_t>(t[1])),
+                           p.vertex_spokes.end(static_cast<std::size_t>(t[2]))};
+      for (int c = 0; c < 3; ++c) in_lists += static_cast<std::size_t>(end[c] - at[c]);
+      // Merge of three ascending lists, counting each edge once.
+      for (;;) {
+        int smallest = -1;
+        for (int c = 0; c < 3; ++c)
+          if (at[c] != end[c] && (smallest < 0 || *at[c] < smallest)) smallest = *at[c];
+        if (smallest < 0) break;
+        ++distinct_spokes;
+        for (int c = 0; c < 3; ++c)
+          if (at[c] != end[c] && *at[c] == smallest) ++at[c];
+      }
     }
+    std::size_t own_edges = 0;
+    for (int c = 0; c < 3; ++c) own_edges += adjacency.edge_ids[k][c] >= 0;
     const bool distinct = t[0] != t[1] && t[1] != t[2] && t[0] != t[2];
-    if (distinct && spokes == out.size() - start)
+    if (distinct && distinct_spokes == out.size() - start && in_lists - distinct_spokes == own_edges)
       out.resize(start);
     else
       p.listed[k] = 1;

@@ -1,7 +1,8 @@
 #include "gmnf/filter/guided_filter.hpp"
 
+#include <algorithm>
 #include <chrono>
-#include <cmath>
+#include <limits>
 
 #include <omp.h>
 
@@ -117,8 +118,10 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
     // collected first and exponentiated together (glibc's vector exp), then
     // summed. Zero-area faces weigh nothing.
     phase = Clock::now();
-    const double spatial_factor = -0.5 / (sigma_s * sigma_s);
-    const double range_factor = -0.5 / (params.sigma_r * params.sigma_r);
+    // Clamped to a finite value: a sigma whose square underflows would make
+    // the factor -inf and the exponent of a zero distance NaN (-inf * 0).
+    const double spatial_factor = std::max(-0.5 / (sigma_s * sigma_s), std::numeric_limits<double>::lowest());
+    const double range_factor = std::max(-0.5 / (params.sigma_r * params.sigma_r), std::numeric_limits<double>::lowest());
 #pragma omp parallel
     {
       // What a neighbour j contributes, packed per face so that each loop

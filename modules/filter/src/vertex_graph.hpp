@@ -1,11 +1,9 @@
 #pragma once
 // Private: connected balls around a vertex.
-#include <algorithm>
 #include <vector>
 
 #include "gmnf/core/mesh.hpp"
 #include "gmnf/neighbors/csr.hpp"
-#include "gmnf/neighbors/mesh_adjacency.hpp"
 
 namespace gmnf::detail {
 

@@ -16,4 +16,10 @@ constexpr std::size_t kExpPadding = 8;
 /// scratch: its contents are overwritten.
 void exp_in_place(double* x, std::size_t n);
 
+namespace detail {
+/// exp_in_place with a given kernel, for tests: `lanes` 2 (SSE2), 4 (AVX2) or
+/// 8 (AVX-512). Returns false, leaving x alone, when this CPU or build lacks it.
+bool exp_in_place_lanes(double* x, std::size_t n, int lanes);
+}  // namespace detail
+
 }  // namespace gmnf

@@ -12,9 +12,12 @@ namespace gmnf {
 /// The candidate patches, built once. Patch P_k is face f_k and every face
 /// sharing a vertex with it. The interior edges of P_k (both faces in P_k)
 /// are the interior edges at f_k's corners (their "spokes"), whose phi sums
-/// and maxima are computed once per vertex; the exceptions are folds (an
-/// edge whose two faces are in P_k without touching f_k's corners) and faces
-/// with a repeated corner, whose patches keep an explicit list.
+/// and maxima are computed once per vertex; the exceptions, whose patches
+/// keep an explicit list, are folds (an edge whose two faces are in P_k
+/// without touching f_k's corners), faces with a repeated corner, and faces
+/// whose corners share more interior edges than f_k's own (a repeated-corner
+/// neighbour doubling an edge). Which patch is which is decided by counting,
+/// at setup.
 struct GuidancePatches {
   /// The interior edges at each vertex (indices into MeshAdjacency::interior_edges).
   CsrLists vertex_spokes;
@@ -28,8 +31,8 @@ GuidancePatches guidance_patches(const std::vector<Triangle>& triangles, const M
 /// Buffers reused across iterations.
 struct GuidanceWorkspace {
   std::vector<double> edge_saliency;  ///< phi(e) = |n_e1 - n_e2| per interior edge, -1 when left out
-  std::vector<double> spoke_sum;      ///< per vertex: the sum and the largest phi(e) over its spokes
-  std::vector<double> spoke_max;
+  std::vector<double> spoke_sum;      ///< per vertex: the sum of phi(e) over its spokes
+  std::vector<double> spoke_max;      ///< per vertex: the largest phi(e) over its spokes
   std::vector<double> consistency;    ///< H(P_k) per patch
   std::vector<Vec3> mean_normal;      ///< area-weighted mean normal of P_k, normalized
 };
