@@ -41,3 +41,13 @@ function(gmnf_module)
   target_link_libraries(gmnf_${M_NAME} PUBLIC ${M_DEPENDS} PRIVATE ${M_PRIVATE_DEPENDS})
   gmnf_apply_options(gmnf_${M_NAME})
 endfunction()
+
+# gmnf_use_huge_page_new(target): an executable's large operator-new blocks on
+# transparent huge pages (modules/core/src/huge_page_new.cpp). Not in
+# sanitizer or fuzz builds, whose runtimes replace operator new themselves.
+function(gmnf_use_huge_page_new target)
+  if(NOT GMNF_SANITIZE AND NOT GMNF_FUZZ)
+    target_link_libraries(${target} PRIVATE gmnf::huge_page_new)
+    target_compile_definitions(${target} PRIVATE GMNF_HUGE_PAGE_NEW=1)
+  endif()
+endfunction()

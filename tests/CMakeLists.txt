@@ -23,6 +23,7 @@ foreach(source IN LISTS GMNF_TEST_SOURCES)
   endforeach()
   target_link_libraries(${name} PRIVATE nlohmann_json::nlohmann_json)
   gmnf_apply_options(${name})
+  gmnf_use_huge_page_new(${name})  # as in the gmnf executable
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
   # Test cases tagged [shared] read ../shared/data and exit 77 (skipped) when it is absent.
   catch_discover_tests(${name}

@@ -1,8 +1,10 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <limits>
+#include <new>
 #include <vector>
 
 #include "gmnf/core/batch_exp.hpp"
@@ -117,6 +119,23 @@ TEST_CASE("huge-page reservations keep the contents and only grow", "[core]") {
   assign_huge(v, 4, 7);
   CHECK(v == std::vector<int>{7, 7, 7, 7});
   advise_huge_pages(nullptr, 1u << 30);  // a hint: never fails
+}
+
+TEST_CASE("the executables' operator new puts large blocks on 2 MiB boundaries", "[core]") {
+#ifdef GMNF_HUGE_PAGE_NEW
+  const std::vector<char> large(3u << 20, 'x');
+  CHECK(reinterpret_cast<std::uintptr_t>(large.data()) % (std::uintptr_t{2} << 20) == 0);
+  CHECK(large.back() == 'x');
+  const std::vector<char> small(100, 'y');  // an ordinary malloc block
+  CHECK(small.front() == 'y');
+  // Sizes no allocator can serve (volatile: known only at run time).
+  volatile std::size_t beyond_any = std::numeric_limits<std::size_t>::max() - 16;
+  CHECK_THROWS_AS(::operator new(beyond_any), std::bad_alloc);
+  beyond_any = std::numeric_limits<std::size_t>::max() / 2;
+  CHECK_THROWS_AS(::operator new(beyond_any), std::bad_alloc);
+#else
+  WARN("this build does not link gmnf::huge_page_new (sanitizer or fuzz build); not tested");
+#endif
 }
 
 TEST_CASE("exp_in_place agrees with std::exp, at any length and position, with every kernel", "[core]") {

@@ -6,6 +6,7 @@ gmnf_module(NAME filter
 
 add_executable(gmnf_bench_filter bench/filter_bench.cpp)
 target_link_libraries(gmnf_bench_filter PRIVATE gmnf_filter gmnf_io OpenMeshTools)
+gmnf_use_huge_page_new(gmnf_bench_filter)
 gmnf_apply_options(gmnf_bench_filter)
 
 add_executable(gmnf_denoise_example examples/denoise_example.cpp)

@@ -5,7 +5,9 @@
 //                     [--subdivide S] NOISY.obj ORIGINAL.obj [NOISY ORIGINAL ...]
 // --subdivide S applies S steps of Loop subdivision (OpenMesh's tool) to both
 // meshes first (a 4^S times larger mesh). Peak RSS is that of the filter call
-// alone (VmHWM reset through /proc/self/clear_refs before it).
+// alone (VmHWM reset through /proc/self/clear_refs before it). "first run" is
+// the first of the repeats: memory not yet touched by this process, as in a
+// single `gmnf denoise` call; the median is over all repeats.
 #include <omp.h>
 
 #include <algorithm>
@@ -93,8 +95,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: gmnf_bench_filter [options] NOISY ORIGINAL [NOISY ORIGINAL ...]\n");
     return 2;
   }
-  std::printf("| mesh | faces | threads | median total (s) | setup (s) | per iteration (ms) | normals (ms) | guidance (ms) | filtering (ms) | vertex update (ms) | Mfaces*iter/s | peak RSS (MB) | delta (deg) |\n");
-  std::printf("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
+  std::printf("| mesh | faces | threads | median total (s) | first run (s) | setup (s) | per iteration (ms) | normals (ms) | guidance (ms) | filtering (ms) | vertex update (ms) | Mfaces*iter/s | peak RSS (MB) | delta (deg) |\n");
+  std::printf("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
   for (std::size_t k = 0; k < files.size(); k += 2) {
     const TriangleSoup noisy = subdivided(read_mesh_file(files[k]).soup, subdivide);
     const TriangleSoup original = subdivided(read_mesh_file(files[k + 1]).soup, subdivide);
@@ -127,8 +129,8 @@ int main(int argc, char** argv) {
     std::string name = path.has_parent_path() && path.parent_path().has_filename() ? path.parent_path().filename().string()
                                                                                     : path.filename().string();
     if (subdivide > 0) name += " Loop x" + std::to_string(subdivide);
-    std::printf("| %s | %zu | %d | %.3f | %.3f | %.1f | %.2f | %.2f | %.2f | %.2f | %.2f | %.0f | %.3f |\n", name.c_str(),
-                noisy.triangles.size(), threads, median(total), median(setup),
+    std::printf("| %s | %zu | %d | %.3f | %.3f | %.3f | %.1f | %.2f | %.2f | %.2f | %.2f | %.2f | %.0f | %.3f |\n", name.c_str(),
+                noisy.triangles.size(), threads, median(total), total.front(), median(setup),
                 (median(total) - median(setup)) * per_iteration, median(normals) * per_iteration,
                 median(guidance) * per_iteration, median(filtering) * per_iteration, median(update) * per_iteration,
                 rate, peak, delta);
