@@ -4,9 +4,12 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <map>
 #include <new>
+#include <random>
 #include <vector>
 
+#include "gmnf/core/address_table.hpp"
 #include "gmnf/core/batch_exp.hpp"
 #include "gmnf/core/huge_pages.hpp"
 #include "gmnf/core/error.hpp"
@@ -128,6 +131,18 @@ TEST_CASE("the executables' operator new puts large blocks on 2 MiB boundaries",
   CHECK(large.back() == 'x');
   const std::vector<char> small(100, 'y');  // an ordinary malloc block
   CHECK(small.front() == 'y');
+  // Blocks released in a scrambled order and reallocated keep their contents.
+  std::vector<std::vector<int>> blocks;
+  for (int k = 0; k < 24; ++k) blocks.emplace_back((std::size_t{1} << 18) + static_cast<std::size_t>(k) * 1000, k);
+  for (std::size_t k = 0; k < blocks.size(); k += 3) std::vector<int>().swap(blocks[(k * 7) % blocks.size()]);
+  for (std::size_t k = 0; k < blocks.size(); ++k)
+    if (blocks[k].empty()) blocks[k].assign((std::size_t{1} << 18) + k * 1000, static_cast<int>(k));
+  bool intact = true;
+  for (std::size_t k = 0; k < blocks.size(); ++k)
+    intact = intact && blocks[k].size() == (std::size_t{1} << 18) + k * 1000 && blocks[k].front() == static_cast<int>(k) &&
+             blocks[k].back() == static_cast<int>(k) &&
+             reinterpret_cast<std::uintptr_t>(blocks[k].data()) % (std::uintptr_t{2} << 20) == 0;
+  CHECK(intact);
   // Sizes no allocator can serve (volatile: known only at run time).
   volatile std::size_t beyond_any = std::numeric_limits<std::size_t>::max() - 16;
   CHECK_THROWS_AS(::operator new(beyond_any), std::bad_alloc);
@@ -136,6 +151,33 @@ TEST_CASE("the executables' operator new puts large blocks on 2 MiB boundaries",
 #else
   WARN("this build does not link gmnf::huge_page_new (sanitizer or fuzz build); not tested");
 #endif
+}
+
+TEST_CASE("the address table of the huge-page allocator agrees with std::map", "[core]") {
+  // 16 slots, at most 8 entries: long probe runs, wrap-around and backward-shift removals.
+  AddressTable<16> table;
+  std::map<std::uintptr_t, std::size_t> expected;
+  std::mt19937_64 engine(3);
+  std::uniform_int_distribution<std::uintptr_t> page(1, 40);
+  for (int step = 0; step < 20000; ++step) {
+    const std::uintptr_t address = page(engine) << 21;
+    if (engine() % 2 == 0) {
+      const bool room = expected.size() < 8;
+      if (expected.count(address)) continue;  // the allocator never inserts a live address twice
+      const std::size_t size = static_cast<std::size_t>(engine() % 1000 + 1);
+      REQUIRE(table.insert(address, size) == room);
+      if (room) expected[address] = size;
+    } else {
+      const auto it = expected.find(address);
+      REQUIRE(table.remove(address) == (it == expected.end() ? 0 : it->second));
+      if (it != expected.end()) expected.erase(it);
+    }
+    REQUIRE(table.size() == expected.size());
+  }
+  for (const auto& [address, size] : expected) CHECK(table.remove(address) == size);
+  CHECK(table.size() == 0);
+  CHECK(table.remove(std::uintptr_t{1} << 21) == 0);
+  CHECK(!table.insert(0, 5));  // key 0 marks empty slots
 }
 
 TEST_CASE("exp_in_place agrees with std::exp, at any length and position, with every kernel", "[core]") {

@@ -1,46 +1,72 @@
-// Replacement of the global operator new for gmnf's executables (linked in as
-// the object library gmnf::huge_page_new; not part of the gmnf_core library,
-// so programs that embed gmnf keep their own allocator unless they opt in).
+// Replacement of the global operator new / delete for gmnf's executables
+// (linked in through gmnf_use_huge_page_new; not part of the gmnf_core
+// library, so programs that embed gmnf keep their own allocator unless they
+// opt in).
 //
-// Large blocks are placed on 2 MiB boundaries, rounded up to whole 2 MiB
-// pages and advised for transparent huge pages before their first touch: a
-// fresh 4 KiB page costs one page fault (about 10 us each on the project's
-// virtual machine, 2.6 ms per MiB), a huge page one fault per 2 MiB. Small
-// blocks go to malloc as usual. Every block comes from malloc or
-// posix_memalign, so the standard operator delete (free) releases both.
-//
-// glibc serves large blocks with mmap and unmaps them on free, but after the
-// first such free it raises its mmap threshold and serves later large blocks
-// from the heap, where huge pages stay resident after free (the 1.1 M-face
-// benchmark's peak RSS went from 600 to 850 MB). A fixed threshold keeps
-// every large block in its own mapping.
+// Blocks from 1 MiB on get a mapping of their own: 2 MiB-aligned, rounded up
+// to whole 2 MiB pages and advised for transparent huge pages before their
+// first touch. A fresh 4 KiB page costs one page fault (about 10 us each on the
+// project's virtual machine, 2.6 ms per MiB); a huge page one fault per 2 MiB.
+// On delete the mapping is returned at once. Small blocks, and everything
+// that is not a mapping of ours, go to malloc / free as usual; malloc's own
+// policy (its mmap threshold, used by C code and Eigen) is left alone.
+#include <cstddef>
+#include <cstdint>
 #include <cstdlib>
 #include <new>
 
-#if defined(__GLIBC__)
-#include <malloc.h>
-#endif
+#include "gmnf/core/address_table.hpp"
 
-#include "gmnf/core/huge_pages.hpp"
+#if defined(__linux__)
+#include <sys/mman.h>
+#define GMNF_HUGE_PAGE_NEW_MMAP 1
+#endif
 
 namespace {
 
 constexpr std::size_t kHugePage = std::size_t{2} << 20;
-constexpr std::size_t kLargeBlock = std::size_t{1} << 20;  // from 1 MiB on
+constexpr std::size_t kLargeBlock = std::size_t{1} << 20;
 
-#if defined(__GLIBC__)
-[[maybe_unused]] const bool kFixedMmapThreshold = mallopt(M_MMAP_THRESHOLD, static_cast<int>(kLargeBlock)) == 1;
+#ifdef GMNF_HUGE_PAGE_NEW_MMAP
+// The live mappings; when the table is full, further large blocks come from malloc.
+using Mappings = gmnf::AddressTable<8192>;
+
+// Constructed on first use and never destroyed: blocks may be deleted during
+// static destruction, after any ordinary static object would be gone.
+Mappings& mappings() {
+  alignas(Mappings) static unsigned char storage[sizeof(Mappings)];
+  static Mappings* const table = new (storage) Mappings();
+  return *table;
+}
+
+void* map_huge(std::size_t size) {
+  if (size > static_cast<std::size_t>(-1) / 2) return nullptr;
+  const std::size_t bytes = (size + kHugePage - 1) / kHugePage * kHugePage;
+  // Map one huge page more than needed, then unmap the unaligned head and tail.
+  void* raw = mmap(nullptr, bytes + kHugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  if (raw == MAP_FAILED) return nullptr;
+  const std::uintptr_t start = reinterpret_cast<std::uintptr_t>(raw);
+  const std::uintptr_t aligned = (start + kHugePage - 1) & ~(std::uintptr_t{kHugePage} - 1);
+  if (aligned > start) munmap(raw, aligned - start);
+  const std::uintptr_t tail = aligned + bytes;
+  if (start + bytes + kHugePage > tail) munmap(reinterpret_cast<void*>(tail), start + bytes + kHugePage - tail);
+  void* block = reinterpret_cast<void*>(aligned);
+#if defined(MADV_HUGEPAGE)
+  (void)madvise(block, bytes, MADV_HUGEPAGE);  // a hint: without it, ordinary pages
+#endif
+  if (!mappings().insert(aligned, bytes)) {
+    munmap(block, bytes);
+    return nullptr;
+  }
+  return block;
+}
 #endif
 
 void* allocate(std::size_t size) {
-  if (size >= kLargeBlock && size <= static_cast<std::size_t>(-1) - kHugePage) {
-    const std::size_t rounded = (size + kHugePage - 1) / kHugePage * kHugePage;
-    void* block = nullptr;
-    if (posix_memalign(&block, kHugePage, rounded) == 0) {
-      gmnf::advise_huge_pages(block, rounded);
-      return block;
-    }
-  }
+#ifdef GMNF_HUGE_PAGE_NEW_MMAP
+  if (size >= kLargeBlock)
+    if (void* block = map_huge(size)) return block;
+#endif
   for (;;) {
     if (void* block = std::malloc(size == 0 ? 1 : size)) return block;
     std::new_handler handler = std::get_new_handler();
@@ -49,7 +75,24 @@ void* allocate(std::size_t size) {
   }
 }
 
+void release(void* block) noexcept {
+  if (block == nullptr) return;
+#ifdef GMNF_HUGE_PAGE_NEW_MMAP
+  // Only 2 MiB-aligned addresses can be ours; the table decides.
+  if ((reinterpret_cast<std::uintptr_t>(block) & (kHugePage - 1)) == 0)
+    if (const std::size_t bytes = mappings().remove(reinterpret_cast<std::uintptr_t>(block))) {
+      munmap(block, bytes);
+      return;
+    }
+#endif
+  std::free(block);
+}
+
 }  // namespace
 
 void* operator new(std::size_t size) { return allocate(size); }
 void* operator new[](std::size_t size) { return allocate(size); }
+void operator delete(void* block) noexcept { release(block); }
+void operator delete[](void* block) noexcept { release(block); }
+void operator delete(void* block, std::size_t) noexcept { release(block); }
+void operator delete[](void* block, std::size_t) noexcept { release(block); }
