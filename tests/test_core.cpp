@@ -125,7 +125,7 @@ TEST_CASE("huge-page reservations keep the contents and only grow", "[core]") {
 }
 
 TEST_CASE("the executables' operator new puts large blocks on 2 MiB boundaries", "[core]") {
-#ifdef GMNF_HUGE_PAGE_NEW
+#if defined(GMNF_HUGE_PAGE_NEW) && defined(__linux__)
   const std::vector<char> large(3u << 20, 'x');
   CHECK(reinterpret_cast<std::uintptr_t>(large.data()) % (std::uintptr_t{2} << 20) == 0);
   CHECK(large.back() == 'x');
@@ -149,7 +149,7 @@ TEST_CASE("the executables' operator new puts large blocks on 2 MiB boundaries",
   beyond_any = std::numeric_limits<std::size_t>::max() / 2;
   CHECK_THROWS_AS(::operator new(beyond_any), std::bad_alloc);
 #else
-  WARN("this build does not link gmnf::huge_page_new (sanitizer or fuzz build); not tested");
+  WARN("this build does not map large blocks itself (sanitizer or fuzz build, or not Linux); not tested");
 #endif
 }
 
@@ -177,6 +177,12 @@ TEST_CASE("the address table of the huge-page allocator agrees with std::map", "
   for (const auto& [address, size] : expected) CHECK(table.remove(address) == size);
   CHECK(table.size() == 0);
   CHECK(table.remove(std::uintptr_t{1} << 21) == 0);
+  for (std::uintptr_t page = 1; page <= 8; ++page) {
+    CHECK(!table.full());
+    CHECK(table.insert(page << 21, 1));
+  }
+  CHECK(table.full());
+  CHECK(!table.insert(std::uintptr_t{9} << 21, 1));
   CHECK(!table.insert(0, 5));  // key 0 marks empty slots
 }
 

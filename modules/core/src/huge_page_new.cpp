@@ -40,7 +40,7 @@ Mappings& mappings() {
 }
 
 void* map_huge(std::size_t size) {
-  if (size > static_cast<std::size_t>(-1) / 2) return nullptr;
+  if (size > static_cast<std::size_t>(-1) / 2 || mappings().full()) return nullptr;
   const std::size_t bytes = (size + kHugePage - 1) / kHugePage * kHugePage;
   // Map one huge page more than needed, then unmap the unaligned head and tail.
   void* raw = mmap(nullptr, bytes + kHugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);

@@ -60,6 +60,12 @@ class AddressTable {
     return count_;
   }
 
+  /// True when insert would refuse (checked before the allocator maps memory).
+  bool full() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return count_ + 1 > Slots / 2;
+  }
+
   /// The slot probing starts from (a multiplicative hash of the 2 MiB page).
   static std::size_t home(std::uintptr_t address) {
     return static_cast<std::size_t>(((address >> 21) * 0x9E3779B97F4A7C15ull) >> 32) % Slots;
