@@ -39,6 +39,12 @@ ExpKernel choose_kernel() {
   if (__builtin_cpu_supports("avx2")) return exp_avx2;
   return exp_sse;
 }
+
+// The lanes past n hold whatever the caller left there; give them a harmless value.
+void run(ExpKernel kernel, double* x, std::size_t n) {
+  for (std::size_t k = n; k < n + kExpPadding; ++k) x[k] = 0.0;
+  kernel(x, n);
+}
 #endif
 
 }  // namespace
@@ -46,9 +52,7 @@ ExpKernel choose_kernel() {
 void exp_in_place(double* x, std::size_t n) {
 #ifdef GMNF_HAVE_LIBMVEC
   static const ExpKernel kernel = choose_kernel();
-  // The lanes past n hold whatever the caller left there; give them a harmless value.
-  for (std::size_t k = n; k < n + kExpPadding; ++k) x[k] = 0.0;
-  kernel(x, n);
+  run(kernel, x, n);
 #else
   for (std::size_t k = 0; k < n; ++k) x[k] = std::exp(x[k]);
 #endif
@@ -63,8 +67,7 @@ bool exp_in_place_lanes(double* x, std::size_t n, int lanes) {
   if (lanes == 4 && __builtin_cpu_supports("avx2")) kernel = exp_avx2;
   if (lanes == 8 && __builtin_cpu_supports("avx512f")) kernel = exp_avx512;
   if (!kernel) return false;
-  for (std::size_t k = n; k < n + kExpPadding; ++k) x[k] = 0.0;
-  kernel(x, n);
+  run(kernel, x, n);
   return true;
 #else
   (void)x;

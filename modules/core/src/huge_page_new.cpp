@@ -16,6 +16,7 @@
 #include <new>
 
 #include "gmnf/core/address_table.hpp"
+#include "gmnf/core/huge_pages.hpp"
 
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -24,7 +25,7 @@
 
 namespace {
 
-constexpr std::size_t kHugePage = std::size_t{2} << 20;
+constexpr std::size_t kHugePage = gmnf::kHugePageBytes;
 constexpr std::size_t kLargeBlock = std::size_t{1} << 20;
 
 #ifdef GMNF_HUGE_PAGE_NEW_MMAP
@@ -51,9 +52,7 @@ void* map_huge(std::size_t size) {
   const std::uintptr_t tail = aligned + bytes;
   if (start + bytes + kHugePage > tail) munmap(reinterpret_cast<void*>(tail), start + bytes + kHugePage - tail);
   void* block = reinterpret_cast<void*>(aligned);
-#if defined(MADV_HUGEPAGE)
-  (void)madvise(block, bytes, MADV_HUGEPAGE);  // a hint: without it, ordinary pages
-#endif
+  gmnf::advise_huge_pages(block, bytes);  // a hint: without it, ordinary pages
   if (!mappings().insert(aligned, bytes)) {
     munmap(block, bytes);
     return nullptr;

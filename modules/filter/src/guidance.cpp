@@ -12,6 +12,18 @@ namespace gmnf {
 namespace {
 constexpr double kSaliencyEpsilon = 1e-9;  // eps of R(P), Sec. 3
 
+/// Adds phi(e) of the edges [first, last) to `sum` and raises `largest` to
+/// the largest, leaving out the edges marked -1 (next to a zero-normal face).
+void add_saliencies(const int* first, const int* last, const std::vector<double>& saliency, double& sum,
+                    double& largest) {
+  for (const int* e = first; e != last; ++e) {
+    const double phi = saliency[static_cast<std::size_t>(*e)];
+    if (phi < 0.0) continue;
+    sum += phi;
+    largest = std::max(largest, phi);
+  }
+}
+
 }  // namespace
 
 GuidancePatches guidance_patches(const std::vector<Triangle>& triangles, const MeshAdjacency& adjacency) {
@@ -28,8 +40,7 @@ GuidancePatches guidance_patches(const std::vector<Triangle>& triangles, const M
         if (e >= 0 && (t[k] == static_cast<int>(v) || t[(k + 1) % 3] == static_cast<int>(v))) out.push_back(e);
       }
     }
-    std::sort(out.begin() + static_cast<std::ptrdiff_t>(start), out.end());
-    out.erase(std::unique(out.begin() + static_cast<std::ptrdiff_t>(start), out.end()), out.end());
+    sort_unique_from(out, start);
   }, /*expected_per_item=*/8);
 
   // The interior edges of each patch, kept only where they are not its corners' spokes.
@@ -63,13 +74,13 @@ GuidancePatches guidance_patches(const std::vector<Triangle>& triangles, const M
     const Triangle& t = triangles[k];
     std::size_t in_lists = 0, distinct_spokes = 0;
     {
-      const int* at[3] = {p.vertex_spokes.begin(static_cast<std::size_t>(t[0])),
-                          p.vertex_spokes.begin(static_cast<std::size_t>(t[1])),
-                          p.vertex_spokes.begin(static_cast<std::size_t>(t[2]))};
-      const int* end[3] = {p.vertex_spokes.end(static_cast<std::size_t>(t[0])),
-                           p.vertex_spokes.end(static_cast<std::size_t>(t[1])),
-                           p.vertex_spokes.end(static_cast<std::size_t>(t[2]))};
-      for (int c = 0; c < 3; ++c) in_lists += static_cast<std::size_t>(end[c] - at[c]);
+      const int* at[3];
+      const int* end[3];
+      for (int c = 0; c < 3; ++c) {
+        at[c] = p.vertex_spokes.begin(static_cast<std::size_t>(t[c]));
+        end[c] = p.vertex_spokes.end(static_cast<std::size_t>(t[c]));
+        in_lists += static_cast<std::size_t>(end[c] - at[c]);
+      }
       // Merge of three ascending lists, counting each edge once.
       for (;;) {
         int smallest = -1;
@@ -128,12 +139,7 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
     for (long long v = 0; v < vertex_count; ++v) {
       const std::size_t vs = static_cast<std::size_t>(v);
       double sum = 0.0, largest = 0.0;
-      for (const int* e = patches.vertex_spokes.begin(vs); e != patches.vertex_spokes.end(vs); ++e) {
-        const double phi = w.edge_saliency[static_cast<std::size_t>(*e)];
-        if (phi < 0.0) continue;
-        sum += phi;
-        largest = std::max(largest, phi);
-      }
+      add_saliencies(patches.vertex_spokes.begin(vs), patches.vertex_spokes.end(vs), w.edge_saliency, sum, largest);
       w.spoke_sum[vs] = sum;
       w.spoke_max[vs] = largest;
     }
@@ -179,12 +185,8 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
 
       double max_saliency = 0.0, sum_saliency = 0.0;  // R(P)
       if (patches.listed[ks]) {
-        for (const int* e = patches.listed_edges.begin(ks); e != patches.listed_edges.end(ks); ++e) {
-          const double phi = w.edge_saliency[static_cast<std::size_t>(*e)];
-          if (phi < 0.0) continue;
-          max_saliency = std::max(max_saliency, phi);
-          sum_saliency += phi;
-        }
+        add_saliencies(patches.listed_edges.begin(ks), patches.listed_edges.end(ks), w.edge_saliency, sum_saliency,
+                       max_saliency);
       } else {
         // The spokes of the three corners; f_k's own edges are spokes of two corners each.
         const Triangle& t = triangles[ks];

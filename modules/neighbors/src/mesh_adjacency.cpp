@@ -47,8 +47,7 @@ MeshAdjacency mesh_adjacency(const std::vector<Triangle>& triangles, std::size_t
   a.face_ring = build_csr_parallel(triangles.size(), [&](std::size_t f, std::vector<int>& out) {
     const std::size_t start = out.size();
     for (int v : triangles[f]) out.insert(out.end(), a.vertex_faces.begin(v), a.vertex_faces.end(v));
-    std::sort(out.begin() + static_cast<std::ptrdiff_t>(start), out.end());
-    out.erase(std::unique(out.begin() + static_cast<std::ptrdiff_t>(start), out.end()), out.end());
+    sort_unique_from(out, start);
     out.erase(std::remove(out.begin() + static_cast<std::ptrdiff_t>(start), out.end(), static_cast<int>(f)),
               out.end());
   }, /*expected_per_item=*/16);
@@ -144,8 +143,7 @@ CsrLists vertex_neighbors(const MeshAdjacency& adjacency) {
     for (int k = adjacency.vertex_faces.offsets[v]; k < adjacency.vertex_faces.offsets[v + 1]; ++k)
       for (int u : adjacency.incident_others[static_cast<std::size_t>(k)])
         if (u != static_cast<int>(v)) out.push_back(u);
-    std::sort(out.begin() + static_cast<std::ptrdiff_t>(start), out.end());
-    out.erase(std::unique(out.begin() + static_cast<std::ptrdiff_t>(start), out.end()), out.end());
+    sort_unique_from(out, start);
   }, /*expected_per_item=*/8);
 }
 

@@ -14,6 +14,9 @@
 
 namespace gmnf {
 
+/// The size of a transparent huge page on x86-64 Linux.
+constexpr std::size_t kHugePageBytes = std::size_t{2} << 20;
+
 /// Asks for huge pages on the 2 MiB-aligned part of [data, data + bytes)
 /// (no-op for small ranges and on systems without madvise).
 void advise_huge_pages(const void* data, std::size_t bytes);

@@ -32,6 +32,12 @@ struct CsrLists {
   }
 };
 
+/// Sorts out[start..] ascending and drops repeats: the list a `fill` of
+/// build_csr_parallel has just appended becomes a set.
+inline void sort_unique_from(std::vector<int>& out, std::size_t start) {
+  std::sort(out.begin() + static_cast<std::ptrdiff_t>(start), out.end());
+  out.erase(std::unique(out.begin() + static_cast<std::ptrdiff_t>(start), out.end()), out.end());
+}
 
 /// Builds CSR lists for items 0..n-1 in parallel: `fill(i, out)` appends the
 /// entries of list i to `out`. Each thread takes one contiguous block of
