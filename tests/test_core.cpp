@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -11,6 +12,7 @@
 
 #include "gmnf/core/address_table.hpp"
 #include "gmnf/core/batch_exp.hpp"
+#include "gmnf/core/min_pairwise_dot.hpp"
 #include "gmnf/core/huge_pages.hpp"
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/geometry.hpp"
@@ -224,4 +226,40 @@ TEST_CASE("exp_in_place agrees with std::exp, at any length and position, with e
   for (int lanes : {2, 4, 8})
     check([lanes](double* x, std::size_t n) { return detail::exp_in_place_lanes(x, n, lanes); },
           lanes == 2 ? "SSE2 kernel" : lanes == 4 ? "AVX2 kernel" : "AVX-512 kernel");
+}
+
+TEST_CASE("min_pairwise_dot equals the double loop over pairs, with every kernel", "[core]") {
+  std::mt19937_64 engine(21);
+  std::normal_distribution<double> gauss;
+  for (std::size_t m : {std::size_t{0}, std::size_t{1}, std::size_t{2}, std::size_t{3}, std::size_t{7}, std::size_t{8},
+                        std::size_t{9}, std::size_t{13}, std::size_t{16}, std::size_t{17}, std::size_t{40}}) {
+    for (int trial = 0; trial < 20; ++trial) {
+      // Unit vectors, some in a narrow cone (as in a smooth patch), some repeated.
+      std::vector<double> x(m + kPairwisePadding), y(m + kPairwisePadding), z(m + kPairwisePadding);
+      const double spread = trial % 2 ? 1.0 : 0.05;
+      for (std::size_t i = 0; i < m; ++i) {
+        Vec3 n = Vec3(spread * gauss(engine), spread * gauss(engine), 1.0 + spread * gauss(engine)).normalized();
+        if (i > 2 && trial % 5 == 0) n = Vec3(x[i - 3], y[i - 3], z[i - 3]);
+        x[i] = n.x();
+        y[i] = n.y();
+        z[i] = n.z();
+      }
+      // Past m: values that would win if a kernel read them.
+      for (std::size_t i = m; i < m + kPairwisePadding; ++i) x[i] = y[i] = z[i] = -1e300;
+      double expected = 1.0;
+      for (std::size_t a = 0; a < m; ++a)
+        for (std::size_t b = a + 1; b < m; ++b) expected = std::min(expected, x[a] * x[b] + y[a] * y[b] + z[a] * z[b]);
+      INFO("m = " << m << ", trial " << trial);
+      CHECK(min_pairwise_dot(x.data(), y.data(), z.data(), m) == expected);
+      for (int lanes : {1, 4, 8}) {
+        double got = 2.0;
+        if (!detail::min_pairwise_dot_lanes(x.data(), y.data(), z.data(), m, lanes, got)) {
+          WARN(lanes << "-lane kernel is not available on this CPU; not tested");
+          continue;
+        }
+        INFO(lanes << " lanes");
+        CHECK(got == expected);
+      }
+    }
+  }
 }

@@ -7,6 +7,7 @@
 
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/huge_pages.hpp"
+#include "gmnf/core/min_pairwise_dot.hpp"
 
 namespace gmnf {
 namespace {
@@ -122,6 +123,7 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
   resize_huge(w.mean_normal, static_cast<std::size_t>(face_count));
   resize_huge(guidance, static_cast<std::size_t>(face_count));
   if (chosen_patch) chosen_patch->resize(static_cast<std::size_t>(face_count));
+  const std::size_t largest_patch = adjacency.face_ring.max_count() + 1;
 #pragma omp parallel num_threads(team)
   {
     // phi(e) = |n_e1 - n_e2|; -1 marks edges next to a zero-normal face (left out of R).
@@ -144,43 +146,30 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
       w.spoke_max[vs] = largest;
     }
 
-    // H(P_k) = Phi(P_k) R(P_k) and the mean normal of every patch.
-    std::vector<Vec3> members;
-    members.reserve(64);
+    // H(P_k) = Phi(P_k) R(P_k) and the mean normal of every patch. The
+    // members' normals go to one array per coordinate for min_pairwise_dot.
+    std::vector<double> member_xyz(3 * (largest_patch + kPairwisePadding));
+    double* const member_x = member_xyz.data();
+    double* const member_y = member_x + largest_patch + kPairwisePadding;
+    double* const member_z = member_y + largest_patch + kPairwisePadding;
 #pragma omp for schedule(static)
     for (long long k = 0; k < face_count; ++k) {
       const std::size_t ks = static_cast<std::size_t>(k);
-      members.clear();
+      std::size_t m = 0;
       Vec3 mean = Vec3::Zero();
       auto add_face = [&](int f) {
         const double area = areas[static_cast<std::size_t>(f)];
         const Vec3& n = normals[static_cast<std::size_t>(f)];
         if (area == 0.0 || n.squaredNorm() == 0.0) return;
-        members.push_back(n);
+        member_x[m] = n.x();
+        member_y[m] = n.y();
+        member_z[m] = n.z();
+        ++m;
         mean += area * n;
       };
       add_face(static_cast<int>(k));
       for (const int* f = adjacency.face_ring.begin(ks); f != adjacency.face_ring.end(ks); ++f) add_face(*f);
-
-      // Two running minima per row halve the length of the dependency chain.
-      double min_dot = 1.0;
-      const std::size_t m = members.size();
-      for (std::size_t a = 0; a + 1 < m; ++a) {
-        const Vec3 na = members[a];
-        double even = 1.0, odd = 1.0;
-        std::size_t j = a + 1;
-        for (; j + 1 < m; j += 2) {
-          const double d0 = na.dot(members[j]), d1 = na.dot(members[j + 1]);
-          even = d0 < even ? d0 : even;
-          odd = d1 < odd ? d1 : odd;
-        }
-        if (j < m) {
-          const double d = na.dot(members[j]);
-          even = d < even ? d : even;
-        }
-        const double row = even < odd ? even : odd;
-        min_dot = row < min_dot ? row : min_dot;
-      }
+      const double min_dot = min_pairwise_dot(member_x, member_y, member_z, m);
       const double phi_patch = std::sqrt(std::max(0.0, 2.0 - 2.0 * min_dot));  // Phi(P)
 
       double max_saliency = 0.0, sum_saliency = 0.0;  // R(P)

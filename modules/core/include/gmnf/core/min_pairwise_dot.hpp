@@ -1,0 +1,28 @@
+#pragma once
+// The smallest dot product over all pairs of a small set of vectors: the
+// patch diameter Phi(P) of the guided filter (Zhang et al. 2015, Eq. 8), whose
+// members are unit normals, is sqrt(2 - 2 min_{a<b} n_a . n_b).
+#include <cstddef>
+
+namespace gmnf {
+
+/// How many doubles past m each coordinate array must hold: the kernels read
+/// whole vectors of 8 (the values read past m are ignored).
+constexpr std::size_t kPairwisePadding = 8;
+
+/// min over a < b < m of x[a] x[b] + y[a] y[b] + z[a] z[b], each product sum
+/// rounded as written (left to right, no fused multiply-add), so every kernel
+/// gives the same bits; 1 when m < 2. The coordinates come in three arrays of
+/// at least m + kPairwisePadding doubles. On x86-64 an AVX-512 or AVX2 kernel
+/// is chosen at run time, otherwise plain C++.
+double min_pairwise_dot(const double* x, const double* y, const double* z, std::size_t m);
+
+namespace detail {
+/// min_pairwise_dot with a given kernel, for tests: `lanes` 1 (plain C++),
+/// 4 (AVX2) or 8 (AVX-512). Returns false, leaving `result` alone, when this
+/// CPU or build lacks it.
+bool min_pairwise_dot_lanes(const double* x, const double* y, const double* z, std::size_t m, int lanes,
+                            double& result);
+}  // namespace detail
+
+}  // namespace gmnf

@@ -1,0 +1,115 @@
+#include "gmnf/core/min_pairwise_dot.hpp"
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define GMNF_HAVE_X86_KERNELS 1
+#include <immintrin.h>
+#endif
+
+namespace gmnf {
+namespace {
+
+// Two running minima per row halve the length of the dependency chain.
+double min_dot_plain(const double* x, const double* y, const double* z, std::size_t m) {
+  double smallest = 1.0;
+  for (std::size_t a = 0; a + 1 < m; ++a) {
+    const double xa = x[a], ya = y[a], za = z[a];
+    double even = 1.0, odd = 1.0;
+    std::size_t b = a + 1;
+    for (; b + 1 < m; b += 2) {
+      const double d0 = xa * x[b] + ya * y[b] + za * z[b];
+      const double d1 = xa * x[b + 1] + ya * y[b + 1] + za * z[b + 1];
+      even = d0 < even ? d0 : even;
+      odd = d1 < odd ? d1 : odd;
+    }
+    if (b < m) {
+      const double d = xa * x[b] + ya * y[b] + za * z[b];
+      even = d < even ? d : even;
+    }
+    const double row = even < odd ? even : odd;
+    smallest = row < smallest ? row : smallest;
+  }
+  return smallest;
+}
+
+#ifdef GMNF_HAVE_X86_KERNELS
+// Row a against columns b in whole vectors from the one holding a + 1; lanes
+// with b <= a or b >= m are masked out. Separate multiplies and adds keep the
+// rounding of the plain kernel.
+__attribute__((target("avx512f"))) double min_dot_avx512(const double* x, const double* y, const double* z,
+                                                        std::size_t m) {
+  if (m < 2) return 1.0;
+  __m512d smallest = _mm512_set1_pd(1.0);
+  const __m512i lane = _mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0);
+  for (std::size_t a = 0; a + 1 < m; ++a) {
+    const __m512d xa = _mm512_set1_pd(x[a]), ya = _mm512_set1_pd(y[a]), za = _mm512_set1_pd(z[a]);
+    for (std::size_t b = (a + 1) & ~std::size_t{7}; b < m; b += 8) {
+      const __m512i column = _mm512_add_epi64(_mm512_set1_epi64(static_cast<long long>(b)), lane);
+      const __mmask8 wanted = _mm512_cmpgt_epi64_mask(column, _mm512_set1_epi64(static_cast<long long>(a))) &
+                              _mm512_cmplt_epi64_mask(column, _mm512_set1_epi64(static_cast<long long>(m)));
+      const __m512d dot = _mm512_add_pd(
+          _mm512_add_pd(_mm512_mul_pd(xa, _mm512_loadu_pd(x + b)), _mm512_mul_pd(ya, _mm512_loadu_pd(y + b))),
+          _mm512_mul_pd(za, _mm512_loadu_pd(z + b)));
+      smallest = _mm512_mask_min_pd(smallest, wanted, smallest, dot);
+    }
+  }
+  return _mm512_reduce_min_pd(smallest);
+}
+
+__attribute__((target("avx2"))) double min_dot_avx2(const double* x, const double* y, const double* z, std::size_t m) {
+  if (m < 2) return 1.0;
+  __m256d smallest = _mm256_set1_pd(1.0);
+  const __m256i lane = _mm256_set_epi64x(3, 2, 1, 0);
+  for (std::size_t a = 0; a + 1 < m; ++a) {
+    const __m256d xa = _mm256_set1_pd(x[a]), ya = _mm256_set1_pd(y[a]), za = _mm256_set1_pd(z[a]);
+    for (std::size_t b = (a + 1) & ~std::size_t{3}; b < m; b += 4) {
+      const __m256i column = _mm256_add_epi64(_mm256_set1_epi64x(static_cast<long long>(b)), lane);
+      const __m256i wanted = _mm256_and_si256(
+          _mm256_cmpgt_epi64(column, _mm256_set1_epi64x(static_cast<long long>(a))),
+          _mm256_cmpgt_epi64(_mm256_set1_epi64x(static_cast<long long>(m)), column));
+      const __m256d dot = _mm256_add_pd(
+          _mm256_add_pd(_mm256_mul_pd(xa, _mm256_loadu_pd(x + b)), _mm256_mul_pd(ya, _mm256_loadu_pd(y + b))),
+          _mm256_mul_pd(za, _mm256_loadu_pd(z + b)));
+      // Unwanted lanes keep the running minimum.
+      smallest = _mm256_blendv_pd(smallest, _mm256_min_pd(smallest, dot), _mm256_castsi256_pd(wanted));
+    }
+  }
+  const __m128d pair = _mm_min_pd(_mm256_castpd256_pd128(smallest), _mm256_extractf128_pd(smallest, 1));
+  return _mm_cvtsd_f64(_mm_min_sd(pair, _mm_unpackhi_pd(pair, pair)));
+}
+#endif
+
+using Kernel = double (*)(const double*, const double*, const double*, std::size_t);
+
+Kernel choose_kernel() {
+#ifdef GMNF_HAVE_X86_KERNELS
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx512f")) return min_dot_avx512;
+  if (__builtin_cpu_supports("avx2")) return min_dot_avx2;
+#endif
+  return min_dot_plain;
+}
+
+}  // namespace
+
+double min_pairwise_dot(const double* x, const double* y, const double* z, std::size_t m) {
+  static const Kernel kernel = choose_kernel();
+  return kernel(x, y, z, m);
+}
+
+namespace detail {
+bool min_pairwise_dot_lanes(const double* x, const double* y, const double* z, std::size_t m, int lanes,
+                            double& result) {
+  Kernel kernel = nullptr;
+  if (lanes == 1) kernel = min_dot_plain;
+#ifdef GMNF_HAVE_X86_KERNELS
+  __builtin_cpu_init();
+  if (lanes == 4 && __builtin_cpu_supports("avx2")) kernel = min_dot_avx2;
+  if (lanes == 8 && __builtin_cpu_supports("avx512f")) kernel = min_dot_avx512;
+#endif
+  if (!kernel) return false;
+  result = kernel(x, y, z, m);
+  return true;
+}
+}  // namespace detail
+
+}  // namespace gmnf
