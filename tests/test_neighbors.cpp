@@ -93,6 +93,64 @@ TEST_CASE("mesh adjacency agrees with OpenMesh's own traversal", "[neighbors]") 
   }
 }
 
+TEST_CASE("mesh adjacency equals brute force on a mesh with fins, repeated corners and duplicates", "[neighbors]") {
+  TriangleSoup s = random_mesh(7, 5);
+  const int apex = static_cast<int>(s.positions.size());
+  s.positions.emplace_back(3.0, 3.0, 1.0);
+  const Triangle first = s.triangles[10];
+  s.triangles.push_back({first[0], first[1], apex});                           // fin: a third face on an edge
+  s.triangles.push_back(s.triangles[20]);                                      // exact duplicate
+  s.triangles.push_back({s.triangles[30][0], s.triangles[30][0], s.triangles[30][1]});  // repeated corner
+  s.triangles.push_back({s.triangles[50][1], s.triangles[50][2], s.triangles[50][1]});  // repeated corner, other slot
+  s.triangles.push_back({apex, apex, apex});                                   // all three corners the same
+  s.triangles.push_back({s.triangles[0][0], s.triangles[0][0], s.triangles[0][1]});  // on a boundary edge, repeating one end
+  s.triangles.push_back({s.triangles[60][2], s.triangles[60][1], apex});        // a second face on an edge, reversed
+  const MeshAdjacency a = mesh_adjacency(s.triangles, s.positions.size());
+  const std::size_t n = s.triangles.size();
+  auto holds = [&](std::size_t g, int v) {
+    const Triangle& u = s.triangles[g];
+    return int(u[0] == v) + int(u[1] == v) + int(u[2] == v);
+  };
+  for (std::size_t f = 0; f < n; ++f) {
+    const Triangle& t = s.triangles[f];
+    std::vector<int> ring;
+    for (std::size_t g = 0; g < n; ++g)
+      if (g != f && (holds(g, t[0]) || holds(g, t[1]) || holds(g, t[2]))) ring.push_back(static_cast<int>(g));
+    INFO("face " << f);
+    CHECK(list(a.face_ring, f) == ring);
+    for (int k = 0; k < 3; ++k) {
+      // The header's rule: the one other face holding both ends, a face that
+      // repeats the first end counting twice; kept only when that face agrees.
+      const int va = t[k], vb = t[(k + 1) % 3];
+      int found = -1, matches = 0;
+      for (std::size_t g = 0; g < n; ++g)
+        if (g != f && holds(g, vb)) {
+          matches += holds(g, va);
+          if (holds(g, va)) found = static_cast<int>(g);
+        }
+      int expected = matches == 1 ? found : -1;
+      if (expected >= 0) {
+        bool agrees = false;
+        const Triangle& u = s.triangles[static_cast<std::size_t>(expected)];
+        for (int j = 0; j < 3; ++j) {
+          const int ua = u[j], ub = u[(j + 1) % 3];
+          if (!((ua == va && ub == vb) || (ua == vb && ub == va))) continue;
+          int back = -1, back_matches = 0;
+          for (std::size_t g = 0; g < n; ++g)
+            if (g != static_cast<std::size_t>(expected) && holds(g, ub)) {
+              back_matches += holds(g, ua);
+              if (holds(g, ua)) back = static_cast<int>(g);
+            }
+          agrees |= back_matches == 1 && back == static_cast<int>(f);
+        }
+        if (!agrees) expected = -1;
+      }
+      INFO("edge " << k);
+      CHECK(a.edge_neighbors[f][k] == expected);
+    }
+  }
+}
+
 TEST_CASE("topological neighbourhoods are the ring plus the face itself (Eq. 5)", "[neighbors]") {
   const TriangleSoup soup = random_mesh(6, 4);
   const MeshAdjacency a = mesh_adjacency(soup.triangles, soup.positions.size());

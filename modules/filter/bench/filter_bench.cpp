@@ -20,6 +20,8 @@
 
 #include <fstream>
 
+#include <sys/resource.h>
+
 #include <OpenMesh/Tools/Subdivider/Uniform/LoopT.hh>
 
 #include "gmnf/core/geometry.hpp"
@@ -53,6 +55,13 @@ TriangleSoup subdivided(const TriangleSoup& soup, int steps) {
 void reset_peak_rss() { std::ofstream("/proc/self/clear_refs") << "5"; }
 
 /// Peak resident set size in MB (VmHWM).
+// Minor page faults of this process so far (each costs microseconds on a virtual machine).
+long minor_faults() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_minflt;
+}
+
 double peak_rss_mb() {
   std::ifstream status("/proc/self/status");
   std::string key;
@@ -100,12 +109,15 @@ int main(int argc, char** argv) {
   for (std::size_t k = 0; k < files.size(); k += 2) {
     const TriangleSoup noisy = subdivided(read_mesh_file(files[k]).soup, subdivide);
     const TriangleSoup original = subdivided(read_mesh_file(files[k + 1]).soup, subdivide);
+    std::vector<long> faults;
     std::vector<double> total, setup, normals, guidance, filtering, update, order, adjacency, neighborhood, patch;
     double delta = 0.0, peak = 0.0;
     for (int r = 0; r < repeat; ++r) {
       TriangleSoup work = noisy;
       reset_peak_rss();
+      const long faults_before = minor_faults();
       const FilterReport report = guided_filter(work.positions, work.triangles, params);
+      faults.push_back(minor_faults() - faults_before);
       peak = std::max(peak, peak_rss_mb());
       const IterationTiming t = report.sum();
       total.push_back(report.total_seconds);
@@ -135,9 +147,10 @@ int main(int argc, char** argv) {
                 median(guidance) * per_iteration, median(filtering) * per_iteration, median(update) * per_iteration,
                 rate, peak, delta);
     std::fflush(stdout);
-    std::fprintf(stderr, "%s, %d threads: setup %.3f s = order %.3f + adjacency %.3f + neighbourhoods %.3f + patches %.3f\n",
+    std::fprintf(stderr, "%s, %d threads: setup %.3f s = order %.3f + adjacency %.3f + neighbourhoods %.3f + patches %.3f; "
+                 "page faults per call: %ld first, %ld last\n",
                  name.c_str(), threads, median(setup), median(order), median(adjacency), median(neighborhood),
-                 median(patch));
+                 median(patch), faults.front(), faults.back());
   }
   return 0;
 }

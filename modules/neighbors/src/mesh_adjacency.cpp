@@ -1,11 +1,80 @@
 #include "gmnf/neighbors/mesh_adjacency.hpp"
 
 #include <algorithm>
+#include <limits>
 
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/huge_pages.hpp"
 
 namespace gmnf {
+
+namespace {
+
+// The face across edge (t[k], t[k+1]) of face f: among the faces around t[k]
+// other than f (each as often as it lists t[k]), the one that also has
+// t[k+1]; -1 when there is none or more than one.
+int face_across_by_scan(const std::vector<Triangle>& triangles, const CsrLists& vertex_faces, std::size_t f, int k) {
+  const Triangle& t = triangles[f];
+  const int va = t[k], vb = t[(k + 1) % 3];
+  int found = -1, matches = 0;
+  for (const int* g = vertex_faces.begin(static_cast<std::size_t>(va)); g != vertex_faces.end(static_cast<std::size_t>(va)); ++g) {
+    if (*g == static_cast<int>(f)) continue;
+    const Triangle& u = triangles[static_cast<std::size_t>(*g)];
+    if (u[0] == vb || u[1] == vb || u[2] == vb) {
+      found = *g;
+      ++matches;
+    }
+  }
+  return matches == 1 ? found : -1;
+}
+
+// Appends the faces sharing a corner with f, f excluded, ascending.
+void ring_by_sorting(const std::vector<Triangle>& triangles, const CsrLists& vertex_faces, std::size_t f,
+                     std::vector<int>& out) {
+  const std::size_t start = out.size();
+  for (int v : triangles[f]) out.insert(out.end(), vertex_faces.begin(static_cast<std::size_t>(v)), vertex_faces.end(static_cast<std::size_t>(v)));
+  sort_unique_from(out, start);
+  out.erase(std::remove(out.begin() + static_cast<std::ptrdiff_t>(start), out.end(), static_cast<int>(f)), out.end());
+}
+
+// For face f with three distinct corners t: merges the corners' ascending face
+// lists once, appending the ring of f to `out` and setting `across` as
+// face_across_by_scan would: a face in the lists of corners k and k+1 counts
+// once per time corner k's list holds it (twice when it repeats that corner).
+void merge_corner_lists(const CsrLists& vertex_faces, const Triangle& t, int f, std::vector<int>& out,
+                        std::array<int, 3>& across) {
+  const int* at[3];
+  const int* end[3];
+  for (int c = 0; c < 3; ++c) {
+    at[c] = vertex_faces.begin(static_cast<std::size_t>(t[c]));
+    end[c] = vertex_faces.end(static_cast<std::size_t>(t[c]));
+  }
+  int found[3] = {-1, -1, -1}, matches[3] = {0, 0, 0};
+  for (;;) {
+    int g = std::numeric_limits<int>::max();
+    for (int c = 0; c < 3; ++c)
+      if (at[c] != end[c] && *at[c] < g) g = *at[c];
+    if (g == std::numeric_limits<int>::max()) break;
+    int held[3];
+    for (int c = 0; c < 3; ++c) {
+      held[c] = 0;
+      while (at[c] != end[c] && *at[c] == g) {
+        ++held[c];
+        ++at[c];
+      }
+    }
+    if (g == f) continue;
+    out.push_back(g);
+    for (int k = 0; k < 3; ++k)
+      if (held[k] > 0 && held[(k + 1) % 3] > 0) {
+        found[k] = g;
+        matches[k] += held[k];
+      }
+  }
+  for (int k = 0; k < 3; ++k) across[k] = matches[k] == 1 ? found[k] : -1;
+}
+
+}  // namespace
 
 MeshAdjacency mesh_adjacency(const std::vector<Triangle>& triangles, std::size_t vertex_count) {
   MeshAdjacency a;
@@ -43,34 +112,18 @@ MeshAdjacency mesh_adjacency(const std::vector<Triangle>& triangles, std::size_t
     }
   }
 
-  // Face -> faces sharing a vertex (the ring of Eq. 5).
-  a.face_ring = build_csr_parallel(triangles.size(), [&](std::size_t f, std::vector<int>& out) {
-    const std::size_t start = out.size();
-    for (int v : triangles[f]) out.insert(out.end(), a.vertex_faces.begin(v), a.vertex_faces.end(v));
-    sort_unique_from(out, start);
-    out.erase(std::remove(out.begin() + static_cast<std::ptrdiff_t>(start), out.end(), static_cast<int>(f)),
-              out.end());
-  }, /*expected_per_item=*/16);
-
-  // Face -> face across each edge: the one other face around vertex t[k] that also holds t[k+1].
+  // Face -> faces sharing a vertex (the ring of Eq. 5) and face -> face across
+  // each edge, from one merge of the corners' ascending face lists.
   assign_huge(a.edge_neighbors, triangles.size(), {-1, -1, -1});
-#pragma omp parallel for schedule(static)
-  for (long long f = 0; f < face_count; ++f) {
-    const Triangle& t = triangles[static_cast<std::size_t>(f)];
-    for (int k = 0; k < 3; ++k) {
-      const int va = t[k], vb = t[(k + 1) % 3];
-      int found = -1, matches = 0;
-      for (const int* g = a.vertex_faces.begin(va); g != a.vertex_faces.end(va); ++g) {
-        if (*g == f) continue;
-        const Triangle& u = triangles[static_cast<std::size_t>(*g)];
-        if (u[0] == vb || u[1] == vb || u[2] == vb) {
-          found = *g;
-          ++matches;
-        }
-      }
-      a.edge_neighbors[static_cast<std::size_t>(f)][k] = matches == 1 ? found : -1;
+  a.face_ring = build_csr_parallel(triangles.size(), [&](std::size_t f, std::vector<int>& out) {
+    const Triangle& t = triangles[f];
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {
+      ring_by_sorting(triangles, a.vertex_faces, f, out);
+      for (int k = 0; k < 3; ++k) a.edge_neighbors[f][k] = face_across_by_scan(triangles, a.vertex_faces, f, k);
+      return;
     }
-  }
+    merge_corner_lists(a.vertex_faces, t, static_cast<int>(f), out, a.edge_neighbors[f]);
+  }, /*expected_per_item=*/16);
 
   // Number each interior edge once, from its lower face, in order of (face, side):
   // count per face, prefix sums, then fill (the same numbering for any thread count).
