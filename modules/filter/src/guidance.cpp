@@ -25,6 +25,52 @@ void add_saliencies(const int* first, const int* last, const std::vector<double>
   }
 }
 
+/// True when the per-vertex spoke sums give R(P_k) exactly: f_k has three
+/// distinct corners, (1) the spokes of its corners are all the interior edges
+/// of P_k (no edge joins two members away from the corners, as at a fold), and
+/// (2) the spokes in two corners' lists (an edge has two ends, so never three)
+/// are just f_k's own interior edges, which R then subtracts once each.
+bool spokes_cover_patch(const std::vector<Triangle>& triangles, const MeshAdjacency& adjacency,
+                        const CsrLists& vertex_spokes, std::size_t k) {
+  const Triangle& t = triangles[k];
+  if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) return false;
+  auto is_corner = [&](int v) { return v == t[0] || v == t[1] || v == t[2]; };
+  // (1) Every interior edge of P_k has a member on each side; those with a
+  // corner as an end are spokes, so look for one without: an edge of a ring
+  // face away from the corners whose other face is a member (has a corner).
+  for (const int* f = adjacency.face_ring.begin(k); f != adjacency.face_ring.end(k); ++f) {
+    const std::size_t fs = static_cast<std::size_t>(*f);
+    const Triangle& u = triangles[fs];
+    for (int j = 0; j < 3; ++j) {
+      const int across = adjacency.edge_neighbors[fs][j];
+      if (across < 0 || is_corner(u[j]) || is_corner(u[(j + 1) % 3])) continue;
+      const Triangle& w = triangles[static_cast<std::size_t>(across)];
+      if (is_corner(w[0]) || is_corner(w[1]) || is_corner(w[2])) return false;
+    }
+  }
+  // (2) By a merge of the three ascending spoke lists, counting each edge once.
+  std::size_t in_lists = 0, distinct_spokes = 0;
+  const int* at[3];
+  const int* end[3];
+  for (int c = 0; c < 3; ++c) {
+    at[c] = vertex_spokes.begin(static_cast<std::size_t>(t[c]));
+    end[c] = vertex_spokes.end(static_cast<std::size_t>(t[c]));
+    in_lists += static_cast<std::size_t>(end[c] - at[c]);
+  }
+  for (;;) {
+    int smallest = -1;
+    for (int c = 0; c < 3; ++c)
+      if (at[c] != end[c] && (smallest < 0 || *at[c] < smallest)) smallest = *at[c];
+    if (smallest < 0) break;
+    ++distinct_spokes;
+    for (int c = 0; c < 3; ++c)
+      if (at[c] != end[c] && *at[c] == smallest) ++at[c];
+  }
+  std::size_t own_edges = 0;
+  for (int c = 0; c < 3; ++c) own_edges += adjacency.edge_ids[k][c] >= 0;
+  return in_lists - distinct_spokes == own_edges;
+}
+
 }  // namespace
 
 GuidancePatches guidance_patches(const std::vector<Triangle>& triangles, const MeshAdjacency& adjacency) {
@@ -44,10 +90,12 @@ GuidancePatches guidance_patches(const std::vector<Triangle>& triangles, const M
     sort_unique_from(out, start);
   }, /*expected_per_item=*/8);
 
-  // The interior edges of each patch, kept only where they are not its corners' spokes.
+  // The interior edges of each patch, listed only where they are not its corners' spokes.
   assign_huge(p.listed, face_count, std::uint8_t{0});
   std::vector<std::vector<int>> stamps(static_cast<std::size_t>(omp_get_max_threads()));
   p.listed_edges = build_csr_parallel(face_count, [&](std::size_t k, std::vector<int>& out) {
+    if (spokes_cover_patch(triangles, adjacency, p.vertex_spokes, k)) return;
+    p.listed[k] = 1;
     // stamp[f] == k + 1 marks f as a member of P_k (no clearing per patch).
     std::vector<int>& stamp = stamps[static_cast<std::size_t>(omp_get_thread_num())];
     if (stamp.size() != face_count) assign_huge(stamp, face_count, 0);
@@ -55,7 +103,6 @@ GuidancePatches guidance_patches(const std::vector<Triangle>& triangles, const M
     stamp[k] = mark;
     for (const int* f = adjacency.face_ring.begin(k); f != adjacency.face_ring.end(k); ++f)
       stamp[static_cast<std::size_t>(*f)] = mark;
-    const std::size_t start = out.size();
     auto add_edges_of = [&](int a) {
       for (int j = 0; j < 3; ++j) {
         const int b = adjacency.edge_neighbors[static_cast<std::size_t>(a)][j];
@@ -66,40 +113,6 @@ GuidancePatches guidance_patches(const std::vector<Triangle>& triangles, const M
     };
     add_edges_of(static_cast<int>(k));
     for (const int* f = adjacency.face_ring.begin(k); f != adjacency.face_ring.end(k); ++f) add_edges_of(*f);
-    // The per-vertex sums give the patch's sum exactly when (1) the spokes of
-    // the three corners are all of its interior edges and (2) the spokes in
-    // two corners' lists (an edge has two ends, so never three) are just
-    // f_k's own interior edges, which R then subtracts once each. Spokes are
-    // always interior edges of the patch and f_k's own are always in two
-    // lists, so comparing counts proves both.
-    const Triangle& t = triangles[k];
-    std::size_t in_lists = 0, distinct_spokes = 0;
-    {
-      const int* at[3];
-      const int* end[3];
-      for (int c = 0; c < 3; ++c) {
-        at[c] = p.vertex_spokes.begin(static_cast<std::size_t>(t[c]));
-        end[c] = p.vertex_spokes.end(static_cast<std::size_t>(t[c]));
-        in_lists += static_cast<std::size_t>(end[c] - at[c]);
-      }
-      // Merge of three ascending lists, counting each edge once.
-      for (;;) {
-        int smallest = -1;
-        for (int c = 0; c < 3; ++c)
-          if (at[c] != end[c] && (smallest < 0 || *at[c] < smallest)) smallest = *at[c];
-        if (smallest < 0) break;
-        ++distinct_spokes;
-        for (int c = 0; c < 3; ++c)
-          if (at[c] != end[c] && *at[c] == smallest) ++at[c];
-      }
-    }
-    std::size_t own_edges = 0;
-    for (int c = 0; c < 3; ++c) own_edges += adjacency.edge_ids[k][c] >= 0;
-    const bool distinct = t[0] != t[1] && t[1] != t[2] && t[0] != t[2];
-    if (distinct && distinct_spokes == out.size() - start && in_lists - distinct_spokes == own_edges)
-      out.resize(start);
-    else
-      p.listed[k] = 1;
   });
   return p;
 }
