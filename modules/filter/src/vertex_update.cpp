@@ -8,6 +8,19 @@
 #include "gmnf/core/huge_pages.hpp"
 
 namespace gmnf {
+namespace {
+
+// 1 / (3 |F_v|) for the usual valences, so that a sweep multiplies instead of dividing.
+constexpr int kTabulatedValences = 64;
+struct InverseValences {
+  double value[kTabulatedValences];
+  constexpr InverseValences() : value() {
+    for (int k = 1; k < kTabulatedValences; ++k) value[k] = 1.0 / (3.0 * k);
+  }
+};
+constexpr InverseValences kInverseValence;
+
+}  // namespace
 
 void update_vertices(std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
                      const MeshAdjacency& adjacency, const std::vector<Vec3>& normals,
@@ -53,7 +66,9 @@ void update_vertices(std::vector<Vec3>& positions, const std::vector<Triangle>& 
           const Vec3 to_centroid_3 = current[others[0]] + current[others[1]] - two_p;
           move += n * n.dot(to_centroid_3);
         }
-        next[vi] = p + move / (3.0 * static_cast<double>(last - first));
+        const int valence = last - first;
+        const double scale = valence < kTabulatedValences ? kInverseValence.value[valence] : 1.0 / (3.0 * valence);
+        next[vi] = p + scale * move;
       }
       std::swap(current, next);
     }
