@@ -232,8 +232,9 @@ TEST_CASE("min_pairwise_dot equals the double loop over pairs, with every kernel
   std::mt19937_64 engine(21);
   std::normal_distribution<double> gauss;
   for (std::size_t m : {std::size_t{0}, std::size_t{1}, std::size_t{2}, std::size_t{3}, std::size_t{7}, std::size_t{8},
-                        std::size_t{9}, std::size_t{13}, std::size_t{16}, std::size_t{17}, std::size_t{40}}) {
-    for (int trial = 0; trial < 20; ++trial) {
+                        std::size_t{9}, std::size_t{13}, std::size_t{16}, std::size_t{17}, std::size_t{40},
+                        std::size_t{301}}) {  // 301: a patch around a high-valence vertex
+    for (int trial = 0; trial < (m > 100 ? 4 : 20); ++trial) {
       // Unit vectors, some in a narrow cone (as in a smooth patch), some repeated.
       std::vector<double> x(m + kPairwisePadding), y(m + kPairwisePadding), z(m + kPairwisePadding);
       const double spread = trial % 2 ? 1.0 : 0.05;

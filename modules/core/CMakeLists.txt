@@ -12,4 +12,5 @@ gmnf_apply_options(gmnf_huge_page_new)
 
 # The min_pairwise_dot kernels promise the same rounding on every CPU: no
 # fused multiply-add (GCC would fuse the intrinsics' multiplies and adds).
-set_source_files_properties(src/min_pairwise_dot.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+set_source_files_properties(src/min_pairwise_dot.cpp PROPERTIES
+  COMPILE_OPTIONS $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)

@@ -54,14 +54,14 @@ TriangleSoup subdivided(const TriangleSoup& soup, int steps) {
 /// Resets the peak resident set size, so that the next reading covers what follows only.
 void reset_peak_rss() { std::ofstream("/proc/self/clear_refs") << "5"; }
 
-/// Peak resident set size in MB (VmHWM).
-// Minor page faults of this process so far (each costs microseconds on a virtual machine).
+/// Minor page faults of this process so far (each costs microseconds on a virtual machine).
 long minor_faults() {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   return usage.ru_minflt;
 }
 
+/// Peak resident set size in MB (VmHWM).
 double peak_rss_mb() {
   std::ifstream status("/proc/self/status");
   std::string key;
