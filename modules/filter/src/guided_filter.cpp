@@ -83,11 +83,10 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
   resize_huge(filtered, face_count);
   struct KernelPoint {
     Vec3 centroid, range_normal;  // c_j and g_j of Eq. 4 (g_j = 0 without guidance)
+    Vec3 weighted_normal;         // A_j n_j
   };
   std::vector<KernelPoint> kernel_points;
-  std::vector<Vec3> weighted_normals;
   resize_huge(kernel_points, face_count);
-  resize_huge(weighted_normals, face_count);
   report.patch_seconds = seconds_since(phase);
   report.setup_seconds = seconds_since(start);
 
@@ -129,8 +128,8 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
 #pragma omp for schedule(static)
       for (long long j = 0; j < faces; ++j) {
         const std::size_t js = static_cast<std::size_t>(j);
-        kernel_points[js] = {centroids[js], range_normals ? (*range_normals)[js] : Vec3::Zero()};
-        weighted_normals[js] = areas[js] * normals[js];
+        kernel_points[js] = {centroids[js], range_normals ? (*range_normals)[js] : Vec3::Zero(),
+                             areas[js] * normals[js]};
       }
       std::vector<double> weight(largest_neighborhood + kExpPadding);
 #pragma omp for schedule(static)
@@ -146,7 +145,8 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
         }
         exp_in_place(weight.data(), count);
         Vec3 sum = Vec3::Zero();
-        for (std::size_t k = 0; k < count; ++k) sum += weight[k] * weighted_normals[static_cast<std::size_t>(first[k])];
+        for (std::size_t k = 0; k < count; ++k)
+          sum += weight[k] * kernel_points[static_cast<std::size_t>(first[k])].weighted_normal;
         const double length = sum.norm();
         filtered[is] = length > 0.0 ? Vec3(sum / length) : normals[is];
       }
