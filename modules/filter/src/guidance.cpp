@@ -38,15 +38,18 @@ bool spokes_cover_patch(const std::vector<Triangle>& triangles, const MeshAdjace
   // (1) Every interior edge of P_k has a member on each side; those with a
   // corner as an end are spokes, so look for one without: an edge of a ring
   // face away from the corners whose other face is a member (has a corner).
+  // A ring face with two or three corners has no such edge; with one corner,
+  // at slot c, it is the edge opposite, (u[c + 1], u[c + 2]).
   for (const int* f = adjacency.face_ring.begin(k); f != adjacency.face_ring.end(k); ++f) {
     const std::size_t fs = static_cast<std::size_t>(*f);
     const Triangle& u = triangles[fs];
-    for (int j = 0; j < 3; ++j) {
-      const int across = adjacency.edge_neighbors[fs][j];
-      if (across < 0 || is_corner(u[j]) || is_corner(u[(j + 1) % 3])) continue;
-      const Triangle& w = triangles[static_cast<std::size_t>(across)];
-      if (is_corner(w[0]) || is_corner(w[1]) || is_corner(w[2])) return false;
-    }
+    const bool held[3] = {is_corner(u[0]), is_corner(u[1]), is_corner(u[2])};
+    if (held[0] + held[1] + held[2] != 1) continue;
+    const int away = held[0] ? 1 : held[1] ? 2 : 0;  // the slot of the edge opposite the corner
+    const int across = adjacency.edge_neighbors[fs][away];
+    if (across < 0) continue;
+    const Triangle& w = triangles[static_cast<std::size_t>(across)];
+    if (is_corner(w[0]) || is_corner(w[1]) || is_corner(w[2])) return false;
   }
   // (2) By a merge of the three ascending spoke lists, counting each edge once.
   std::size_t in_lists = 0, distinct_spokes = 0;
