@@ -131,24 +131,32 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
         kernel_points[js] = {centroids[js], range_normals ? (*range_normals)[js] : Vec3::Zero(),
                              areas[js] * normals[js]};
       }
-      std::vector<double> weight(largest_neighborhood + kExpPadding);
+      // The exponents of kFacesPerExp consecutive faces, whose neighbour lists
+      // are consecutive in the CSR array, go through one exp_in_place call.
+      constexpr long long kFacesPerExp = 16;
+      std::vector<double> weight(static_cast<std::size_t>(kFacesPerExp) * largest_neighborhood + kExpPadding);
+      const long long blocks = (faces + kFacesPerExp - 1) / kFacesPerExp;
 #pragma omp for schedule(static)
-      for (long long i = 0; i < faces; ++i) {
-        const std::size_t is = static_cast<std::size_t>(i);
-        const KernelPoint& pi = kernel_points[is];
-        const int* first = neighborhoods.begin(is);
-        const std::size_t count = static_cast<std::size_t>(neighborhoods.end(is) - first);
-        for (std::size_t k = 0; k < count; ++k) {
-          const KernelPoint& pj = kernel_points[static_cast<std::size_t>(first[k])];
-          weight[k] = spatial_factor * (pi.centroid - pj.centroid).squaredNorm() +
-                      range_factor * (pi.range_normal - pj.range_normal).squaredNorm();
+      for (long long b = 0; b < blocks; ++b) {
+        const std::size_t block_begin = static_cast<std::size_t>(b * kFacesPerExp);
+        const std::size_t block_end = static_cast<std::size_t>(std::min(faces, (b + 1) * kFacesPerExp));
+        const int* entries = neighborhoods.begin(block_begin);
+        for (std::size_t i = block_begin; i < block_end; ++i) {
+          const KernelPoint& pi = kernel_points[i];
+          for (const int* j = neighborhoods.begin(i); j != neighborhoods.end(i); ++j) {
+            const KernelPoint& pj = kernel_points[static_cast<std::size_t>(*j)];
+            weight[static_cast<std::size_t>(j - entries)] = spatial_factor * (pi.centroid - pj.centroid).squaredNorm() +
+                                                            range_factor * (pi.range_normal - pj.range_normal).squaredNorm();
+          }
         }
-        exp_in_place(weight.data(), count);
-        Vec3 sum = Vec3::Zero();
-        for (std::size_t k = 0; k < count; ++k)
-          sum += weight[k] * kernel_points[static_cast<std::size_t>(first[k])].weighted_normal;
-        const double length = sum.norm();
-        filtered[is] = length > 0.0 ? Vec3(sum / length) : normals[is];
+        exp_in_place(weight.data(), static_cast<std::size_t>(neighborhoods.end(block_end - 1) - entries));
+        for (std::size_t i = block_begin; i < block_end; ++i) {
+          Vec3 sum = Vec3::Zero();
+          for (const int* j = neighborhoods.begin(i); j != neighborhoods.end(i); ++j)
+            sum += weight[static_cast<std::size_t>(j - entries)] * kernel_points[static_cast<std::size_t>(*j)].weighted_normal;
+          const double length = sum.norm();
+          filtered[i] = length > 0.0 ? Vec3(sum / length) : normals[i];
+        }
       }
     }
     timing.filtering = seconds_since(phase);
