@@ -272,6 +272,62 @@ TEST_CASE("observers see the caller's face and vertex numbering", "[filter]") {
   CHECK(last_observed == cube.positions);
 }
 
+TEST_CASE("the joint bilateral filter equals Eq. 4 evaluated directly", "[filter]") {
+  // 242 faces: not a multiple of the 16 faces whose exponents are batched.
+  TriangleSoup s = test::grid(11, 0.1);
+  for (Vec3& p : s.positions) p.z() = 0.05 * std::sin(13.0 * p.x()) * std::cos(7.0 * p.y());
+  test::jitter(s, 0.02, 17);
+  const std::vector<Vec3> n = face_normals(s.positions, s.triangles);
+  const std::vector<double> area = face_areas(s.positions, s.triangles);
+  const std::vector<Vec3> c = face_centroids(s.positions, s.triangles);
+  const std::size_t faces = s.triangles.size();
+  // sigma_s: the mean distance between centroids of faces sharing an edge.
+  double distance_sum = 0.0;
+  int pairs = 0;
+  for (std::size_t f = 0; f < faces; ++f)
+    for (std::size_t g = f + 1; g < faces; ++g) {
+      int shared = 0;
+      for (int u : s.triangles[f])
+        for (int v : s.triangles[g]) shared += u == v;
+      if (shared == 2) {
+        distance_sum += (c[f] - c[g]).norm();
+        ++pairs;
+      }
+    }
+  const double sigma_s = distance_sum / pairs, sigma_r = 0.35;
+  // Eq. 4 with g = n (guidance "self") over the faces sharing a vertex (Eq. 5).
+  std::vector<Vec3> expected(faces);
+  for (std::size_t i = 0; i < faces; ++i) {
+    Vec3 sum = Vec3::Zero();
+    for (std::size_t j = 0; j < faces; ++j) {
+      bool shares = false;
+      for (int u : s.triangles[i])
+        for (int v : s.triangles[j]) shares |= u == v;
+      if (!shares) continue;
+      sum += area[j] * std::exp(-(c[i] - c[j]).squaredNorm() / (2 * sigma_s * sigma_s)) *
+             std::exp(-(n[i] - n[j]).squaredNorm() / (2 * sigma_r * sigma_r)) * n[j];
+    }
+    expected[i] = sum.normalized();
+  }
+  for (int threads : {1, 2}) {
+    GuidedFilterParams params;
+    params.normal_iterations = 1;
+    params.vertex_iterations = 0;
+    params.neighborhood = Neighborhood::Topological;
+    params.guidance = Guidance::Self;
+    params.threads = threads;
+    std::vector<Vec3> filtered;
+    std::vector<Vec3> positions = s.positions;
+    guided_filter(positions, s.triangles, params, {}, [&](const IterationState& state) { filtered = *state.filtered_normals; });
+    REQUIRE(filtered.size() == faces);
+    double worst = 0.0;
+    for (std::size_t i = 0; i < faces; ++i) worst = std::max(worst, (filtered[i] - expected[i]).norm());
+    INFO(threads << " threads");
+    CHECK(worst < 1e-12);
+    CHECK(expected[7] != n[7]);  // the filter did something
+  }
+}
+
 TEST_CASE("vertex update: k steps at once equal k single steps (odd and even k)", "[filter]") {
   TriangleSoup s = test::cube(5);
   test::jitter(s, 0.05, 8);

@@ -113,9 +113,9 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
 
     // Joint bilateral filter (Eq. 4 with the kernels of Eq. 2):
     //   nbar_i = normalize( sum_{j in N_i} A_j K_s(c_i, c_j) K_r(g_i, g_j) n_j ).
-    // The two Gaussians share one exp(); the exponents of a neighbourhood are
-    // collected first and exponentiated together (glibc's vector exp), then
-    // summed. Zero-area faces weigh nothing.
+    // The two Gaussians share one exp(); the exponents of the neighbourhoods
+    // of a few consecutive faces are collected first and exponentiated
+    // together (glibc's vector exp), then summed. Zero-area faces weigh nothing.
     phase = Clock::now();
     // Clamped to a finite value: a sigma whose square underflows would make
     // the factor -inf and the exponent of a zero distance NaN (-inf * 0).
@@ -131,15 +131,18 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
         kernel_points[js] = {centroids[js], range_normals ? (*range_normals)[js] : Vec3::Zero(),
                              areas[js] * normals[js]};
       }
-      // The exponents of kFacesPerExp consecutive faces, whose neighbour lists
-      // are consecutive in the CSR array, go through one exp_in_place call.
-      constexpr long long kFacesPerExp = 16;
-      std::vector<double> weight(static_cast<std::size_t>(kFacesPerExp) * largest_neighborhood + kExpPadding);
-      const long long blocks = (faces + kFacesPerExp - 1) / kFacesPerExp;
+      // The exponents of faces_per_exp consecutive faces, whose neighbour
+      // lists are consecutive in the CSR array, go through one exp_in_place
+      // call: up to 16 faces, fewer when the neighbourhoods are so large that
+      // one face alone fills the vectors.
+      const long long faces_per_exp =
+          std::clamp(static_cast<long long>(1024 / std::max<std::size_t>(largest_neighborhood, 1)), 1LL, 16LL);
+      std::vector<double> weight(static_cast<std::size_t>(faces_per_exp) * largest_neighborhood + kExpPadding);
+      const long long blocks = (faces + faces_per_exp - 1) / faces_per_exp;
 #pragma omp for schedule(static)
       for (long long b = 0; b < blocks; ++b) {
-        const std::size_t block_begin = static_cast<std::size_t>(b * kFacesPerExp);
-        const std::size_t block_end = static_cast<std::size_t>(std::min(faces, (b + 1) * kFacesPerExp));
+        const std::size_t block_begin = static_cast<std::size_t>(b * faces_per_exp);
+        const std::size_t block_end = static_cast<std::size_t>(std::min(faces, (b + 1) * faces_per_exp));
         const int* entries = neighborhoods.begin(block_begin);
         for (std::size_t i = block_begin; i < block_end; ++i) {
           const KernelPoint& pi = kernel_points[i];

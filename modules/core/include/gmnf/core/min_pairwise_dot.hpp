@@ -12,9 +12,10 @@ constexpr std::size_t kPairwisePadding = 8;
 
 /// min over a < b < m of x[a] x[b] + y[a] y[b] + z[a] z[b], each product sum
 /// rounded as written (left to right, no fused multiply-add), so that for
-/// finite inputs every kernel gives the same value (a zero minimum may come
-/// back as -0 or +0); 1 when m < 2. With a NaN among the inputs the kernels
-/// may disagree. The coordinates come in three arrays of
+/// inputs whose dot products are finite (unit vectors, say) every kernel gives
+/// the same value (a zero minimum may come back as -0 or +0); 1 when m < 2.
+/// With a NaN among the products (NaN inputs, or overflow) the kernels may
+/// disagree. The coordinates come in three arrays of
 /// at least m + kPairwisePadding doubles. On x86-64 an AVX-512 or AVX2 kernel
 /// is chosen at run time, otherwise plain C++.
 double min_pairwise_dot(const double* x, const double* y, const double* z, std::size_t m);

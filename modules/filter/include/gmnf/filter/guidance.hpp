@@ -16,8 +16,9 @@ namespace gmnf {
 /// keep an explicit list, are folds (an edge whose two faces are in P_k
 /// without touching f_k's corners), faces with a repeated corner, and faces
 /// whose corners share more interior edges than f_k's own (a repeated-corner
-/// neighbour doubling an edge). Which patch is which is decided by counting,
-/// at setup.
+/// neighbour doubling an edge). Which patch is which is decided at setup:
+/// folds by the edge of each ring face opposite its one corner, the doubled
+/// edges by counting the corners' spokes.
 struct GuidancePatches {
   /// The interior edges at each vertex (indices into MeshAdjacency::interior_edges).
   CsrLists vertex_spokes;
