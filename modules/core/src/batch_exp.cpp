@@ -1,6 +1,9 @@
 #include "gmnf/core/batch_exp.hpp"
 
 #include <cmath>
+#include <initializer_list>
+
+#include "vector_lanes.hpp"
 
 #if defined(__x86_64__) && defined(__GLIBC__)
 #define GMNF_HAVE_LIBMVEC 1
@@ -33,10 +36,16 @@ __attribute__((target("avx512f"))) void exp_avx512(double* x, std::size_t n) {
 
 using ExpKernel = void (*)(double*, std::size_t);
 
+// The kernel of `lanes` doubles, or nullptr when this CPU lacks it.
+ExpKernel kernel_for(int lanes) {
+  if (!detail::cpu_runs_lanes(lanes)) return nullptr;
+  return lanes == 8 ? exp_avx512 : lanes == 4 ? exp_avx2 : lanes == 2 ? exp_sse : nullptr;
+}
+
+// The widest kernel this CPU runs (SSE2 at least).
 ExpKernel choose_kernel() {
-  __builtin_cpu_init();
-  if (__builtin_cpu_supports("avx512f")) return exp_avx512;
-  if (__builtin_cpu_supports("avx2")) return exp_avx2;
+  for (int lanes : {8, 4})
+    if (ExpKernel kernel = kernel_for(lanes)) return kernel;
   return exp_sse;
 }
 
@@ -61,11 +70,7 @@ void exp_in_place(double* x, std::size_t n) {
 namespace detail {
 bool exp_in_place_lanes(double* x, std::size_t n, int lanes) {
 #ifdef GMNF_HAVE_LIBMVEC
-  __builtin_cpu_init();
-  ExpKernel kernel = nullptr;
-  if (lanes == 2) kernel = exp_sse;
-  if (lanes == 4 && __builtin_cpu_supports("avx2")) kernel = exp_avx2;
-  if (lanes == 8 && __builtin_cpu_supports("avx512f")) kernel = exp_avx512;
+  const ExpKernel kernel = kernel_for(lanes);
   if (!kernel) return false;
   run(kernel, x, n);
   return true;

@@ -1,5 +1,9 @@
 #include "gmnf/core/min_pairwise_dot.hpp"
 
+#include <initializer_list>
+
+#include "vector_lanes.hpp"
+
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define GMNF_HAVE_X86_KERNELS 1
 #include <immintrin.h>
@@ -80,12 +84,21 @@ __attribute__((target("avx2"))) double min_dot_avx2(const double* x, const doubl
 
 using Kernel = double (*)(const double*, const double*, const double*, std::size_t);
 
-Kernel choose_kernel() {
+// The kernel of `lanes` doubles, or nullptr when this CPU or build lacks it.
+Kernel kernel_for(int lanes) {
+  if (!detail::cpu_runs_lanes(lanes)) return nullptr;
+  if (lanes == 1) return min_dot_plain;
 #ifdef GMNF_HAVE_X86_KERNELS
-  __builtin_cpu_init();
-  if (__builtin_cpu_supports("avx512f")) return min_dot_avx512;
-  if (__builtin_cpu_supports("avx2")) return min_dot_avx2;
+  if (lanes == 4) return min_dot_avx2;
+  if (lanes == 8) return min_dot_avx512;
 #endif
+  return nullptr;
+}
+
+// The widest kernel this CPU runs.
+Kernel choose_kernel() {
+  for (int lanes : {8, 4})
+    if (Kernel kernel = kernel_for(lanes)) return kernel;
   return min_dot_plain;
 }
 
@@ -99,13 +112,7 @@ double min_pairwise_dot(const double* x, const double* y, const double* z, std::
 namespace detail {
 bool min_pairwise_dot_lanes(const double* x, const double* y, const double* z, std::size_t m, int lanes,
                             double& result) {
-  Kernel kernel = nullptr;
-  if (lanes == 1) kernel = min_dot_plain;
-#ifdef GMNF_HAVE_X86_KERNELS
-  __builtin_cpu_init();
-  if (lanes == 4 && __builtin_cpu_supports("avx2")) kernel = min_dot_avx2;
-  if (lanes == 8 && __builtin_cpu_supports("avx512f")) kernel = min_dot_avx512;
-#endif
+  const Kernel kernel = kernel_for(lanes);
   if (!kernel) return false;
   result = kernel(x, y, z, m);
   return true;
