@@ -1,6 +1,7 @@
 #include "gmnf/filter/guidance.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include <omp.h>
@@ -53,22 +54,13 @@ bool spokes_cover_patch(const std::vector<Triangle>& triangles, const MeshAdjace
   }
   // (2) By a merge of the three ascending spoke lists, counting each edge once.
   std::size_t in_lists = 0, distinct_spokes = 0;
-  const int* at[3];
-  const int* end[3];
+  std::array<const int*, 3> at, end;
   for (int c = 0; c < 3; ++c) {
     at[c] = vertex_spokes.begin(static_cast<std::size_t>(t[c]));
     end[c] = vertex_spokes.end(static_cast<std::size_t>(t[c]));
     in_lists += static_cast<std::size_t>(end[c] - at[c]);
   }
-  for (;;) {
-    int smallest = -1;
-    for (int c = 0; c < 3; ++c)
-      if (at[c] != end[c] && (smallest < 0 || *at[c] < smallest)) smallest = *at[c];
-    if (smallest < 0) break;
-    ++distinct_spokes;
-    for (int c = 0; c < 3; ++c)
-      if (at[c] != end[c] && *at[c] == smallest) ++at[c];
-  }
+  merge_three(at, end, [&](int, const std::array<int, 3>&) { ++distinct_spokes; });
   std::size_t own_edges = 0;
   for (int c = 0; c < 3; ++c) own_edges += adjacency.edge_ids[k][c] >= 0;
   return in_lists - distinct_spokes == own_edges;

@@ -1,7 +1,6 @@
 #include "gmnf/neighbors/mesh_adjacency.hpp"
 
 #include <algorithm>
-#include <limits>
 
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/huge_pages.hpp"
@@ -43,34 +42,21 @@ void ring_by_sorting(const std::vector<Triangle>& triangles, const CsrLists& ver
 // once per time corner k's list holds it (twice when it repeats that corner).
 void merge_corner_lists(const CsrLists& vertex_faces, const Triangle& t, int f, std::vector<int>& out,
                         std::array<int, 3>& across) {
-  const int* at[3];
-  const int* end[3];
+  std::array<const int*, 3> at, end;
   for (int c = 0; c < 3; ++c) {
     at[c] = vertex_faces.begin(static_cast<std::size_t>(t[c]));
     end[c] = vertex_faces.end(static_cast<std::size_t>(t[c]));
   }
   int found[3] = {-1, -1, -1}, matches[3] = {0, 0, 0};
-  for (;;) {
-    int g = std::numeric_limits<int>::max();
-    for (int c = 0; c < 3; ++c)
-      if (at[c] != end[c] && *at[c] < g) g = *at[c];
-    if (g == std::numeric_limits<int>::max()) break;
-    int held[3];
-    for (int c = 0; c < 3; ++c) {
-      held[c] = 0;
-      while (at[c] != end[c] && *at[c] == g) {
-        ++held[c];
-        ++at[c];
-      }
-    }
-    if (g == f) continue;
+  merge_three(at, end, [&](int g, const std::array<int, 3>& held) {
+    if (g == f) return;
     out.push_back(g);
     for (int k = 0; k < 3; ++k)
       if (held[k] > 0 && held[(k + 1) % 3] > 0) {
         found[k] = g;
         matches[k] += held[k];
       }
-  }
+  });
   for (int k = 0; k < 3; ++k) across[k] = matches[k] == 1 ? found[k] : -1;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 /// Compressed sparse rows: variable-length lists of indices in two flat arrays.
 #include <algorithm>
+#include <array>
 #include <cstddef>
 #include <exception>
 #include <limits>
@@ -37,6 +38,23 @@ struct CsrLists {
 inline void sort_unique_from(std::vector<int>& out, std::size_t start) {
   std::sort(out.begin() + static_cast<std::ptrdiff_t>(start), out.end());
   out.erase(std::unique(out.begin() + static_cast<std::ptrdiff_t>(start), out.end()), out.end());
+}
+
+/// Merges three ascending lists of non-negative indices, [at[c], end[c]):
+/// calls visit(value, held) once per distinct value, in ascending order,
+/// with held[c] the number of times list c holds it (repeats counted).
+template <typename Visit>
+void merge_three(std::array<const int*, 3> at, const std::array<const int*, 3>& end, Visit visit) {
+  for (;;) {
+    int smallest = -1;
+    for (int c = 0; c < 3; ++c)
+      if (at[c] != end[c] && (smallest < 0 || *at[c] < smallest)) smallest = *at[c];
+    if (smallest < 0) return;
+    std::array<int, 3> held{};
+    for (int c = 0; c < 3; ++c)
+      for (; at[c] != end[c] && *at[c] == smallest; ++at[c]) ++held[c];
+    visit(smallest, held);
+  }
 }
 
 /// Builds CSR lists for items 0..n-1 in parallel: `fill(i, out)` appends the
