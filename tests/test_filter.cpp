@@ -47,7 +47,18 @@ TriangleSoup roof(int n, double angle) {
 
 /// Compares patch_guidance_normals with a brute-force evaluation of Eq. 7-11
 /// and Algorithm 2 straight from the definitions.
-void check_guidance_by_brute_force(const TriangleSoup& s, std::size_t listed_at_least) {
+/// True when faces f and g of `s` share at least one vertex.
+bool share_a_vertex(const TriangleSoup& s, std::size_t f, std::size_t g) {
+  for (int u : s.triangles[f])
+    for (int w : s.triangles[g])
+      if (u == w) return true;
+  return false;
+}
+
+/// Also checks that at least `listed_at_least` patches keep an explicit edge
+/// list and at least `shortcut_at_least` take the spoke sums.
+void check_guidance_by_brute_force(const TriangleSoup& s, std::size_t listed_at_least,
+                                   std::size_t shortcut_at_least) {
   const MeshAdjacency a = mesh_adjacency(s.triangles, s.positions.size());
   const auto normals = face_normals(s.positions, s.triangles);
   const auto areas = face_areas(s.positions, s.triangles);
@@ -56,16 +67,12 @@ void check_guidance_by_brute_force(const TriangleSoup& s, std::size_t listed_at_
   GuidanceWorkspace workspace;
   const GuidancePatches patches = guidance_patches(s.triangles, a);
   CHECK(static_cast<std::size_t>(std::count(patches.listed.begin(), patches.listed.end(), 1)) >= listed_at_least);
+  CHECK(static_cast<std::size_t>(std::count(patches.listed.begin(), patches.listed.end(), 0)) >= shortcut_at_least);
   patch_guidance_normals(normals, areas, s.triangles, a, patches, guidance, workspace, 0, &chosen);
 
   // Brute force, straight from the definitions: P_k = the faces sharing a vertex with f_k.
   const std::size_t faces = s.triangles.size();
-  auto shares_vertex = [&](std::size_t f, std::size_t g) {
-    for (int u : s.triangles[f])
-      for (int w : s.triangles[g])
-        if (u == w) return true;
-    return false;
-  };
+  auto shares_vertex = [&](std::size_t f, std::size_t g) { return share_a_vertex(s, f, g); };
   auto valid = [&](std::size_t f) { return areas[f] > 0.0 && normals[f].squaredNorm() > 0.0; };
   std::vector<double> h(faces);
   std::vector<Vec3> mean(faces);
@@ -225,7 +232,7 @@ TEST_CASE("guidance equals a brute-force evaluation of Eq. 7-11 and Algorithm 2"
   s.triangles.push_back({v0 + 3, v0 + 4, v0});
   s.triangles.push_back({v0 + 4, v0 + 3, v0 + 1});
 
-  check_guidance_by_brute_force(s, 2);  // the fold and the repeated corner take the listed path
+  check_guidance_by_brute_force(s, 2, 101);  // the fold and the repeated corner take the listed path
 }
 
 TEST_CASE("guidance: a repeated-corner face that doubles an edge of a patch with a fold", "[filter]") {
@@ -236,7 +243,7 @@ TEST_CASE("guidance: a repeated-corner face that doubles an edge of a patch with
   TriangleSoup s;
   s.positions = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0.4, 1, 0.1), Vec3(0.3, -0.6, 0.5), Vec3(0.7, -0.6, -0.4)};
   s.triangles = {{0, 1, 1}, {0, 1, 2}, {3, 4, 0}, {4, 3, 1}};
-  check_guidance_by_brute_force(s, 1);
+  check_guidance_by_brute_force(s, 1, 0);
 }
 
 TEST_CASE("the thread count does not change the result", "[filter]") {
@@ -300,10 +307,7 @@ TEST_CASE("the joint bilateral filter equals Eq. 4 evaluated directly", "[filter
   for (std::size_t i = 0; i < faces; ++i) {
     Vec3 sum = Vec3::Zero();
     for (std::size_t j = 0; j < faces; ++j) {
-      bool shares = false;
-      for (int u : s.triangles[i])
-        for (int v : s.triangles[j]) shares |= u == v;
-      if (!shares) continue;
+      if (!share_a_vertex(s, i, j)) continue;
       sum += area[j] * std::exp(-(c[i] - c[j]).squaredNorm() / (2 * sigma_s * sigma_s)) *
              std::exp(-(n[i] - n[j]).squaredNorm() / (2 * sigma_r * sigma_r)) * n[j];
     }
