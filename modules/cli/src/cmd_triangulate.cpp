@@ -55,12 +55,23 @@ nlohmann::ordered_json report_json(const TriangulateOptions& o, const Triangulat
           {"faces_degenerate", r.faces_degenerate},
           {"faces_duplicate", r.faces_duplicate},
           {"components", r.components},
+          {"faces_folded", r.faces_folded},
+          {"boundary_loops_before", r.boundary_loops_before},
+          {"holes_filled", r.holes_filled},
+          {"hole_faces", r.hole_faces},
           {"components_removed", r.components_removed},
           {"faces_removed", r.faces_removed},
           {"boundary_loops", r.boundary_loops},
           {"euler_characteristic", r.euler_characteristic},
           {"normals", r.normals},
           {"orientation", r.orientation},
+          {"orientation_rules",
+           {{"point_normals", r.components_by_point_normals},
+            {"signed_volume", r.components_by_signed_volume},
+            {"ray_parity", r.components_by_ray_parity},
+            {"centroid", r.components_by_centroid},
+            {"group", r.components_by_group},
+            {"components_reversed", r.components_reversed}}},
           {"mean_spacing", r.mean_spacing},
           {"search_radius", r.search_radius},
           {"timings", timings}};
@@ -88,6 +99,9 @@ void print_text(const nlohmann::ordered_json& j) {
   line("faces refused", "faces_refused");
   line("faces degenerate", "faces_degenerate");
   line("faces duplicate", "faces_duplicate");
+  line("faces folded", "faces_folded");
+  line("boundary loops before", "boundary_loops_before");
+  line("holes filled", "holes_filled");
   line("components removed", "components_removed");
   line("faces removed", "faces_removed");
   line("faces", "faces");
@@ -119,7 +133,8 @@ const RegisterCommand registration(40, "triangulate", [](CLI::App& app) {
                             ->check(CLI::PositiveNumber);
   normal_k->excludes(normal_radius);
   sub->add_option("--orientation", o->orientation,
-                  "normal signs: viewpoint (PCD VIEWPOINT), propagate (MST, Hoppe 1992), auto (viewpoint if stated)")
+                  "normal signs: viewpoint (PCD VIEWPOINT), propagate (MST, Hoppe 1992), auto (a stated viewpoint or an "
+                  "organized cloud's sensor, else MST and outward per component)")
       ->check(CLI::IsMember({"auto", "viewpoint", "propagate"}))
       ->capture_default_str();
   sub->add_option("--search-radius", o->search_radius,
@@ -156,6 +171,12 @@ const RegisterCommand registration(40, "triangulate", [](CLI::App& app) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   sub->add_flag("--keep-duplicates", o->keep_duplicates, "do not remove exact duplicate points");
+  sub->add_option("--fold-angle", p.fold_angle,
+                  "remove faces whose normal is more than this from their neighbours' or points' (deg; 180: none)")
+      ->check(CLI::Range(0.0, 180.0))
+      ->capture_default_str();
+  sub->add_option("--max-hole-edges", p.max_hole_edges, "close boundary loops of at most this many edges (0: none)")
+      ->capture_default_str();
   sub->add_option("--min-component-faces", p.min_component_faces, "remove components with fewer faces (0: keep all)")
       ->capture_default_str();
   sub->add_option("--threads", p.threads, "OpenMP threads (0: OMP_NUM_THREADS or all cores)")

@@ -91,4 +91,35 @@ std::size_t count_non_finite(const std::vector<Vec3>& points) {
   return static_cast<std::size_t>(
       std::count_if(points.begin(), points.end(), [](const Vec3& p) { return !p.allFinite(); }));
 }
+
+bool is_default_viewpoint(const Viewpoint& viewpoint) {
+  const Eigen::Quaterniond& q = viewpoint.orientation;
+  return viewpoint.origin == Vec3::Zero() && q.w() == 1.0 && q.x() == 0.0 && q.y() == 0.0 && q.z() == 0.0;
+}
+
+PointCloud select_points(const PointCloud& cloud, const std::vector<char>& keep) {
+  PointCloud kept;
+  if (const std::optional<Vec3> sensor = sensor_position(cloud)) {
+    kept.has_viewpoint = true;
+    kept.viewpoint = cloud.has_viewpoint ? cloud.viewpoint : Viewpoint{*sensor, Eigen::Quaterniond::Identity()};
+  }
+  kept.default_viewpoint_line = cloud.default_viewpoint_line && !kept.has_viewpoint;
+  kept.fields = cloud.fields;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (!keep[i]) continue;
+    kept.points.push_back(cloud.points[i]);
+    if (cloud.has_normals()) kept.normals.push_back(cloud.normals[i]);
+    if (!cloud.colors.empty()) kept.colors.push_back(cloud.colors[i]);
+    if (!cloud.intensity.empty()) kept.intensity.push_back(cloud.intensity[i]);
+  }
+  kept.width = static_cast<std::uint32_t>(kept.points.size());
+  kept.height = 1;
+  return kept;
+}
+
+std::optional<Vec3> sensor_position(const PointCloud& cloud) {
+  if (cloud.has_viewpoint) return cloud.viewpoint.origin;
+  if (cloud.organized()) return Vec3::Zero();
+  return std::nullopt;
+}
 }  // namespace gmnf

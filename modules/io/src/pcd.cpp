@@ -219,9 +219,12 @@ PointCloud read_pcd(const std::filesystem::path& path) {
   PointCloud cloud;
   cloud.width = blob.width;
   cloud.height = blob.height;
-  cloud.has_viewpoint = header_states_viewpoint(path);
   cloud.viewpoint.origin = origin.head<3>().cast<double>();
   cloud.viewpoint.orientation = orientation.cast<double>();
+  // PCL writes its default pose when nothing is known: that line states nothing.
+  const bool stated = header_states_viewpoint(path);
+  cloud.default_viewpoint_line = stated && is_default_viewpoint(cloud.viewpoint);
+  cloud.has_viewpoint = stated && !cloud.default_viewpoint_line;
   const pcl::PCLPointField* x = nullptr;
   const pcl::PCLPointField* y = nullptr;
   const pcl::PCLPointField* z = nullptr;

@@ -165,9 +165,12 @@ ClosestHit TriangleBVH::closest(const Vec3& query, double max_squared_distance) 
   return best;
 }
 
-RayHit TriangleBVH::first_hit(const Vec3& origin, const Vec3& direction, double t_min, double t_max) const {
-  RayHit hit;
-  if (nodes_.empty()) return hit;
+/// Visits every triangle the ray (origin + t direction, t in (t_min, limit))
+/// meets; `on_hit(t, face)` returns the new limit (the current one to keep all hits).
+template <typename OnHit>
+void TriangleBVH::trace(const Vec3& origin, const Vec3& direction, double t_min, double t_max,
+                        OnHit&& on_hit) const {
+  if (nodes_.empty()) return;
   const Vec3 inverse(1.0 / direction.x(), 1.0 / direction.y(), 1.0 / direction.z());
   auto enters = [&](const Node& node, double limit) {
     double t0 = t_min, t1 = limit;
@@ -213,14 +216,28 @@ RayHit TriangleBVH::first_hit(const Vec3& origin, const Vec3& direction, double 
       const double v = direction.dot(q) * inv_det;
       if (v < 0.0 || u + v > 1.0) continue;
       const double distance = e2.dot(q) * inv_det;
-      if (distance > t_min && distance < limit) {
-        limit = distance;
-        hit.t = distance;
-        hit.face = face_of_[slot];
-      }
+      if (distance > t_min && distance < limit) limit = on_hit(distance, face_of_[slot], limit);
     }
   }
+}
+
+RayHit TriangleBVH::first_hit(const Vec3& origin, const Vec3& direction, double t_min, double t_max) const {
+  RayHit hit;
+  trace(origin, direction, t_min, t_max, [&](double t, int face, double) {
+    hit.t = t;
+    hit.face = face;
+    return t;
+  });
   return hit;
+}
+
+std::size_t TriangleBVH::count_hits(const Vec3& origin, const Vec3& direction, double t_min, double t_max) const {
+  std::size_t hits = 0;
+  trace(origin, direction, t_min, t_max, [&](double, int, double limit) {
+    ++hits;
+    return limit;
+  });
+  return hits;
 }
 
 }  // namespace gmnf

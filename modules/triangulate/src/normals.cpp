@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "gmnf/core/error.hpp"
 #include "gmnf/triangulate/triangulate.hpp"
@@ -33,17 +34,22 @@ namespace detail {
 
 std::string orient_point_normals(const std::vector<Vec3>& points, std::vector<Vec3>& normals,
                                  const NormalParams& params, const PointCloud& cloud, int threads,
-                                 std::size_t* components) {
-  const bool use_viewpoint = params.orientation == NormalOrientation::Viewpoint ||
-                             (params.orientation == NormalOrientation::Auto && cloud.has_viewpoint);
-  if (use_viewpoint) {
-    orient_normals_towards(points, cloud.viewpoint.origin, normals);
+                                 std::size_t* components, std::vector<int>* component_of_point) {
+  const std::optional<Vec3> sensor = sensor_position(cloud);
+  if (params.orientation == NormalOrientation::Viewpoint ||
+      (params.orientation == NormalOrientation::Auto && sensor)) {
+    orient_normals_towards(points, sensor.value_or(cloud.viewpoint.origin), normals);
     if (components) *components = 0;
+    if (component_of_point) component_of_point->assign(points.size(), 0);
     return "viewpoint";
   }
-  const std::size_t parts = orient_normals_by_propagation(points, normals, params.orientation_k, threads);
+  std::vector<int> labels;
+  const bool outward = params.orientation == NormalOrientation::Auto;
+  const std::size_t parts = orient_normals_by_propagation(points, normals, params.orientation_k, threads, &labels);
   if (components) *components = parts;
-  return "propagated";
+  if (outward) orient_point_components_outward(points, normals, labels);
+  if (component_of_point) *component_of_point = std::move(labels);
+  return outward ? "outward" : "propagated";
 }
 
 }  // namespace detail

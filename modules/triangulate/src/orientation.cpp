@@ -13,6 +13,13 @@
 #include "gmnf/triangulate/triangulate.hpp"
 
 namespace gmnf {
+namespace {
+
+/// A centroid vote decides only when the mean of n . (p - c) / |p - c| is at
+/// least this far from 0 (a flat patch gives about 0 and keeps its sign).
+constexpr double kDecisiveCentroidVote = 0.05;
+
+}  // namespace
 
 void orient_normals_towards(const std::vector<Vec3>& points, const Vec3& viewpoint, std::vector<Vec3>& normals) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(points.size());
@@ -22,7 +29,7 @@ void orient_normals_towards(const std::vector<Vec3>& points, const Vec3& viewpoi
 }
 
 std::size_t orient_normals_by_propagation(const std::vector<Vec3>& points, std::vector<Vec3>& normals, int k,
-                                          int threads) {
+                                          int threads, std::vector<int>* component_of_point) {
   if (normals.size() != points.size()) throw Error("orient_normals_by_propagation: one normal per point needed");
   if (k < 1) throw Error("orient_normals_by_propagation: k must be at least 1");
   const std::size_t n = points.size();
@@ -79,6 +86,7 @@ std::size_t orient_normals_by_propagation(const std::vector<Vec3>& points, std::
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
   std::vector<char> done(n, 0);
   std::size_t components = 0;
+  if (component_of_point) component_of_point->assign(n, -1);
   for (int seed : by_height) {
     if (done[seed]) continue;
     ++components;
@@ -90,6 +98,7 @@ std::size_t orient_normals_by_propagation(const std::vector<Vec3>& points, std::
       queue.pop();
       if (done[to]) continue;
       done[to] = 1;
+      if (component_of_point) (*component_of_point)[to] = static_cast<int>(components - 1);
       if (normals[from].dot(normals[to]) < 0.0) normals[to] = -normals[to];
       for (std::size_t e = offsets[to]; e < offsets[to + 1]; ++e) {
         const int next = adjacency[e];
@@ -100,9 +109,41 @@ std::size_t orient_normals_by_propagation(const std::vector<Vec3>& points, std::
   return components;
 }
 
+std::size_t orient_point_components_outward(const std::vector<Vec3>& points, std::vector<Vec3>& normals,
+                                            const std::vector<int>& component_of_point) {
+  int count = 0;
+  for (int c : component_of_point) count = std::max(count, c + 1);
+  std::vector<Vec3> centroid(count, Vec3::Zero());
+  std::vector<std::size_t> size(count, 0);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    centroid[component_of_point[i]] += points[i];
+    ++size[component_of_point[i]];
+  }
+  for (int c = 0; c < count; ++c) centroid[c] /= static_cast<double>(size[c]);
+  // Vote: sum of n_i . (p_i - centroid) / |p_i - centroid|. A near-zero vote
+  // (a flat patch, seen from either side) keeps the propagation's seed sign.
+  std::vector<double> vote(count, 0.0), weight(count, 0.0);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const int c = component_of_point[i];
+    const Vec3 away = points[i] - centroid[c];
+    const double length = away.norm();
+    if (!(length > 0.0)) continue;
+    vote[c] += normals[i].dot(away) / length;
+    weight[c] += 1.0;
+  }
+  std::size_t reversed = 0;
+  std::vector<char> flip(count, 0);
+  for (int c = 0; c < count; ++c)
+    if (vote[c] < -kDecisiveCentroidVote * weight[c]) flip[c] = 1, ++reversed;
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (flip[component_of_point[i]]) normals[i] = -normals[i];
+  return reversed;
+}
+
 OrientationRepairReport repair_triangle_orientation(const std::vector<Vec3>& positions,
                                                     std::vector<Triangle>& triangles,
-                                                    const std::vector<Vec3>* normals) {
+                                                    const std::vector<Vec3>* normals,
+                                                    std::vector<int>* component_of_face) {
   OrientationRepairReport report;
   const std::size_t face_count = triangles.size();
   if (face_count == 0) return report;
@@ -197,6 +238,7 @@ OrientationRepairReport repair_triangle_orientation(const std::vector<Vec3>& pos
       std::swap(triangles[f][1], triangles[f][2]);
       ++report.faces_flipped;
     }
+  if (component_of_face) *component_of_face = std::move(component);
   // A manifold edge still used twice in the same direction closes an
   // odd cycle (a Moebius-like strip): no flip can fix it.
   for (const auto& [i, j] : manifold_pairs) {

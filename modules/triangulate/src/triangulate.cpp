@@ -47,6 +47,7 @@ void validate(const TriangulateParams& p) {
   if (!(p.max_surface_angle > 0.0 && p.max_surface_angle <= 180.0)) fail("max_surface_angle must be in (0, 180]");
   if (!(p.min_angle >= 0.0 && p.min_angle < 60.0)) fail("min_angle must be in [0, 60)");
   if (!(p.max_angle > 60.0 && p.max_angle <= 180.0)) fail("max_angle must be in (60, 180]");
+  if (!(p.fold_angle >= 0.0 && p.fold_angle <= 180.0)) fail("fold_angle must be in [0, 180]");
 }
 
 /// Keeps the entries of `values` whose `keep` flag is set, in order.
@@ -254,7 +255,9 @@ TriangulateResult triangulate(const PointCloud& cloud, const TriangulateParams& 
   progress(0.3, "normals");
 
   // 5. Orientation of the normals.
-  r.orientation = detail::orient_point_normals(points, normals, params.normal_params(), cloud, threads);
+  std::vector<int> point_group;  // component of the propagation graph
+  r.orientation =
+      detail::orient_point_normals(points, normals, params.normal_params(), cloud, threads, nullptr, &point_group);
   clock.lap("orientation");
   progress(0.4, "orientation");
 
@@ -287,11 +290,38 @@ TriangulateResult triangulate(const PointCloud& cloud, const TriangulateParams& 
 
   // 8. Orientation repair: PCL's greedy projection mixes triangle orderings,
   // and OpenMesh refuses a face that runs an edge in the same direction as its neighbour.
-  const OrientationRepairReport repair = repair_triangle_orientation(soup.positions, soup.triangles, &normals);
+  std::vector<int> component_of_face;
+  const OrientationRepairReport repair =
+      repair_triangle_orientation(soup.positions, soup.triangles, &normals, &component_of_face);
   r.faces_flipped = repair.faces_flipped;
   r.orientation_conflicts = repair.conflicts;
   r.nonmanifold_edges = repair.nonmanifold_edges;
+  // Without a sensor position, each component's sign comes from the surface
+  // itself (closed: volume; enclosed: ray parity; open patch: centroid).
+  if (r.orientation == "outward") {
+    const OutwardOrientationReport outward =
+        orient_components_outward(soup.positions, soup.triangles, component_of_face, &point_group);
+    r.components_by_signed_volume = outward.by_signed_volume;
+    r.components_by_ray_parity = outward.by_ray_parity;
+    r.components_by_centroid = outward.by_centroid;
+    r.components_by_group = outward.by_group;
+    r.components_by_point_normals = outward.as_given;
+    r.components_reversed = outward.components_reversed;
+    r.faces_flipped += outward.faces_reversed;
+  } else {
+    r.components_by_point_normals = repair.components;
+  }
   clock.lap("orientation_repair");
+
+  // 8b. Folded faces out (their holes are closed below with the others).
+  if (params.fold_angle < 180.0) {
+    const std::vector<char> folded =
+        find_folded_faces(soup.positions, soup.triangles, normals, component_of_face, params.fold_angle);
+    std::vector<char> keep(folded.size());
+    for (std::size_t f = 0; f < folded.size(); ++f) keep[f] = !folded[f], r.faces_folded += folded[f];
+    if (r.faces_folded > 0) compact(soup.triangles, keep);
+  }
+  clock.lap("fold_removal");
 
   // 9. Into the halfedge mesh, in PCL's order; every face that cannot go in is
   // counted. (Breadth-first insertion order was tried: 215 refusals instead of
@@ -303,6 +333,13 @@ TriangulateResult triangulate(const PointCloud& cloud, const TriangulateParams& 
   r.faces_degenerate = insertion.faces_degenerate;
   r.faces_duplicate = insertion.faces_duplicate;
   clock.lap("mesh_insertion");
+
+  // 9b. Small holes closed.
+  const HoleFillReport holes = fill_holes(mesh, params.max_hole_edges);
+  r.boundary_loops_before = holes.boundary_loops;
+  r.holes_filled = holes.holes_filled;
+  r.hole_faces = holes.faces_added;
+  clock.lap("hole_filling");
 
   // 10. Components (faces sharing a vertex); small ones removed, vertices left
   // without a face (all their faces refused or removed) dropped.

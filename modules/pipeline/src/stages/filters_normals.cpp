@@ -36,19 +36,10 @@ void register_filters_normals(StageRegistry& registry) {
     if (r.points_without_normal > 0) {
       if (ctx.flag("drop_without_normal")) {
         // Non-finite points stay (an organized cloud keeps its grid only if nothing else goes).
-        PointCloud kept;
-        kept.has_viewpoint = cloud.has_viewpoint;
-        kept.viewpoint = cloud.viewpoint;
-        kept.fields = cloud.fields;
-        for (std::size_t i = 0; i < cloud.size(); ++i) {
-          if (cloud.points[i].allFinite() && !cloud.normals[i].allFinite()) continue;
-          kept.points.push_back(cloud.points[i]);
-          kept.normals.push_back(cloud.normals[i]);
-          if (!cloud.colors.empty()) kept.colors.push_back(cloud.colors[i]);
-          if (!cloud.intensity.empty()) kept.intensity.push_back(cloud.intensity[i]);
-        }
-        kept.width = static_cast<std::uint32_t>(kept.points.size());
-        kept.height = 1;
+        std::vector<char> keep(cloud.size());
+        for (std::size_t i = 0; i < cloud.size(); ++i)
+          keep[i] = !cloud.points[i].allFinite() || cloud.normals[i].allFinite();
+        PointCloud kept = select_points(cloud, keep);
         ctx.warning("dropped " + std::to_string(r.points_without_normal) +
                     " points with too few neighbours for a normal");
         cloud = std::move(kept);

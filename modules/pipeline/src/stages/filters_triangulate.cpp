@@ -20,6 +20,9 @@ void register_filters_triangulate(StageRegistry& registry) {
       double_option("max_surface_angle", 45.0, 0.0, 180.0, "ignore neighbours whose normal deviates more (deg)"),
       double_option("min_angle", 10.0, 0.0, 180.0, "smallest triangle angle aimed for (deg)"),
       double_option("max_angle", 120.0, 0.0, 180.0, "largest triangle angle allowed (deg)"),
+      double_option("fold_angle", 90.0, 0.0, 180.0,
+                    "remove faces more than this from their neighbours' or points' normals (deg); 180: none"),
+      int_option("max_hole_edges", 30, 0, 1000000000, "close boundary loops of at most this many edges; 0: none"),
       int_option("min_component_faces", 0, 0, 1000000000, "remove components with fewer faces; 0 keeps all"),
       int_option("threads", 0, 0, 4096, "OpenMP threads; 0: the default")};
   s.inputs = {{"cloud", kCloud}};
@@ -40,6 +43,8 @@ void register_filters_triangulate(StageRegistry& registry) {
     p.max_surface_angle = ctx.number("max_surface_angle");
     p.min_angle = ctx.number("min_angle");
     p.max_angle = ctx.number("max_angle");
+    p.fold_angle = ctx.number("fold_angle");
+    p.max_hole_edges = static_cast<std::size_t>(ctx.integer("max_hole_edges"));
     p.min_component_faces = static_cast<std::size_t>(ctx.integer("min_component_faces"));
     p.threads = static_cast<int>(ctx.integer("threads"));
     TriangulateResult result = triangulate(ctx.input_cloud(), p, ctx.progress());
@@ -50,7 +55,11 @@ void register_filters_triangulate(StageRegistry& registry) {
     ctx.parameter("faces", r.faces);
     ctx.parameter("vertices", r.vertices);
     ctx.parameter("components", r.components);
+    ctx.parameter("boundary_loops_before", r.boundary_loops_before);
     ctx.parameter("boundary_loops", r.boundary_loops);
+    ctx.parameter("faces_folded", r.faces_folded);
+    ctx.parameter("holes_filled", r.holes_filled);
+    ctx.parameter("components_reversed", r.components_reversed);
     ctx.parameter("normals", r.normals);
     ctx.parameter("orientation", r.orientation);
     if (r.faces_refused + r.faces_degenerate + r.faces_duplicate > 0)

@@ -18,19 +18,9 @@ void register_readers_cloud(StageRegistry& registry) {
     ctx.parameter("points", cloud.size());
     ctx.parameter("non_finite_points", non_finite);
     if (non_finite > 0 && ctx.flag("drop_non_finite")) {
-      PointCloud kept;
-      kept.has_viewpoint = cloud.has_viewpoint;
-      kept.viewpoint = cloud.viewpoint;
-      kept.fields = cloud.fields;
-      for (std::size_t i = 0; i < cloud.size(); ++i) {
-        if (!cloud.points[i].allFinite()) continue;
-        kept.points.push_back(cloud.points[i]);
-        if (cloud.has_normals()) kept.normals.push_back(cloud.normals[i]);
-        if (!cloud.colors.empty()) kept.colors.push_back(cloud.colors[i]);
-        if (!cloud.intensity.empty()) kept.intensity.push_back(cloud.intensity[i]);
-      }
-      kept.width = static_cast<std::uint32_t>(kept.points.size());
-      kept.height = 1;
+      std::vector<char> finite(cloud.size());
+      for (std::size_t i = 0; i < cloud.size(); ++i) finite[i] = cloud.points[i].allFinite();
+      PointCloud kept = select_points(cloud, finite);
       ctx.warning("dropped " + std::to_string(non_finite) + " non-finite points");
       cloud = std::move(kept);
     }

@@ -41,6 +41,11 @@ class TriangleBVH {
   /// of each triangle). `direction` need not be unit length.
   RayHit first_hit(const Vec3& origin, const Vec3& direction, double t_min, double t_max) const;
 
+  /// Number of triangles the ray meets with t in (t_min, t_max), both sides
+  /// counted (a ray through a shared edge may count both triangles). The
+  /// parity of the count says inside or outside of a closed surface.
+  std::size_t count_hits(const Vec3& origin, const Vec3& direction, double t_min, double t_max) const;
+
  private:
   struct Node {
     double lo[3], hi[3];
@@ -51,6 +56,8 @@ class TriangleBVH {
   std::vector<double> corners_;  ///< 9 coordinates per triangle slot, in leaf order
   std::vector<int> face_of_;     ///< triangle slot -> index in the input
   struct Builder;
+  template <typename OnHit>
+  void trace(const Vec3& origin, const Vec3& direction, double t_min, double t_max, OnHit&& on_hit) const;
 };
 
 }  // namespace gmnf

@@ -12,8 +12,11 @@ namespace gmnf {
 
 /// How point normals get a consistent sign.
 enum class NormalOrientation {
-  Auto,       ///< Viewpoint when the cloud states one (PointCloud::has_viewpoint), else Propagate
-  Viewpoint,  ///< flip every normal towards the viewpoint origin
+  Auto,       ///< Viewpoint when the sensor position is known (a stated, non-default PCD VIEWPOINT,
+              ///< or an organized cloud: sensor at the origin), else Propagate and then, per
+              ///< component, the outward sign (orient_point_components_outward(); after
+              ///< triangulation orient_components_outward() decides per mesh component)
+  Viewpoint,  ///< flip every normal towards the viewpoint origin (the origin when none is stated)
   Propagate,  ///< minimum spanning tree over the k-NN graph, weights 1 - |n_i . n_j| (Hoppe et al. 1992)
 };
 
@@ -33,7 +36,7 @@ struct NormalsReport {
   std::size_t points_without_normal = 0;  ///< finite, but too few neighbours for a normal (NaN normal)
   std::size_t points_with_normal = 0;     ///< finite unit normals, consistently oriented
   std::size_t orientation_components = 0; ///< parts of the propagation graph, each seeded on its own (0 with viewpoint)
-  std::string orientation;                ///< "viewpoint" or "propagated"
+  std::string orientation;                ///< "viewpoint", "propagated" or "outward" (auto, no viewpoint)
   double estimation_seconds = 0.0;
   double orientation_seconds = 0.0;
   double total_seconds = 0.0;

@@ -10,7 +10,9 @@
 #include "gmnf/core/mesh.hpp"
 #include "gmnf/core/point_cloud.hpp"
 #include "gmnf/core/progress.hpp"
+#include "gmnf/triangulate/mesh_repair.hpp"
 #include "gmnf/triangulate/normals.hpp"
+#include "gmnf/triangulate/outward_orientation.hpp"
 
 namespace gmnf {
 
@@ -39,6 +41,15 @@ struct TriangulateParams {
   bool consistent_vertex_ordering = true;  ///< ask PCL to order triangle vertices consistently
 
   // --- mesh repair
+  /// Remove faces folded over their surroundings: normal more than fold_angle
+  /// (degrees) from their edge neighbours' or from their points' normals
+  /// (find_folded_faces()); 180 keeps every face.
+  double fold_angle = 90.0;
+  /// Close boundary loops of at most this many edges (fill_holes()): the holes
+  /// greedy projection and the fold removal leave; 0 fills none. The default
+  /// closes the small holes of a uniformly sampled surface and leaves the
+  /// outer boundary of a partial scan (hundreds of edges) open.
+  std::size_t max_hole_edges = 30;
   std::size_t min_component_faces = 0;  ///< remove components with fewer faces; 0 keeps all
 
   int threads = 0;                 ///< OpenMP threads; 0: omp_get_max_threads() (OMP_NUM_THREADS)
@@ -70,13 +81,26 @@ struct TriangulateReport {
   std::size_t faces_refused = 0;        ///< would make an edge or vertex non-manifold
   std::size_t faces_degenerate = 0;     ///< a vertex repeated within the triangle
   std::size_t faces_duplicate = 0;      ///< same three vertices as an earlier triangle
+  std::size_t faces_folded = 0;         ///< folded faces found and removed (fold_angle)
+  std::size_t boundary_loops_before = 0;  ///< boundary loops of the mesh before the holes were filled
+  std::size_t holes_filled = 0;         ///< loops of at most max_hole_edges edges closed
+  std::size_t hole_faces = 0;           ///< faces added to close them
   std::size_t components_removed = 0;   ///< components with fewer than min_component_faces faces
   std::size_t faces_removed = 0;        ///< faces of the removed components
   std::size_t components = 0;           ///< connected components of the output mesh
   std::size_t boundary_loops = 0;       ///< closed boundary loops of the output mesh
   long euler_characteristic = 0;        ///< V - E + F of the output mesh
   std::string normals;                  ///< "estimated" or "cloud"
-  std::string orientation;              ///< "viewpoint" or "propagated"
+  std::string orientation;              ///< "viewpoint", "propagated" or "outward" (auto without a viewpoint)
+  // Which rule gave each component of greedy projection's output its sign
+  // (components over edges shared by two faces, before insertion):
+  std::size_t components_by_point_normals = 0;  ///< agree with the point normals (viewpoint, propagated, or
+                                                ///< outward: small, with no larger one in their group)
+  std::size_t components_by_signed_volume = 0;  ///< outward, closed: positive enclosed volume
+  std::size_t components_by_ray_parity = 0;     ///< outward, open inside a closed surface: ray crossing parity
+  std::size_t components_by_centroid = 0;       ///< outward, open patch: away from its centroid
+  std::size_t components_by_group = 0;          ///< outward, small: as the larger components of their group
+  std::size_t components_reversed = 0;          ///< outward: components turned over as a whole
   double mean_spacing = 0.0;            ///< mean nearest-neighbour spacing of the points used
   double search_radius = 0.0;           ///< the search radius used (resolved when auto)
   std::vector<StepTiming> timings;      ///< per step, in order
@@ -105,9 +129,19 @@ void orient_normals_towards(const std::vector<Vec3>& points, const Vec3& viewpoi
 /// Consistent normal signs by propagation along a minimum spanning tree of
 /// the k-NN graph with weights 1 - |n_i . n_j| (Hoppe et al. 1992, Sec. 3.3).
 /// Each connected part of the graph is seeded at its highest point (largest z),
-/// whose normal is made to point to +z. Returns the number of graph components.
+/// whose normal is made to point to +z. Returns the number of graph components;
+/// `component_of_point`, when given, gets each point's component (0-based).
 std::size_t orient_normals_by_propagation(const std::vector<Vec3>& points, std::vector<Vec3>& normals, int k = 10,
-                                          int threads = 0);
+                                          int threads = 0, std::vector<int>* component_of_point = nullptr);
+
+/// Reverses the normals of each component (labels as orient_normals_by_propagation
+/// gives them) whose normals point towards its centroid rather than away from
+/// it: the mean of n_i . (p_i - c) / |p_i - c| below -0.05. A flat patch (mean
+/// near 0) keeps its sign. Right for closed and convex-ish objects and for a
+/// cap seen from outside; the mesh-level rule of orient_components_outward()
+/// decides again after triangulation. Returns the components reversed.
+std::size_t orient_point_components_outward(const std::vector<Vec3>& points, std::vector<Vec3>& normals,
+                                            const std::vector<int>& component_of_point);
 
 /// What repair_triangle_orientation() did.
 struct OrientationRepairReport {
@@ -122,9 +156,11 @@ struct OrientationRepairReport {
 /// a neighbour using the shared edge in the same direction. When `normals`
 /// (one per point) is given, each component is then reversed as a whole if its
 /// area-weighted face normals disagree with the point normals.
+/// `component_of_face`, when given, gets each face's component (0-based).
 OrientationRepairReport repair_triangle_orientation(const std::vector<Vec3>& positions,
                                                     std::vector<Triangle>& triangles,
-                                                    const std::vector<Vec3>* normals = nullptr);
+                                                    const std::vector<Vec3>* normals = nullptr,
+                                                    std::vector<int>* component_of_face = nullptr);
 
 /// Closed loops of boundary halfedges in `mesh`.
 std::size_t count_boundary_loops(const Mesh& mesh);

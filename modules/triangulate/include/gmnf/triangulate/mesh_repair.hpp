@@ -1,0 +1,45 @@
+#pragma once
+/// Repairs of a triangulated scan: folded faces out, small holes closed.
+#include <cstddef>
+#include <vector>
+
+#include "gmnf/core/mesh.hpp"
+
+namespace gmnf {
+
+/// Faces of `triangles` that fold over their surroundings. A face is folded
+/// when its normal makes more than `fold_angle_deg` with
+///  - the area-weighted mean normal of its edge neighbours (faces sharing an
+///    edge with it), i.e. it lies turned over against the faces around it, or
+///  - the mean of its three corners' point normals, each read with the sign
+///    that agrees with the face's component (`component_of_face`, one sign
+///    per component: the one that most of its area agrees with), i.e. it
+///    faces away from the surface the points were sampled on.
+/// Greedy projection leaves such faces where its projection onto a tangent
+/// plane folds, at sharp edges and thin parts; a fold pair (two faces over
+/// one edge, normals nearly opposite) is told apart by both tests, since only
+/// the turned-over face disagrees with its other neighbours and with the points.
+/// `point_normals` may be empty (then only the neighbour test applies).
+std::vector<char> find_folded_faces(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                                    const std::vector<Vec3>& point_normals,
+                                    const std::vector<int>& component_of_face, double fold_angle_deg = 90.0);
+
+/// What fill_holes() did.
+struct HoleFillReport {
+  std::size_t boundary_loops = 0;  ///< loops before filling
+  std::size_t holes_filled = 0;
+  std::size_t faces_added = 0;
+  std::size_t holes_too_large = 0;  ///< more than max_hole_edges edges
+  std::size_t holes_refused = 0;    ///< not simple (a vertex twice), or a face could not go in
+};
+
+/// Closes every boundary loop of at most `max_hole_edges` edges (0: none)
+/// with triangles: ear clipping of the loop projected onto its best-fit plane
+/// (the Newell normal of the loop), ears with the smallest angle first, faces
+/// ordered like their neighbours. A loop that visits a vertex twice, or whose
+/// faces would make the mesh non-manifold, is left open (holes_refused).
+/// The outer boundary of an open scan is a loop too: max_hole_edges bounds
+/// what counts as a hole, so keep it well below the scan's outer boundary.
+HoleFillReport fill_holes(Mesh& mesh, std::size_t max_hole_edges);
+
+}  // namespace gmnf
