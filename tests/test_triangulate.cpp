@@ -63,7 +63,10 @@ bool consistently_oriented(const std::vector<Triangle>& triangles) {
 
 /// Every triangle of greedy projection is in the mesh or counted.
 void check_accounting(const TriangulateReport& r) {
-  CHECK(r.faces + r.faces_refused + r.faces_degenerate + r.faces_duplicate + r.faces_removed == r.triangles);
+  CHECK(r.faces + r.faces_refused + r.faces_degenerate + r.faces_duplicate + r.faces_removed + r.faces_folded ==
+        r.triangles + r.hole_faces);
+  CHECK(r.boundary_loops_before == r.boundary_loops + r.holes_filled);
+  CHECK(r.boundary_loops_before == r.holes_filled + r.holes_too_large + r.holes_refused);
   CHECK(r.points_after_voxel - r.points_duplicate - r.points_without_normal == r.points_used);
 }
 
@@ -89,7 +92,7 @@ TEST_CASE("a sampled plane becomes one consistently oriented manifold sheet", "[
   CHECK(r.points_finite == 900);
   CHECK(r.points_used == 900);
   CHECK(r.normals == "estimated");
-  CHECK(r.orientation == "propagated");  // no viewpoint in the cloud
+  CHECK(r.orientation == "outward");  // no viewpoint in the cloud
   CHECK(r.faces_refused == 0);
   CHECK(r.orientation_conflicts == 0);
   CHECK(r.components == 1);
@@ -126,13 +129,15 @@ TEST_CASE("a densely sampled sphere becomes a closed, outward oriented surface",
   const TriangulateResult result = triangulate(cloud);
   const TriangulateReport& r = result.report;
   check_accounting(r);
-  CHECK(r.orientation == "propagated");
+  CHECK(r.orientation == "outward");
   CHECK(r.faces_refused == 0);
   CHECK(r.orientation_conflicts == 0);
   CHECK(r.components == 1);
   // Genus 0: V - E + F = 2 minus one per hole; closed when no boundary loop is left.
   CHECK(r.euler_characteristic == 2 - static_cast<long>(r.boundary_loops));
-  INFO("boundary loops " << r.boundary_loops << ", faces " << r.faces);
+  INFO("boundary loops " << r.boundary_loops << " (" << r.boundary_loops_before << " before, " << r.holes_too_large
+                          << " too large, " << r.holes_refused << " refused), faces " << r.faces << ", folded "
+                          << r.faces_folded);
   CHECK(r.boundary_loops <= 5);
   const TriangleSoup soup = to_soup(result.mesh);
   CHECK(consistently_oriented(soup.triangles));
@@ -289,7 +294,7 @@ TEST_CASE("gmnf triangulate writes a mesh and a JSON report", "[triangulate][cli
     CHECK(j.contains(key));
   CHECK(j["points_in"] == 400);
   CHECK(j["faces_refused"] == 0);
-  CHECK(j["orientation"] == "propagated");
+  CHECK(j["orientation"] == "outward");
   CHECK(j["timings"].contains("greedy_projection"));
   const MeshReadResult read = read_mesh(dir / "plane.ply");
   CHECK(read.mesh.n_faces() == j["faces"].get<std::size_t>());
@@ -382,7 +387,7 @@ TEST_CASE("estimate_normals: without a viewpoint the signs agree by propagation"
   NormalParams p;
   p.normal_k = 12;
   const NormalsReport r = estimate_normals(cloud, p);
-  CHECK(r.orientation == "propagated");
+  CHECK(r.orientation == "outward");
   CHECK(r.orientation_components == 1);
   // Propagation seeds at the highest point towards +z; axis.z() > 0, so all point along +axis.
   for (const Vec3& n : cloud.normals) REQUIRE(n.dot(axis) > 0.999);
@@ -481,7 +486,7 @@ TEST_CASE("estimate_normals then triangulate gives the mesh triangulate makes al
   PointCloud cloud = sampled_sphere(2000, 1.0);
   const TriangulateResult alone = triangulate(cloud);
   REQUIRE(alone.report.normals == "estimated");
-  CHECK(estimate_normals(cloud).orientation == "propagated");
+  CHECK(estimate_normals(cloud).orientation == "outward");
   const TriangulateResult after = triangulate(cloud);
   REQUIRE(after.report.normals == "cloud");
   const TriangleSoup a = to_soup(alone.mesh);

@@ -37,6 +37,8 @@ struct CompareOptions {
   std::vector<std::string> methods;     ///< empty: all
   std::vector<std::string> settings;    ///< METHOD:NAME=VALUE
   std::vector<std::string> sweep_axes;  ///< METHOD:NAME=V1,V2,...
+  std::vector<std::string> sweep_methods;  ///< methods whose sweep runs (empty: all)
+  std::string correspondence = "auto";
   bool sweep = false;
   std::string markdown, csv;
   int threads = 0;
@@ -47,13 +49,14 @@ struct Model {
   std::string name;
   std::string noisy_path, truth_path;
   TriangleSoup noisy, truth;
+  Correspondence correspondence = Correspondence::Index;  ///< how results meet the truth (resolved)
 };
 
 /// One method on one model with one parameter set, measured.
 struct Result {
   std::string model, method;
   std::string parameters;  ///< the values that differ from the defaults, "name=value ..."
-  double delta = 0.0;      ///< mean face-normal angle, degrees
+  double delta = NAN;      ///< mean face-normal angle, degrees; NaN when no face could be compared
   double d_mean = NAN, d_max = NAN, d_mean_rel = NAN, d_max_rel = NAN;
   std::size_t flipped = 0;
   double seconds = 0.0;
@@ -124,7 +127,9 @@ std::vector<MethodPlan> plan(const CompareOptions& o) {
       if (method == name) p.fixed.push_back(parse_parameter_assignment(assignment));
     }
     p.fixed.emplace_back("threads", std::to_string(o.threads));
-    if (o.sweep) {
+    const bool swept = o.sweep_methods.empty() ||
+                       std::find(o.sweep_methods.begin(), o.sweep_methods.end(), name) != o.sweep_methods.end();
+    if (o.sweep && swept) {
       ParameterSweep axes = p.method->sweep;
       for (const std::string& s : o.sweep_axes) {
         const auto [method, assignment] = split_method(s, "--sweep-values");
@@ -163,7 +168,7 @@ std::string describe(const ParameterValues& values) {
 void measure(const TriangleSoup& result, const Model& model, Result& r) {
 #if GMNF_COMPARE_HAS_METRICS
   EvaluationParams params;
-  params.correspondence = Correspondence::Index;
+  params.correspondence = model.correspondence;
   const EvaluationReport e = evaluate(result, model.truth, params);
   r.delta = e.mean_angle_deg;
   r.d_mean = e.d_mean;
@@ -230,7 +235,7 @@ std::string markdown_table(const std::string& title, const std::vector<Result>& 
     out << "| " << model << " |";
     double best = INFINITY;
     for (const Result& r : results)
-      if (r.model == model) best = std::min(best, r.delta);
+      if (r.model == model && !std::isnan(r.delta)) best = std::min(best, r.delta);
     for (const std::string& m : methods) {
       auto it = std::find_if(results.begin(), results.end(),
                              [&](const Result& r) { return r.model == model && r.method == m; });
@@ -288,8 +293,13 @@ void run_compare(const CompareOptions& o) {
     register_input(noisy);
     m.truth = read_mesh_file(truth).soup;
     register_input(truth);
-    if (m.noisy.triangles != m.truth.triangles || m.noisy.positions.size() != m.truth.positions.size())
-      throw Error("the noisy mesh and its truth " + truth + " do not have the same vertices and faces", noisy);
+    const bool same_faces =
+        m.noisy.triangles == m.truth.triangles && m.noisy.positions.size() == m.truth.positions.size();
+    if (o.correspondence == "index" && !same_faces)
+      throw Error("the noisy mesh and its truth " + truth +
+                      " do not have the same vertices and faces (--correspondence closest compares such pairs)",
+                  noisy);
+    m.correspondence = o.correspondence == "closest" || !same_faces ? Correspondence::Closest : Correspondence::Index;
     models.push_back(std::move(m));
   }
   for (const std::string& path : {o.markdown, o.csv})
@@ -315,7 +325,7 @@ void run_compare(const CompareOptions& o) {
         if (!o.quiet)
           std::fprintf(stderr, "%s %s %s: delta %.3f deg, %.2f s\n", model.name.c_str(), p.method->name.c_str(),
                        candidate.parameters.c_str(), candidate.delta, candidate.seconds);
-        if (candidate.delta < winner.delta) {
+        if (candidate.delta < winner.delta || (std::isnan(winner.delta) && !std::isnan(candidate.delta))) {
           const int runs = winner.runs;
           winner = candidate;
           winner.runs = runs;
@@ -343,7 +353,7 @@ const RegisterCommand registration(60, "compare", [](CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "compare", "Run every denoising method over noisy/truth pairs; Markdown and CSV tables of delta, D_mean, D_max");
   sub->add_option("--data", o->data_dirs, "folder whose subfolders hold Noisy.obj and Original.obj (repeatable)");
-  sub->add_option("--pair", o->pairs, "NOISY TRUTH: one pair of meshes with the same faces (repeatable)")
+  sub->add_option("--pair", o->pairs, "NOISY TRUTH: one pair of meshes (repeatable)")
       ->expected(2)
       ->type_name("NOISY TRUTH");
   sub->add_option("--methods", o->methods, "methods to run, comma-separated (default: all)")
@@ -351,6 +361,15 @@ const RegisterCommand registration(60, "compare", [](CLI::App& app) {
       ->check(CLI::IsMember(denoise_method_names()));
   sub->add_option("--set", o->settings, "METHOD:NAME=VALUE, a parameter for every run of METHOD (repeatable)");
   sub->add_flag("--sweep", o->sweep, "also run each method's parameter sweep and keep the best result per model");
+  sub->add_option("--sweep-methods", o->sweep_methods,
+                  "methods whose sweep runs, comma-separated (default: all; implies --sweep)")
+      ->delimiter(',')
+      ->check(CLI::IsMember(denoise_method_names()));
+  sub->add_option("--correspondence", o->correspondence,
+                  "auto: face i against face i when the pair has the same faces, else the closest truth face; "
+                  "index; closest (pairs with different triangulations, e.g. scans)")
+      ->check(CLI::IsMember({"auto", "index", "closest"}))
+      ->capture_default_str();
   sub->add_option("--sweep-values", o->sweep_axes,
                   "METHOD:NAME=V1,V2,...: replace or add a sweep axis (repeatable; implies --sweep)");
   sub->add_option("--markdown", o->markdown, "write the Markdown tables here");
@@ -370,7 +389,7 @@ const RegisterCommand registration(60, "compare", [](CLI::App& app) {
   }
   sub->footer(sweeps);
   sub->callback([o] {
-    if (!o->sweep_axes.empty()) o->sweep = true;
+    if (!o->sweep_axes.empty() || !o->sweep_methods.empty()) o->sweep = true;
     run_compare(*o);
   });
 });

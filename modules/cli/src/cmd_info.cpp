@@ -54,6 +54,10 @@ nlohmann::json cloud_info(const std::string& file) {
           {"height", cloud.height},
           {"has_normals", cloud.has_normals()},
           {"has_viewpoint", cloud.has_viewpoint},
+          {"viewpoint", cloud.has_viewpoint            ? "stated"
+                        : cloud.default_viewpoint_line ? "default (not used)"
+                        : cloud.organized()            ? "sensor at the origin (organized)"
+                                                       : "none"},
           {"bbox_min", vec_json(box.min)},
           {"bbox_max", vec_json(box.max)},
           {"bbox_diagonal", box.diagonal()},
@@ -98,7 +102,7 @@ void print_text(const nlohmann::json& j) {
                       : std::string("no"))
               << "\n"
               << "  normals            " << (j["has_normals"].get<bool>() ? "yes" : "no") << "\n"
-              << "  viewpoint          " << (j["has_viewpoint"].get<bool>() ? "yes" : "no") << "\n"
+              << "  viewpoint          " << j["viewpoint"].get<std::string>() << "\n"
               << "  bbox min           " << vec(j["bbox_min"]) << "\n"
               << "  bbox max           " << vec(j["bbox_max"]) << "\n"
               << "  bbox diagonal      " << num(j["bbox_diagonal"]) << "\n"

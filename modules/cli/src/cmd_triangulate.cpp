@@ -59,6 +59,8 @@ nlohmann::ordered_json report_json(const TriangulateOptions& o, const Triangulat
           {"boundary_loops_before", r.boundary_loops_before},
           {"holes_filled", r.holes_filled},
           {"hole_faces", r.hole_faces},
+          {"holes_too_large", r.holes_too_large},
+          {"holes_refused", r.holes_refused},
           {"components_removed", r.components_removed},
           {"faces_removed", r.faces_removed},
           {"boundary_loops", r.boundary_loops},

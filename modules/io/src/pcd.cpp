@@ -134,8 +134,13 @@ void check_pcd_header(const std::string& bytes, const std::string& name) {
     LineCursor after(bytes, cursor.offset());
     std::string_view next;
     while (after.next(next)) {
-      if (next.empty()) continue;
-      bool header_like = next[0] == '#' || next[0] == ' ' || next[0] == '\t' || next[0] == '\r';
+      // PCL trims blanks first: data bytes that are blanks then a keyword or
+      // '#' read as a header line; blanks then anything else are data (binary
+      // floats often start with a byte such as 0x0d).
+      const std::size_t text = next.find_first_not_of(" \t\r");
+      if (text == std::string_view::npos) continue;
+      next.remove_prefix(text);
+      bool header_like = next[0] == '#';
       for (const char* keyword : {"VERSION", "FIELDS", "COLUMNS", "SIZE", "TYPE", "COUNT", "WIDTH", "HEIGHT",
                                   "VIEWPOINT", "POINTS", "DATA"})
         if (next.substr(0, std::strlen(keyword)) == keyword) header_like = true;

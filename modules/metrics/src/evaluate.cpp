@@ -99,13 +99,13 @@ EvaluationReport evaluate(const TriangleSoup& result, const TriangleSoup& truth,
   for (std::ptrdiff_t v = 0; v < vertex_count; ++v)
     report.vertex_distance[v] = std::sqrt(bvh.closest(result.positions[v]).squared_distance);
   // Summed in vertex order: the same numbers for any thread count.
-  double sum = 0.0;
+  double sum = 0.0, largest = 0.0;
   for (double d : report.vertex_distance) {
     sum += d;
-    report.d_max = std::max(report.d_max, d);
+    largest = std::max(largest, d);
   }
-  if (vertex_count > 0) report.d_mean = sum / static_cast<double>(vertex_count);
-  if (report.truth_diagonal > 0.0) {
+  if (vertex_count > 0) report.d_mean = sum / static_cast<double>(vertex_count), report.d_max = largest;
+  if (report.truth_diagonal > 0.0 && vertex_count > 0) {
     report.d_mean_rel = report.d_mean / report.truth_diagonal;
     report.d_max_rel = report.d_max / report.truth_diagonal;
   }
@@ -157,17 +157,16 @@ EvaluationReport evaluate(const TriangleSoup& result, const TriangleSoup& truth,
 }
 
 std::vector<std::pair<std::string, SummaryValue>> summary_fields(const EvaluationReport& r) {
-  // Undefined metrics are null (see the header), not the 0 the report struct holds.
-  auto defined = [](bool is_defined, double value) { return is_defined ? SummaryValue(value) : SummaryValue(nullptr); };
-  const bool has_diagonal = r.truth_diagonal > 0.0;
+  // Undefined metrics (NaN in the report) are null.
+  auto defined = [](double value) { return std::isnan(value) ? SummaryValue(nullptr) : SummaryValue(value); };
   return {{"faces", r.faces},
           {"vertices", r.vertices},
           {"correspondence", std::string(correspondence_name(r.correspondence))},
-          {"mean_angle_deg", defined(r.compared_faces > 0, r.mean_angle_deg)},
-          {"d_mean", defined(r.vertices > 0, r.d_mean)},
-          {"d_max", defined(r.vertices > 0, r.d_max)},
-          {"d_mean_rel", defined(r.vertices > 0 && has_diagonal, r.d_mean_rel)},
-          {"d_max_rel", defined(r.vertices > 0 && has_diagonal, r.d_max_rel)},
+          {"mean_angle_deg", defined(r.mean_angle_deg)},
+          {"d_mean", defined(r.d_mean)},
+          {"d_max", defined(r.d_max)},
+          {"d_mean_rel", defined(r.d_mean_rel)},
+          {"d_max_rel", defined(r.d_max_rel)},
           {"flipped_faces", r.flipped_faces},
           {"degenerate_faces", r.degenerate_faces}};
 }

@@ -63,6 +63,18 @@ std::vector<char> find_folded_faces(const std::vector<Vec3>& positions, const st
   std::vector<char> folded(face_count, 0);
   for (std::size_t f = 0; f < face_count; ++f)
     folded[f] = beyond(area_normal[f], around[f]) || beyond(area_normal[f], corner_mean[f]);
+  // The partner of a fold goes too: the face a folded face lies turned over
+  // against. Without it, the hole left would be the folded face's own outline
+  // around its partner, which no face can close without folding again.
+  std::vector<char> partner(face_count, 0);
+  detail::for_each_edge(uses, [&](std::size_t first, std::size_t last) {
+    for (std::size_t i = first; i < last; ++i)
+      for (std::size_t j = first; j < last; ++j) {
+        const int f = uses[i].second, g = uses[j].second;
+        if (f != g && folded[f] && beyond(area_normal[f], area_normal[g])) partner[g] = 1;
+      }
+  });
+  for (std::size_t f = 0; f < face_count; ++f) folded[f] |= partner[f];
   return folded;
 }
 

@@ -57,7 +57,7 @@ OutwardOrientationReport orient_components_outward(const std::vector<Vec3>& posi
 
   // Rule 1 and the centroid rule's sums, both relative to the component's
   // area-weighted centroid (which keeps the volume sum well conditioned).
-  std::vector<double> volume(count, 0.0), away(count, 0.0), area(count, 0.0);
+  std::vector<double> volume(count, 0.0), away(count, 0.0), spread(count, 0.0), area(count, 0.0);
   for (std::size_t c = 0; c < count; ++c) {
     Vec3 centre = Vec3::Zero();
     for (int f : faces_of[c]) {
@@ -71,8 +71,10 @@ OutwardOrientationReport orient_components_outward(const std::vector<Vec3>& posi
       const Triangle& t = triangles[f];
       const Vec3 a = positions[t[0]] - centre, b = positions[t[1]] - centre, d = positions[t[2]] - centre;
       volume[c] += a.dot(b.cross(d)) / 6.0;
-      // A_f n_f . (c_f - c) with A_f n_f = (b - a) x (d - a) / 2.
-      away[c] += 0.5 * (b - a).cross(d - a).dot((a + b + d) / 3.0);
+      // A_f n_f . (c_f - c) with A_f n_f = (b - a) x (d - a) / 2; spread: A_f |c_f - c|.
+      const Vec3 area_normal = 0.5 * (b - a).cross(d - a);
+      away[c] += area_normal.dot((a + b + d) / 3.0);
+      spread[c] += area_normal.norm() * ((a + b + d) / 3.0).norm();
     }
   }
 
@@ -112,15 +114,13 @@ OutwardOrientationReport orient_components_outward(const std::vector<Vec3>& posi
         static_cast<double>(std::max(outward, inward)) >= params.min_agreement * static_cast<double>(decisive)) {
       decision[c] = outward >= inward ? 1 : -1;
       ++report.by_ray_parity;
-    } else {
-      decision[c] = away[c] < 0.0 ? -1 : 1;
-      ++report.by_centroid;
     }
   }
 
-  // Small components follow the faces of their group: reversed when most of
-  // the group's decided area was reversed (the sign they share with it came
-  // from the same point normals), else as they are.
+  // The others follow their group: reversed when most of the area decided
+  // above in their group was reversed (the sign they share with it came from
+  // the same point normals). Where nothing in the group was decided, large
+  // open components take the centroid rule and small ones stay as they are.
   int groups = 1;
   if (group_of_vertex) {
     if (group_of_vertex->size() != positions.size())
@@ -139,6 +139,10 @@ OutwardOrientationReport orient_components_outward(const std::vector<Vec3>& posi
     if (reversed_area[g] + kept_area[g] > 0.0) {
       decision[c] = reversed_area[g] > kept_area[g] ? -1 : 1;
       ++report.by_group;
+    } else if (faces_of[c].size() >= params.min_component_faces &&
+               std::abs(away[c]) > params.min_centroid_vote * spread[c]) {
+      decision[c] = away[c] < 0.0 ? -1 : 1;
+      ++report.by_centroid;
     } else {
       decision[c] = 1;
       ++report.as_given;

@@ -339,6 +339,8 @@ TriangulateResult triangulate(const PointCloud& cloud, const TriangulateParams& 
   r.boundary_loops_before = holes.boundary_loops;
   r.holes_filled = holes.holes_filled;
   r.hole_faces = holes.faces_added;
+  r.holes_too_large = holes.holes_too_large;
+  r.holes_refused = holes.holes_refused;
   clock.lap("hole_filling");
 
   // 10. Components (faces sharing a vertex); small ones removed, vertices left

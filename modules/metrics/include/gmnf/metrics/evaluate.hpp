@@ -5,6 +5,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <utility>
 #include <variant>
@@ -35,16 +36,21 @@ struct EvaluationParams {
 /// Everything evaluate() measured. Distances are absolute (in the meshes'
 /// unit) unless named *_rel (divided by the ground truth's bounding-box diagonal).
 struct EvaluationReport {
+  static constexpr double kUndefined = std::numeric_limits<double>::quiet_NaN();
   std::size_t faces = 0;     ///< result faces
   std::size_t vertices = 0;  ///< result vertices
   Correspondence correspondence = Correspondence::Index;  ///< the one used: Index or Closest
 
-  double mean_angle_deg = 0.0;      ///< delta: mean over compared faces of the normal angle, degrees
+  // A metric that is undefined is NaN (and null in summary_fields()), never a
+  // number that looks measured: delta when no face could be compared, the
+  // distances for a result without vertices, the relative ones when the
+  // truth's diagonal is 0.
+  double mean_angle_deg = kUndefined;  ///< delta: mean over compared faces of the normal angle, degrees
   std::size_t compared_faces = 0;   ///< faces counted in delta (neither it nor its match degenerate)
-  double d_mean = 0.0;              ///< mean over result vertices of the distance to the truth surface
-  double d_max = 0.0;               ///< maximum of the same
-  double d_mean_rel = 0.0;
-  double d_max_rel = 0.0;
+  double d_mean = kUndefined;       ///< mean over result vertices of the distance to the truth surface
+  double d_max = kUndefined;        ///< maximum of the same
+  double d_mean_rel = kUndefined;
+  double d_max_rel = kUndefined;
   double truth_diagonal = 0.0;      ///< bounding-box diagonal of the ground truth
   std::size_t flipped_faces = 0;    ///< compared faces whose normal has a negative dot with their match's
   std::size_t degenerate_faces = 0; ///< degenerate result faces

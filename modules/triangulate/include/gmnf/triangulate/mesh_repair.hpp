@@ -19,6 +19,9 @@ namespace gmnf {
 /// plane folds, at sharp edges and thin parts; a fold pair (two faces over
 /// one edge, normals nearly opposite) is told apart by both tests, since only
 /// the turned-over face disagrees with its other neighbours and with the points.
+/// The faces a folded face is turned over against (edge neighbours beyond
+/// the same angle) are marked too: removing both leaves a hole whose outline
+/// is not twisted, so that fill_holes() can close it.
 /// `point_normals` may be empty (then only the neighbour test applies).
 std::vector<char> find_folded_faces(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
                                     const std::vector<Vec3>& point_normals,

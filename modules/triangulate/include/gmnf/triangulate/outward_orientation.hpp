@@ -22,6 +22,9 @@ struct OutwardOrientationParams {
   double min_decisive_share = 0.25;
   /// ... and at least this share of the decisive samples agree.
   double min_agreement = 2.0 / 3.0;
+  /// The centroid rule decides only when |sum A_f n_f . (c_f - c)| is at least
+  /// this share of sum A_f |c_f - c| (a flat patch gives about 0 and keeps its sign).
+  double min_centroid_vote = 0.05;
 };
 
 /// What orient_components_outward() did: one rule decided each component.
@@ -29,30 +32,32 @@ struct OutwardOrientationReport {
   std::size_t components = 0;
   std::size_t by_signed_volume = 0;  ///< closed components (no boundary edge): sign of the enclosed volume
   std::size_t by_ray_parity = 0;     ///< open ones inside a (nearly) closed surface: parity of ray crossings
-  std::size_t by_centroid = 0;       ///< open patches: normals away from the component's centroid
-  std::size_t by_group = 0;          ///< small components: as the larger components of their group
-  std::size_t as_given = 0;          ///< small components in a group without a larger one: unchanged
+  std::size_t by_group = 0;          ///< as the components decided by volume or parity in their group
+  std::size_t by_centroid = 0;       ///< large open patches in an undecided group: away from their centroid
+  std::size_t as_given = 0;          ///< small components in an undecided group: unchanged
   std::size_t components_reversed = 0;
   std::size_t faces_reversed = 0;
 };
 
 /// Reverses the components (labels in `component_of_face`, 0-based, each
 /// consistently ordered, as repair_triangle_orientation() leaves them) whose
-/// normals point inwards, by the first rule that applies:
+/// normals point inwards. A component of at least params.min_component_faces
+/// faces is decided by
 /// 1. closed component: the signed volume sum a . (b x c) / 6 must be positive;
-/// 2. ray parity against the whole mesh: from sample face centroids, a ray
-///    along +n and one along -n; an even number of crossings on the +n side and
-///    an odd one on the -n side says n points outward (holes and grazing rays
-///    make single samples wrong, so a qualified majority decides);
-/// 3. otherwise (an open patch that nothing encloses, e.g. one view of an
-///    object): the area-weighted normals point away from the component's
-///    centroid, sum A_f n_f . (c_f - c) > 0, which is the outside of a cap
-///    seen from its convex side.
-/// These rules apply to components of at least params.min_component_faces
-/// faces. A smaller component shares its sign with the point normals of its
-/// group (`group_of_vertex`: e.g. the propagation graph's component of each
-/// vertex; all one group when null), so it is reversed when most of the area
-/// that the rules decided in its group was reversed, and kept otherwise.
+/// 2. open: ray parity against the whole mesh: from sample face centroids, a
+///    ray along +n and one along -n; an even number of crossings on the +n
+///    side and an odd one on the -n side says n points outward (holes and
+///    grazing rays make single samples wrong, so a qualified majority decides).
+/// The others (small, or open without a parity majority) share their sign
+/// with the point normals of their group (`group_of_vertex`: e.g. the
+/// propagation graph's component of each vertex; all one group when null):
+/// 3. reversed when most of the area decided by 1 and 2 in their group was
+///    reversed, kept when most was kept;
+/// 4. where nothing in the group was decided (an open patch that nothing
+///    encloses, e.g. one view of an object), a large component's area-weighted
+///    normals must point away from its centroid, sum A_f n_f . (c_f - c) > 0,
+///    the outside of a cap seen from its convex side, when that sum is clear
+///    of 0 (params.min_centroid_vote); a small or flat one stays as it is.
 OutwardOrientationReport orient_components_outward(const std::vector<Vec3>& positions,
                                                    std::vector<Triangle>& triangles,
                                                    const std::vector<int>& component_of_face,

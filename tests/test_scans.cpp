@@ -1,0 +1,330 @@
+// Scans done right: viewpoint semantics, outward orientation, folds, holes,
+// and the metrics scans need (closest correspondence, undefined values).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "gmnf/core/error.hpp"
+#include "gmnf/core/geometry.hpp"
+#include "gmnf/generate/scan.hpp"
+#include "gmnf/generate/shapes.hpp"
+#include "gmnf/io/cloud_io.hpp"
+#include "gmnf/io/mesh_io.hpp"
+#include "gmnf/metrics/evaluate.hpp"
+#include "gmnf/triangulate/mesh_repair.hpp"
+#include "gmnf/triangulate/outward_orientation.hpp"
+#include "gmnf/triangulate/triangulate.hpp"
+#include "test_meshes.hpp"
+#include "test_support.hpp"
+
+using namespace gmnf;
+
+namespace {
+
+void write_text(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+std::string ascii_pcd(const std::string& viewpoint_line, int width = 3, int height = 1) {
+  std::string text = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH " +
+                     std::to_string(width) + "\nHEIGHT " + std::to_string(height) + "\n" + viewpoint_line +
+                     "POINTS " + std::to_string(width * height) + "\nDATA ascii\n";
+  for (int i = 0; i < width * height; ++i) text += std::to_string(i) + " " + std::to_string(i % 2) + " 1\n";
+  return text;
+}
+
+/// Faces of `mesh` whose normal points against the truth face closest to their centroid.
+std::size_t inward_faces(const TriangleSoup& mesh, const TriangleSoup& truth) {
+  EvaluationParams p;
+  p.correspondence = Correspondence::Closest;
+  return evaluate(mesh, truth, p).flipped_faces;
+}
+
+/// One label per face: all faces in component 0.
+std::vector<int> one_component(const TriangleSoup& soup) { return std::vector<int>(soup.triangles.size(), 0); }
+
+void reverse_all(TriangleSoup& soup) {
+  for (Triangle& t : soup.triangles) std::swap(t[1], t[2]);
+}
+
+}  // namespace
+
+TEST_CASE("PCL's default VIEWPOINT line is read as no viewpoint, a real one as stated", "[scans][io]") {
+  test::TempDir dir;
+  write_text(dir / "default.pcd", ascii_pcd("VIEWPOINT 0 0 0 1 0 0 0\n"));
+  write_text(dir / "real.pcd", ascii_pcd("VIEWPOINT 0.5 -2 3 1 0 0 0\n"));
+  write_text(dir / "rotated.pcd", ascii_pcd("VIEWPOINT 0 0 0 0 1 0 0\n"));
+  write_text(dir / "none.pcd", ascii_pcd(""));
+  const PointCloud by_default = read_cloud(dir / "default.pcd");
+  CHECK_FALSE(by_default.has_viewpoint);
+  CHECK(by_default.default_viewpoint_line);
+  CHECK_FALSE(sensor_position(by_default).has_value());
+  const PointCloud real = read_cloud(dir / "real.pcd");
+  CHECK(real.has_viewpoint);
+  CHECK_FALSE(real.default_viewpoint_line);
+  REQUIRE(sensor_position(real).has_value());
+  CHECK(sensor_position(real)->isApprox(Vec3(0.5, -2, 3)));
+  CHECK(read_cloud(dir / "rotated.pcd").has_viewpoint);  // a rotation alone is stated too
+  const PointCloud none = read_cloud(dir / "none.pcd");
+  CHECK_FALSE(none.has_viewpoint);
+  CHECK_FALSE(none.default_viewpoint_line);
+
+  std::string out;
+  REQUIRE(test::run_command(test::gmnf_binary() + " info " + (dir / "default.pcd").string(), &out) == 0);
+  CHECK(out.find("viewpoint          default (not used)") != std::string::npos);
+  REQUIRE(test::run_command(test::gmnf_binary() + " info --json " + (dir / "real.pcd").string(), &out) == 0);
+  CHECK(nlohmann::json::parse(out)["viewpoint"] == "stated");
+}
+
+TEST_CASE("binary PCD data that starts with a carriage-return byte is data, not a header line", "[scans][io]") {
+  // 0x0d 0x5d 0x5a 0x3f is the float 0.8530... (little-endian); our own
+  // writer produced such files, and the reader refused them.
+  test::TempDir dir;
+  std::string bytes = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\n"
+                      "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA binary\n";
+  bytes += std::string("\x0d\x5d\x5a\x3f", 4) + std::string(8, '\0');
+  write_text(dir / "cr.pcd", bytes);
+  const PointCloud cloud = read_cloud(dir / "cr.pcd");
+  REQUIRE(cloud.size() == 1);
+  CHECK(cloud.points[0].x() == Approx(0.853).epsilon(1e-3));
+  // Blanks then a keyword still read as a header line PCL would parse.
+  write_text(dir / "kw.pcd", bytes.substr(0, bytes.size() - 12) + "\r\tFIELDS a\n" + std::string(12, '\0'));
+  CHECK_THROWS_WITH(read_cloud(dir / "kw.pcd"), Catch::Contains("starts like a header line"));
+}
+
+TEST_CASE("an organized cloud's sensor is at its origin, also after non-finite points are dropped", "[scans]") {
+  PointCloud grid;
+  grid.width = 2;
+  grid.height = 2;
+  grid.points = {Vec3(0, 0, 1), Vec3(1, 0, 1), Vec3(0, 1, 1), Vec3::Constant(NAN)};
+  REQUIRE(sensor_position(grid).has_value());
+  CHECK(*sensor_position(grid) == Vec3::Zero());
+  const PointCloud kept = select_points(grid, {1, 1, 1, 0});
+  CHECK(kept.size() == 3);
+  CHECK_FALSE(kept.organized());
+  CHECK(kept.has_viewpoint);
+  CHECK(kept.viewpoint.origin == Vec3::Zero());
+  PointCloud loose = grid;
+  loose.height = 1;
+  loose.width = 4;
+  CHECK_FALSE(sensor_position(loose).has_value());
+  CHECK_FALSE(select_points(loose, {1, 1, 1, 0}).has_viewpoint);
+}
+
+TEST_CASE("a uniform scan of a closed shape saved as PCD comes out facing outwards", "[scans][triangulate]") {
+  // The PCD writer emits the default VIEWPOINT line, as PCL's does: it must not
+  // turn every normal towards the origin inside the shape.
+  for (const Shape shape : {Shape::Fandisk, Shape::Block}) {
+    const TriangleSoup truth = make_shape(shape, 20000);
+    ScanParams sp;
+    sp.points = 8000;
+    sp.seed = 3;
+    sp.noise = 0.001;
+    test::TempDir dir;
+    write_cloud(simulate_scan(truth, sp), dir / "scan.pcd");
+    const PointCloud cloud = read_cloud(dir / "scan.pcd");
+    REQUIRE(cloud.default_viewpoint_line);
+    const TriangulateResult result = triangulate(cloud);
+    CHECK(result.report.orientation == "outward");
+    const TriangleSoup mesh = to_soup(result.mesh);
+    const std::size_t inward = inward_faces(mesh, truth);
+    INFO(shape_name(shape) << ": " << inward << " of " << mesh.triangles.size() << " faces inward");
+    CHECK(static_cast<double>(inward) <= 0.01 * static_cast<double>(mesh.triangles.size()));
+  }
+}
+
+TEST_CASE("orient_components_outward: each rule turns an inverted component outwards", "[scans][triangulate]") {
+  SECTION("closed: the signed volume") {
+    TriangleSoup cube = test::cube(4);
+    reverse_all(cube);
+    const OutwardOrientationReport r = orient_components_outward(cube.positions, cube.triangles, one_component(cube));
+    CHECK(r.by_signed_volume == 1);
+    CHECK(r.components_reversed == 1);
+    CHECK(r.faces_reversed == cube.triangles.size());
+    CHECK(inward_faces(cube, test::cube(4)) == 0);
+  }
+  SECTION("open inside a closed surface: ray parity") {
+    // A cube with one face of its grid missing is open, but encloses its inside.
+    TriangleSoup cube = test::cube(4);
+    const TriangleSoup truth = cube;
+    cube.triangles.pop_back();
+    reverse_all(cube);
+    const OutwardOrientationReport r = orient_components_outward(cube.positions, cube.triangles, one_component(cube));
+    CHECK(r.by_ray_parity == 1);
+    CHECK(r.components_reversed == 1);
+    CHECK(inward_faces(cube, truth) == 0);
+  }
+  SECTION("an open cap that nothing encloses: away from its centroid") {
+    TriangleSoup cap = test::grid(8, 0.25);
+    for (Vec3& p : cap.positions) p.z() = -0.3 * ((p.x() - 1.0) * (p.x() - 1.0) + (p.y() - 1.0) * (p.y() - 1.0));
+    // The grid's faces point to +z, the outside of this cap (it bulges up).
+    const TriangleSoup truth = cap;
+    reverse_all(cap);
+    const OutwardOrientationReport r = orient_components_outward(cap.positions, cap.triangles, one_component(cap));
+    CHECK(r.by_centroid == 1);
+    CHECK(inward_faces(cap, truth) == 0);
+  }
+  SECTION("small components follow the decided ones of their group") {
+    TriangleSoup cube = test::cube(4);
+    const std::size_t main_faces = cube.triangles.size();
+    // A 2-face flake beside the cube, given as inverted as the cube.
+    const int base = static_cast<int>(cube.positions.size());
+    for (const Vec3& p : {Vec3(5, 0, 0), Vec3(6, 0, 0), Vec3(6, 1, 0), Vec3(5, 1, 0)}) cube.positions.push_back(p);
+    cube.triangles.push_back({base, base + 1, base + 2});
+    cube.triangles.push_back({base, base + 2, base + 3});
+    reverse_all(cube);
+    std::vector<int> labels(cube.triangles.size(), 0);
+    labels[main_faces] = labels[main_faces + 1] = 1;
+    const OutwardOrientationReport r = orient_components_outward(cube.positions, cube.triangles, labels);
+    CHECK(r.by_signed_volume == 1);
+    CHECK(r.by_group == 1);
+    CHECK(r.components_reversed == 2);
+    CHECK(triangle_normal(cube.positions[cube.triangles.back()[0]], cube.positions[cube.triangles.back()[1]],
+                          cube.positions[cube.triangles.back()[2]])
+              .z() > 0.99);
+  }
+}
+
+TEST_CASE("find_folded_faces marks a face turned over and its partner, nothing on a clean surface", "[scans]") {
+  TriangleSoup grid = test::grid(6, 1.0);
+  const std::vector<int> labels = one_component(grid);
+  std::vector<Vec3> up(grid.positions.size(), Vec3::UnitZ());
+  for (char f : find_folded_faces(grid.positions, grid.triangles, up, labels)) REQUIRE(f == 0);
+
+  // Move one interior vertex far across its neighbours: its faces fold over.
+  const int moved = 2 * 7 + 2;  // vertex (2, 2) of the 7 x 7
+  grid.positions[moved] += Vec3(2.6, 2.6, 0.0);
+  const std::vector<char> folded = find_folded_faces(grid.positions, grid.triangles, up, labels);
+  std::size_t count = 0;
+  for (std::size_t f = 0; f < folded.size(); ++f) {
+    const Vec3 n = triangle_normal(grid.positions[grid.triangles[f][0]], grid.positions[grid.triangles[f][1]],
+                                   grid.positions[grid.triangles[f][2]]);
+    if (n.z() < 0.0) CHECK(folded[f]);  // every turned-over face is found
+    count += folded[f];
+  }
+  CHECK(count > 0);
+  CHECK(count < 16);  // the fold and its partners, not the whole grid
+  CHECK_THROWS_AS(find_folded_faces(grid.positions, grid.triangles, up, labels, 200.0), Error);
+}
+
+TEST_CASE("fill_holes closes small holes in the orientation of their neighbours and leaves the rest", "[scans]") {
+  TriangleSoup grid = test::grid(8, 1.0);
+  // Two holes: one interior face, and a 4 x 4 vertex patch (18 faces, 12 edges around it).
+  std::set<std::size_t> removed = {18};  // a face of the cell (1, 1)
+  const std::size_t faces_before = grid.triangles.size();
+  for (std::size_t f = 0; f < grid.triangles.size(); ++f) {
+    const Vec3 c = (grid.positions[grid.triangles[f][0]] + grid.positions[grid.triangles[f][1]] +
+                    grid.positions[grid.triangles[f][2]]) /
+                   3.0;
+    if (c.x() > 3.0 && c.x() < 6.0 && c.y() > 3.0 && c.y() < 6.0) removed.insert(f);
+  }
+  TriangleSoup holed = grid;
+  holed.triangles.clear();
+  for (std::size_t f = 0; f < grid.triangles.size(); ++f)
+    if (!removed.count(f)) holed.triangles.push_back(grid.triangles[f]);
+  Mesh mesh = make_mesh(holed);
+  REQUIRE(count_boundary_loops(mesh) == 3);  // the outer boundary and two holes
+
+  SECTION("up to 12 edges: both holes") {
+    const HoleFillReport r = fill_holes(mesh, 12);
+    CHECK(r.boundary_loops == 3);
+    CHECK(r.holes_filled == 2);
+    CHECK(r.holes_too_large == 1);  // the outer boundary (32 edges)
+    CHECK(count_boundary_loops(mesh) == 1);
+    // A hole of b edges and no vertex inside takes b - 2 triangles: 1 and 10 here, for 1 and 18 removed.
+    CHECK(mesh.n_faces() == faces_before - 19 + 1 + 10);
+    for (const Vec3& n : face_normals(positions(mesh), to_soup(mesh).triangles)) REQUIRE(n.z() > 0.99);
+  }
+  SECTION("up to 11 edges: only the single face") {
+    const HoleFillReport r = fill_holes(mesh, 11);
+    CHECK(r.holes_filled == 1);
+    CHECK(r.faces_added == 1);
+    CHECK(count_boundary_loops(mesh) == 2);
+  }
+  SECTION("0: none") {
+    CHECK(fill_holes(mesh, 0).holes_filled == 0);
+    CHECK(count_boundary_loops(mesh) == 3);
+  }
+}
+
+TEST_CASE("fill_holes leaves a pocket open: the back of a lone face is no hole", "[scans]") {
+  TriangleSoup one;
+  one.positions = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)};
+  one.triangles = {{0, 1, 2}};
+  Mesh mesh = make_mesh(one);
+  const HoleFillReport r = fill_holes(mesh, 30);
+  CHECK(r.holes_filled == 0);
+  CHECK(r.holes_refused == 1);
+  CHECK(mesh.n_faces() == 1);
+}
+
+TEST_CASE("noise-free scans of generated shapes triangulate with few faces against the surface", "[scans][triangulate]") {
+  // At most 50 per 100,000 faces against the original (closest
+  // correspondence), at the density of the 40,000-point scans the target is
+  // set for (faces across sharp edges, whose share grows as the sampling gets
+  // coarser, are most of what is left), on shapes with sharp convex and
+  // concave edges and a smooth one.
+  for (const Shape shape : {Shape::Fandisk, Shape::Block, Shape::Torus})
+    for (std::uint64_t seed : {1u}) {
+      const TriangleSoup truth = make_shape(shape, 40000);
+      ScanParams sp;
+      sp.points = 40000;
+      sp.seed = seed;
+      const TriangulateResult result = triangulate(simulate_scan(truth, sp));
+      const TriangleSoup mesh = to_soup(result.mesh);
+      const std::size_t inward = inward_faces(mesh, truth);
+      INFO(shape_name(shape) << " seed " << seed << ": " << inward << " of " << mesh.triangles.size()
+                             << " faces against the surface, " << result.report.faces_folded << " folded removed, "
+                             << result.report.holes_filled << " holes filled");
+      CHECK(static_cast<double>(inward) <= 50e-5 * static_cast<double>(mesh.triangles.size()));
+    }
+}
+
+TEST_CASE("an undefined delta is NaN in the report and null in the summary", "[scans][metrics]") {
+  TriangleSoup sliver;
+  sliver.positions = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(2, 0, 0)};
+  sliver.triangles = {{0, 1, 2}};
+  const EvaluationReport r = evaluate(sliver, test::grid(3));
+  CHECK(r.compared_faces == 0);
+  CHECK(std::isnan(r.mean_angle_deg));
+  for (const auto& [key, value] : summary_fields(r))
+    if (key == "mean_angle_deg") CHECK(std::holds_alternative<std::nullptr_t>(value));
+}
+
+TEST_CASE("gmnf compare measures a scan against its original by closest correspondence", "[scans][cli]") {
+  test::TempDir dir;
+  const TriangleSoup truth = make_shape(Shape::Fandisk, 4000);
+  write_mesh(truth, dir / "truth.ply");
+  ScanParams sp;
+  sp.points = 3000;
+  sp.noise = 0.002;
+  sp.seed = 5;
+  const TriangulateResult scan = triangulate(simulate_scan(truth, sp));
+  write_mesh(scan.mesh, dir / "scan.ply");
+  const std::string pair = " --pair " + (dir / "scan.ply").string() + " " + (dir / "truth.ply").string();
+  std::string out;
+  CHECK(test::run_command(test::gmnf_binary() + " compare --quiet --methods guided --correspondence index" + pair,
+                          &out) != 0);
+  CHECK(out.find("--correspondence closest") != std::string::npos);
+  REQUIRE(test::run_command(test::gmnf_binary() + " compare --quiet --methods guided --csv " +
+                                (dir / "c.csv").string() + pair,
+                            &out) == 0);
+  // The row's delta is that of the filtered scan against the truth, closest face by face.
+  std::ifstream csv(dir / "c.csv");
+  std::string header, row;
+  std::getline(csv, header);
+  std::getline(csv, row);
+  const double delta = std::stod(row.substr(row.find("guided,") + 7));
+  REQUIRE(test::run_command(test::gmnf_binary() + " denoise " + (dir / "scan.ply").string() + " " +
+                                (dir / "den.ply").string(),
+                            &out) == 0);
+  EvaluationParams p;
+  p.correspondence = Correspondence::Closest;
+  const double expected = evaluate(read_mesh_file(dir / "den.ply").soup, truth, p).mean_angle_deg;
+  CHECK(delta == Approx(expected).epsilon(1e-6));
+}
