@@ -30,7 +30,8 @@ struct DenoiseOptions {
 
 /// The guided filter's own options; the other methods take --set instead.
 const char* const kGuidedOptions[] = {"--normal-iterations", "--vertex-iterations", "--sigma-r", "--sigma-s",
-                                      "--radius", "--neighborhood", "--guidance", "--fix-boundary"};
+                                      "--radius", "--neighborhood", "--guidance", "--fix-boundary",
+                                      "--free-boundary"};
 
 bool is_guided(const std::string& method) { return method == "guided" || method == "bilateral-normal"; }
 
@@ -129,6 +130,8 @@ nlohmann::json report_json(const FilterReport& r, const std::string& method) {
           {"neighborhood", to_string(r.params.neighborhood)},
           {"guidance", to_string(r.params.guidance)},
           {"fix_boundary", r.params.fix_boundary},
+          {"limit_boundary_drift", r.params.limit_boundary_drift},
+          {"boundary_vertices_limited", r.boundary_vertices_limited},
           {"mean_centroid_distance", r.mean_centroid_distance},
           {"radius", r.radius},
           {"sigma_s_first", r.sigma_s_first},
@@ -175,6 +178,9 @@ const RegisterCommand registration(30, "denoise", [](CLI::App& app) {
       ->check(CLI::IsMember({"patch", "self", "none"}))
       ->capture_default_str();
   sub->add_flag("--fix-boundary", o->params.fix_boundary, "keep boundary vertices in place");
+  sub->add_flag("--free-boundary{false}", o->params.limit_boundary_drift,
+                "let boundary vertices move as far as Eq. 6 takes them (default: no further than 90 % of the "
+                "interior vertices move)");
   sub->add_option("--threads", o->params.threads, "OpenMP threads (0: all cores)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();

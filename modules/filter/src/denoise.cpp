@@ -168,6 +168,8 @@ std::vector<Field<GuidedFilterParams>> guided_fields(bool with_guidance) {
     f.push_back(choice("guidance", &P::guidance, "patch (the paper), self, none", &parse_guidance,
                        static_cast<std::string (*)(Guidance)>(&to_string)));
   f.push_back(field("fix_boundary", &P::fix_boundary, "keep boundary vertices in place"));
+  f.push_back(field("limit_boundary_drift", &P::limit_boundary_drift,
+                    "boundary vertices move no further than 90 % of the interior vertices do"));
   f.push_back(field("threads", &P::threads, "OpenMP threads, 0: default"));
   return f;
 }

@@ -11,6 +11,7 @@
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/geometry.hpp"
 #include "gmnf/core/huge_pages.hpp"
+#include "gmnf/filter/boundary_drift.hpp"
 #include "gmnf/filter/guidance.hpp"
 #include "gmnf/filter/vertex_update.hpp"
 #include "gmnf/neighbors/face_neighborhoods.hpp"
@@ -90,6 +91,12 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
   report.patch_seconds = seconds_since(phase);
   report.setup_seconds = seconds_since(start);
 
+  // Open meshes only: the boundary's drift is measured from the input.
+  const bool limit_drift =
+      params.limit_boundary_drift && !params.fix_boundary && params.vertex_iterations > 0 &&
+      std::any_of(adjacency.boundary_vertex.begin(), adjacency.boundary_vertex.end(), [](std::uint8_t b) { return b; });
+  const std::vector<Vec3> input_positions = limit_drift ? positions : std::vector<Vec3>();
+
   const long long faces = static_cast<long long>(face_count);
   for (int iteration = 1; iteration <= params.normal_iterations; ++iteration) {
     IterationTiming timing;
@@ -166,6 +173,8 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
 
     phase = Clock::now();
     update_vertices(positions, triangles, adjacency, filtered, vertex_params, &vertex_workspace);
+    if (limit_drift)
+      report.boundary_vertices_limited += limit_boundary_drift(positions, input_positions, adjacency.boundary_vertex);
     timing.vertex_update = seconds_since(phase);
 
     report.iterations.push_back(timing);

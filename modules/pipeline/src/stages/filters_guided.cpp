@@ -17,6 +17,7 @@ GuidedFilterParams guided_params(const StageContext& ctx) {
   p.neighborhood = parse_neighborhood(ctx.text("neighborhood"));
   p.guidance = parse_guidance(ctx.text("guidance"));
   p.fix_boundary = ctx.flag("fix_boundary");
+  p.limit_boundary_drift = ctx.flag("limit_boundary_drift");
   p.threads = static_cast<int>(ctx.integer("threads"));
   return p;
 }
@@ -40,6 +41,8 @@ void register_filters_guided(StageRegistry& registry) {
       choice_option("guidance", to_string(d.guidance), {"patch", "self", "none"},
                     "range kernel input: patch guidance (Sec. 3), current normals, or none"),
       bool_option("fix_boundary", d.fix_boundary, "keep boundary vertices in place"),
+      bool_option("limit_boundary_drift", d.limit_boundary_drift,
+                  "boundary vertices move no further than 90 % of the interior vertices do"),
       int_option("threads", d.threads, 0, 4096, "OpenMP threads; 0: the default")};
   s.inputs = {{"mesh", kMesh}};
   s.produces = kMesh;
@@ -53,6 +56,7 @@ void register_filters_guided(StageRegistry& registry) {
     ctx.parameter("mean_centroid_distance", r.mean_centroid_distance);
     ctx.parameter("mean_neighborhood_size", r.mean_neighborhood_size);
     ctx.parameter("normal_iterations_run", r.normal_iterations_run);
+    ctx.parameter("boundary_vertices_limited", r.boundary_vertices_limited);
     ctx.parameter("threads", r.threads);
     ctx.parameter("setup_seconds", r.setup_seconds);
     Artifact out;

@@ -36,6 +36,10 @@ struct GuidedFilterParams {
   Neighborhood neighborhood = Neighborhood::Geometric;
   Guidance guidance = Guidance::Patch;
   bool fix_boundary = false;       ///< keep boundary vertices in place during Eq. 6
+  /// Open meshes (scans): after each normal iteration, no boundary vertex may
+  /// be further from its input position than 90 % of the interior vertices
+  /// are from theirs (limit_boundary_drift()). No effect on closed meshes.
+  bool limit_boundary_drift = true;
   int threads = 0;                 ///< OpenMP threads; 0: OpenMP's default
 };
 
@@ -62,6 +66,7 @@ struct FilterReport {
   double sigma_s_last = 0;            ///< ... and of the last
   double mean_neighborhood_size = 0;  ///< faces per N_i, f_i included
   int normal_iterations_run = 0;
+  std::size_t boundary_vertices_limited = 0;  ///< by limit_boundary_drift, summed over iterations
   double setup_seconds = 0;           ///< all of the following:
   double order_seconds = 0;           ///<   renumbering for memory locality
   double adjacency_seconds = 0;       ///<   mesh adjacency and the input's centroid spacing
