@@ -2,6 +2,7 @@
 // and the metrics scans need (closest correspondence, undefined values).
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -9,6 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include "gmnf/core/error.hpp"
+#include "gmnf/filter/boundary_drift.hpp"
+#include "gmnf/filter/guided_filter.hpp"
 #include "gmnf/core/geometry.hpp"
 #include "gmnf/generate/scan.hpp"
 #include "gmnf/generate/shapes.hpp"
@@ -327,4 +330,87 @@ TEST_CASE("gmnf compare measures a scan against its original by closest correspo
   p.correspondence = Correspondence::Closest;
   const double expected = evaluate(read_mesh_file(dir / "den.ply").soup, truth, p).mean_angle_deg;
   CHECK(delta == Approx(expected).epsilon(1e-6));
+}
+
+TEST_CASE("limit_boundary_drift scales boundary displacements back to the interior's quantile", "[scans][filter]") {
+  const TriangleSoup grid = test::grid(4);  // 25 vertices, 16 on the boundary, 9 inside
+  std::vector<std::uint8_t> boundary(grid.positions.size(), 0);
+  for (std::size_t v = 0; v < grid.positions.size(); ++v) {
+    const Vec3& p = grid.positions[v];
+    boundary[v] = p.x() == 0.0 || p.y() == 0.0 || p.x() == 4.0 || p.y() == 4.0;
+  }
+  std::vector<Vec3> moved = grid.positions;
+  // Interior displacements 0.1, 0.2, ..., 0.9 along z; boundary ones 0.05 and 5.
+  int k = 0;
+  for (std::size_t v = 0; v < moved.size(); ++v)
+    moved[v].z() += boundary[v] ? (v % 2 ? 5.0 : 0.05) : 0.1 * ++k;
+  std::vector<Vec3> limited = moved;
+  const std::size_t count = limit_boundary_drift(limited, grid.positions, boundary, 0.5);
+  for (std::size_t v = 0; v < moved.size(); ++v) {
+    if (!boundary[v]) CHECK(limited[v] == moved[v]);                     // the interior is untouched
+    else if (v % 2) CHECK(limited[v].z() == Approx(0.5).epsilon(1e-12));  // the median of 0.1 .. 0.9
+    else CHECK(limited[v] == moved[v]);                                   // within the bound
+  }
+  std::size_t odd_boundary = 0;
+  for (std::size_t v = 0; v < moved.size(); ++v) odd_boundary += boundary[v] && v % 2;
+  CHECK(count == odd_boundary);
+  const std::vector<std::uint8_t> closed(grid.positions.size(), 0);
+  std::vector<Vec3> untouched = moved;
+  CHECK(limit_boundary_drift(untouched, grid.positions, closed) == 0);
+  CHECK(untouched == moved);
+  CHECK_THROWS_AS(limit_boundary_drift(untouched, grid.positions, closed, 1.5), Error);
+}
+
+TEST_CASE("the boundary limit changes nothing on a closed mesh and holds the boundary of an open one",
+          "[scans][filter]") {
+  TriangleSoup cube = test::cube(6);
+  test::jitter(cube, 0.01, 3);
+  GuidedFilterParams free_boundary;
+  free_boundary.limit_boundary_drift = false;
+  std::vector<Vec3> a = cube.positions, b = cube.positions;
+  guided_filter(a, cube.triangles);
+  guided_filter(b, cube.triangles, free_boundary);
+  CHECK(a == b);
+
+  // An open patch: no boundary vertex ends further from its start than 90 %
+  // of the interior vertices do.
+  TriangleSoup sheet = test::grid(16, 0.1);
+  test::jitter(sheet, 0.02, 5);
+  const Mesh mesh = make_mesh(sheet);
+  std::vector<Vec3> filtered = sheet.positions;
+  const FilterReport r = guided_filter(filtered, sheet.triangles);
+  std::vector<double> interior;
+  double boundary_max = 0.0;
+  for (const auto vh : mesh.vertices()) {
+    const double moved = (filtered[vh.idx()] - sheet.positions[vh.idx()]).norm();
+    if (mesh.is_boundary(vh)) boundary_max = std::max(boundary_max, moved);
+    else interior.push_back(moved);
+  }
+  std::sort(interior.begin(), interior.end());
+  CHECK(boundary_max <= interior[static_cast<std::size_t>(0.9 * (interior.size() - 1))] + 1e-12);
+  CHECK(r.boundary_vertices_limited > 0);
+}
+
+TEST_CASE("an organized cloud without a stated viewpoint is oriented towards its sensor", "[scans][triangulate]") {
+  // A range image: a 30 x 30 grid of points on the plane z = 2, sensor at the origin.
+  PointCloud cloud;
+  cloud.width = 30;
+  cloud.height = 30;
+  for (int j = 0; j < 30; ++j)
+    for (int i = 0; i < 30; ++i) cloud.points.emplace_back(0.05 * i + 0.01 * ((i * 7 + j * 3) % 5), 0.05 * j, 2.0);
+  const TriangulateResult result = triangulate(cloud);
+  CHECK(result.report.orientation == "viewpoint");
+  const TriangleSoup soup = to_soup(result.mesh);
+  REQUIRE(!soup.triangles.empty());
+  for (const Vec3& n : face_normals(soup.positions, soup.triangles)) REQUIRE(n.z() < -0.99);  // towards z = 0
+}
+
+TEST_CASE("the scan benchmark pipeline validates from the project root", "[scans][pipeline][shared]") {
+  GMNF_REQUIRE_SHARED_DATA();
+  std::string out;
+  const int status = test::run_command("cd " + std::string(GMNF_SOURCE_DIR) + " && " + test::gmnf_binary() +
+                                           " run --validate pipelines/scan_benchmark.yaml",
+                                       &out);
+  INFO(out);
+  CHECK(status == 0);
 }
