@@ -1,7 +1,9 @@
 // The gmnf executable: `gmnf info` on good and bad files.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <fstream>
 #include <limits>
 #include <random>
@@ -9,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "gmnf/filter/guided_filter.hpp"
 #include "gmnf/io/cloud_io.hpp"
 #include "gmnf/io/mesh_io.hpp"
 #include "test_meshes.hpp"
@@ -188,7 +191,7 @@ TEST_CASE("every command refuses a bad input with one line and writes nothing", 
     INFO(output);
     CHECK(status != 0);
     CHECK(status < 128);
-    CHECK(lines_of(output).size() >= 1);
+    CHECK(lines_of(output).size() == 1);
     CHECK_THAT(output, Catch::Contains(c.names));
     CHECK_FALSE(fs::exists(dir / "out.ply"));
   }
@@ -241,5 +244,61 @@ TEST_CASE("denoise and noise on degenerate meshes write finite meshes or fail cl
         CHECK_FALSE(fs::exists(out));
       }
     }
+  }
+}
+
+TEST_CASE("every flag of gmnf denoise reaches the guided filter: the output equals the direct C++ call", "[cli]") {
+  // Each flag with a non-default value; the mesh written is read back and
+  // compared with guided_filter called with the same value set by hand. The
+  // file may round coordinates (1e-6 of the unit cube allowed), far below what
+  // a dropped or swapped flag changes (the second CHECK).
+  test::TempDir dir;
+  TriangleSoup noisy = test::cube(4);
+  test::jitter(noisy, 0.02, 5);
+  write_mesh(noisy, dir / "in.obj");
+  const TriangleSoup input = read_mesh_file(dir / "in.obj").soup;  // as the CLI reads it
+  auto max_difference = [](const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+    double d = 0.0;
+    for (std::size_t i = 0; i < a.size(); ++i) d = std::max(d, (a[i] - b[i]).norm());
+    return d;
+  };
+  const GuidedFilterParams defaults;
+  std::vector<Vec3> at_defaults = input.positions;
+  guided_filter(at_defaults, input.triangles, defaults);
+  struct Flag {
+    const char* text;
+    std::function<void(GuidedFilterParams&)> set;
+  };
+  const Flag flags[] = {
+      {"--normal-iterations 4", [](GuidedFilterParams& p) { p.normal_iterations = 4; }},
+      {"--vertex-iterations 3", [](GuidedFilterParams& p) { p.vertex_iterations = 3; }},
+      {"--sigma-r 0.6", [](GuidedFilterParams& p) { p.sigma_r = 0.6; }},
+      {"--sigma-s 1.7", [](GuidedFilterParams& p) { p.sigma_s_scale = 1.7; }},
+      {"--radius 1.3", [](GuidedFilterParams& p) { p.radius_scale = 1.3; }},
+      {"--neighborhood topological", [](GuidedFilterParams& p) { p.neighborhood = Neighborhood::Topological; }},
+      {"--guidance self", [](GuidedFilterParams& p) { p.guidance = Guidance::Self; }},
+      {"--guidance none", [](GuidedFilterParams& p) { p.guidance = Guidance::None; }},
+      {"--fix-boundary --radius 1.5", [](GuidedFilterParams& p) {  // the cube has no boundary: with a radius change
+         p.fix_boundary = true;
+         p.radius_scale = 1.5;
+       }},
+      {"--method bilateral-normal", [](GuidedFilterParams& p) { p.guidance = Guidance::Self; }},
+  };
+  for (const Flag& flag : flags) {
+    INFO(flag.text);
+    const fs::path out = dir / "out.ply";
+    fs::remove(out);
+    std::string output;
+    REQUIRE(test::run_command(test::gmnf_binary() + " denoise --quiet " + quoted(dir / "in.obj") + " " + quoted(out) +
+                                  " " + flag.text,
+                              &output) == 0);
+    const TriangleSoup written = read_mesh_file(out).soup;
+    GuidedFilterParams p;
+    flag.set(p);
+    std::vector<Vec3> expected = input.positions;
+    guided_filter(expected, input.triangles, p);
+    REQUIRE(written.positions.size() == expected.size());
+    CHECK(max_difference(written.positions, expected) < 1e-6);
+    CHECK(max_difference(written.positions, at_defaults) > 1e-4);  // the flag changed the result
   }
 }

@@ -8,7 +8,9 @@
 #include "gmnf/filter/guidance.hpp"
 #include "gmnf/filter/guided_filter.hpp"
 #include "gmnf/filter/vertex_update.hpp"
+#include "gmnf/generate/shapes.hpp"
 #include "gmnf/io/mesh_io.hpp"
+#include "reference_guided_filter.hpp"
 #include "test_meshes.hpp"
 #include "test_support.hpp"
 
@@ -462,7 +464,7 @@ TEST_CASE("invalid parameters and meshes give clear errors", "[filter]") {
 TEST_CASE("fidelity: the reference implementation's deltas on the shared meshes", "[filter][shared]") {
   GMNF_REQUIRE_SHARED_DATA();
   // Mean face-normal angle (face i against face i) of the authors' implementation at its
-  // defaults, from ../shared/data/README.md. Ours must be within 0.05 degrees.
+  // defaults, from ../shared/data/README.md (three decimals). Ours must be within 0.005 degrees.
   const struct { const char* model; double reference; } cases[] = {
       {"Fandisk0.3", 2.933}, {"Block0.4", 4.095}, {"Twelve0.5Impulsive", 3.841}, {"Bunny0.2", 6.664}};
   for (const auto& c : cases) {
@@ -472,7 +474,7 @@ TEST_CASE("fidelity: the reference implementation's deltas on the shared meshes"
     guided_filter(noisy.positions, noisy.triangles);
     const double delta = mean_angle(noisy, original);
     INFO(c.model << ": delta " << delta << " (reference " << c.reference << ")");
-    CHECK(std::abs(delta - c.reference) < 0.05);
+    CHECK(std::abs(delta - c.reference) < 0.005);
   }
 }
 
@@ -493,4 +495,155 @@ TEST_CASE("the README's C++ example denoises a mesh file", "[filter]") {
   CHECK(test::run_command(example + " " + (dir / "missing.obj").string() + " " + (dir / "x.ply").string(),
                           &output) == 1);
   CHECK(output.find("missing.obj: no such file") != std::string::npos);
+}
+
+namespace {
+
+/// A noisy open sheet: a wavy grid folded into a crease, with one triangle
+/// collapsed to a point (zero area in the first iteration, and its three
+/// edge neighbours with it).
+TriangleSoup noisy_sheet() {
+  TriangleSoup s = test::grid(16, 1.0 / 16);
+  for (Vec3& p : s.positions) p.z() = 0.05 * std::sin(9.0 * p.y()) + 0.4 * std::max(0.0, p.x() - 0.5);
+  test::jitter(s, 0.006, 41);
+  const Triangle collapsed = s.triangles[200];
+  s.positions[static_cast<std::size_t>(collapsed[1])] = s.positions[static_cast<std::size_t>(collapsed[0])];
+  s.positions[static_cast<std::size_t>(collapsed[2])] = s.positions[static_cast<std::size_t>(collapsed[0])];
+  return s;
+}
+
+test::reference::Params reference_params(const GuidedFilterParams& p) {
+  test::reference::Params r;
+  r.normal_iterations = p.normal_iterations;
+  r.vertex_iterations = p.vertex_iterations;
+  r.sigma_r = p.sigma_r;
+  r.sigma_s_scale = p.sigma_s_scale;
+  r.radius_scale = p.radius_scale;
+  r.neighbours = p.neighborhood == Neighborhood::Geometric ? test::reference::Neighbours::Geometric
+                                                           : test::reference::Neighbours::Topological;
+  r.range = p.guidance == Guidance::Patch  ? test::reference::RangeInput::Patch
+            : p.guidance == Guidance::Self ? test::reference::RangeInput::Self
+                                           : test::reference::RangeInput::None;
+  r.fix_boundary = p.fix_boundary;
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("guided_filter equals a brute-force reference of Algorithm 1 to 1e-9", "[filter]") {
+  // Three generated meshes (closed with sharp edges, CAD-like, open with a
+  // crease and zero-area faces), both neighbourhoods, all three range inputs,
+  // fix_boundary on and off where there is a boundary. Each mesh takes other
+  // non-default widths, so that swapping two of them shows.
+  TriangleSoup cube = test::cube(8);  // 768 faces
+  test::jitter(cube, 0.012, 3);
+  TriangleSoup fandisk = make_shape(Shape::Fandisk, 1200);
+  test::jitter(fandisk, 0.2 * mean_edge_length(fandisk.positions, fandisk.triangles), 4);
+  const TriangleSoup sheet = noisy_sheet();  // 512 faces
+  struct Case {
+    const char* name;
+    const TriangleSoup* mesh;
+    GuidedFilterParams params;
+    bool has_boundary;
+  };
+  auto params = [](int k, int v, double sigma_r, double sigma_s, double radius) {
+    GuidedFilterParams p;
+    p.normal_iterations = k;
+    p.vertex_iterations = v;
+    p.sigma_r = sigma_r;
+    p.sigma_s_scale = sigma_s;
+    p.radius_scale = radius;
+    return p;
+  };
+  const Case cases[] = {{"cube", &cube, params(3, 5, 0.3, 1.3, 1.8), false},
+                        {"fandisk", &fandisk, params(2, 10, 0.45, 0.8, 2.5), false},
+                        {"sheet", &sheet, params(4, 3, 0.25, 1.6, 2.2), true}};
+  for (const Case& c : cases)
+    for (Neighborhood neighborhood : {Neighborhood::Geometric, Neighborhood::Topological})
+      for (Guidance guidance : {Guidance::Patch, Guidance::Self, Guidance::None})
+        for (bool fix_boundary : {false, true}) {
+          if (fix_boundary && !c.has_boundary) continue;
+          GuidedFilterParams p = c.params;
+          p.neighborhood = neighborhood;
+          p.guidance = guidance;
+          p.fix_boundary = fix_boundary;
+          std::vector<Vec3> positions = c.mesh->positions;
+          guided_filter(positions, c.mesh->triangles, p);
+          const std::vector<Vec3> expected = test::reference::guided_filter(*c.mesh, reference_params(p));
+          INFO(c.name << ", " << to_string(neighborhood) << ", " << to_string(guidance)
+                      << (fix_boundary ? ", boundary fixed" : ""));
+          CHECK(max_displacement(positions, expected) < 1e-9);
+          CHECK(max_displacement(expected, c.mesh->positions) > 1e-3);  // the filter did move the mesh
+        }
+}
+
+TEST_CASE("vertex update: one step of Eq. 6 on a four-triangle fan equals the hand-derived positions",
+          "[filter]") {
+  // Apex p0 = (0, 0, h) over the corners (+-1, 0, 0), (0, +-1, 0); every face
+  // asks for the same unit normal n. Eq. 6 moves v by n (n . (mean_j c_j - v)).
+  // Apex: the mean centroid of its four faces is p0 / 3 (the corners sum to 0),
+  //   p0' = p0 - (2/3) n (n . p0).
+  // Corner p1 = (1, 0, 0), faces (0, 1, 2) and (0, 4, 1): mean centroid
+  //   (p0 + p1) / 3 (p2 + p4 = 0), so p1' = p1 + n (n . (p0 - 2 p1)) / 3;
+  // likewise for the other corners (the neighbours' sum is 0 each time).
+  const double h = 0.7;
+  TriangleSoup fan;
+  fan.positions = {Vec3(0, 0, h), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(-1, 0, 0), Vec3(0, -1, 0)};
+  fan.triangles = {{0, 1, 2}, {0, 2, 3}, {0, 3, 4}, {0, 4, 1}};
+  const MeshAdjacency a = mesh_adjacency(fan.triangles, fan.positions.size());
+  for (const Vec3& n : {Vec3(0, 0, 1), Vec3(0.3, -0.4, std::sqrt(0.75)).normalized()}) {
+    const std::vector<Vec3> targets(4, n);
+    std::vector<Vec3> expected(5);
+    const Vec3& p0 = fan.positions[0];
+    expected[0] = p0 - (2.0 / 3.0) * n * n.dot(p0);
+    for (std::size_t v = 1; v < 5; ++v)
+      expected[v] = fan.positions[v] + n * n.dot(p0 - 2.0 * fan.positions[v]) / 3.0;
+    if (n.z() == 1.0) {  // the upright case in plain numbers: the apex drops to h/3, the corners rise to h/3
+      CHECK((expected[0] - Vec3(0, 0, h / 3)).norm() < 1e-15);
+      CHECK((expected[1] - Vec3(1, 0, h / 3)).norm() < 1e-15);
+    }
+    for (bool fix_boundary : {false, true}) {
+      std::vector<Vec3> moved = fan.positions;
+      update_vertices(moved, fan.triangles, a, targets, {1, fix_boundary, 0});
+      INFO("n = " << n.transpose() << (fix_boundary ? ", boundary fixed" : ""));
+      // Vertex 0 is interior (all its edges have two faces), the corners are on the boundary.
+      CHECK(!a.boundary_vertex[0]);
+      CHECK((moved[0] - expected[0]).norm() < 1e-12);
+      for (std::size_t v = 1; v < 5; ++v) {
+        CHECK(a.boundary_vertex[v]);
+        if (fix_boundary) {
+          CHECK(moved[v] == fan.positions[v]);
+        } else {
+          CHECK((moved[v] - expected[v]).norm() < 1e-12);
+          if (n.z() == 1.0) CHECK((moved[v] - fan.positions[v]).norm() > 0.2);  // h / 3
+        }
+      }
+    }
+  }
+}
+
+TEST_CASE("vertex update: one step of Eq. 6 with a different normal per face equals the formula", "[filter]") {
+  // Two triangles (0, 1, 2), (0, 2, 3) of a square folded along 0-2, target
+  // normals n_a and n_b. Vertex 0 and 2 see both faces, 1 only a, 3 only b:
+  //   v' = v + 1/|F_v| sum_j n_j (n_j . (c_j - v)),  c_j the centroid of face j.
+  TriangleSoup s;
+  s.positions = {Vec3(0, 0, 0), Vec3(1, 0, 0.2), Vec3(1, 1, 0), Vec3(0, 1, -0.3)};
+  s.triangles = {{0, 1, 2}, {0, 2, 3}};
+  const Vec3 na = Vec3(0.1, -0.2, 1).normalized(), nb = Vec3(-0.3, 0.1, 1).normalized();
+  const Vec3 ca = (s.positions[0] + s.positions[1] + s.positions[2]) / 3.0;
+  const Vec3 cb = (s.positions[0] + s.positions[2] + s.positions[3]) / 3.0;
+  auto pull = [](const Vec3& n, const Vec3& c, const Vec3& v) { return Vec3(n * n.dot(c - v)); };
+  const std::vector<Vec3> expected = {
+      s.positions[0] + 0.5 * (pull(na, ca, s.positions[0]) + pull(nb, cb, s.positions[0])),
+      s.positions[1] + pull(na, ca, s.positions[1]),
+      s.positions[2] + 0.5 * (pull(na, ca, s.positions[2]) + pull(nb, cb, s.positions[2])),
+      s.positions[3] + pull(nb, cb, s.positions[3])};
+  const MeshAdjacency a = mesh_adjacency(s.triangles, s.positions.size());
+  std::vector<Vec3> moved = s.positions;
+  update_vertices(moved, s.triangles, a, {na, nb}, {1, false, 0});
+  for (std::size_t v = 0; v < 4; ++v) {
+    INFO("vertex " << v);
+    CHECK((moved[v] - expected[v]).norm() < 1e-12);
+    CHECK((moved[v] - s.positions[v]).norm() > 1e-3);
+  }
 }

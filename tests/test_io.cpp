@@ -262,7 +262,8 @@ TEST_CASE("OBJ polygons, slash forms and negative indices", "[io]") {
   CHECK(data.soup.triangles[2] == Triangle{1, 4, 2});
 }
 
-TEST_CASE("PLY big-endian float and OFF with comments and colours are read", "[io]") {
+TEST_CASE("PLY big-endian float is read; OFF with comments and colour columns gives its positions and faces",
+          "[io]") {
   test::TempDir dir;
   std::string ply = "ply\nformat binary_big_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
                     "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
@@ -284,7 +285,10 @@ TEST_CASE("PLY big-endian float and OFF with comments and colours are read", "[i
   write_text(dir / "c.off", "COFF # coloured\n4 1 0\n0 0 0 255 0 0 255\n1 0 0 0 255 0 255\n# comment\n"
                             "1 1 0 0 0 255 255\n0 1 0 9 9 9 255\n4 0 1 2 3 200 200 200\n");
   const MeshFileData off = read_mesh_file(dir / "c.off");
-  CHECK(off.soup.positions.size() == 4);
+  REQUIRE(off.soup.positions.size() == 4);
+  CHECK(off.soup.positions[1] == Vec3(1, 0, 0));  // the colour columns are skipped, not read as coordinates
+  CHECK(off.soup.positions[3] == Vec3(0, 1, 0));
+  CHECK(off.vertex_colors.empty());              // the OFF reader keeps no colours (PLY does)
   CHECK(off.soup.triangles.size() == 2);
   CHECK(off.polygons_triangulated == 1);
 }

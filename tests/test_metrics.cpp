@@ -11,6 +11,7 @@
 
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/geometry.hpp"
+#include "gmnf/generate/shapes.hpp"
 #include "gmnf/io/mesh_io.hpp"
 #include "gmnf/metrics/closest_point.hpp"
 #include "gmnf/metrics/evaluate.hpp"
@@ -189,6 +190,57 @@ TEST_CASE("flipped and degenerate faces are counted", "[metrics]") {
   CHECK(d.compared_faces == truth.triangles.size());
   CHECK(std::isnan(d.face_angle_deg.back()));
   CHECK(d.mean_angle_deg == 0.0);
+}
+
+TEST_CASE("closest correspondence on a sphere equals a brute-force matcher: matches, delta and flips",
+          "[metrics]") {
+  // Truth: an icosphere (1280 faces). Result: the cube grid pushed onto a
+  // slightly smaller sphere and jittered (another triangulation, normals in
+  // every direction), every seventh face turned over. The centroids lie inside
+  // the convex truth, so each one's nearest truth point is on the nearest
+  // face's plane and the nearest face is unique (checked below).
+  const TriangleSoup truth = make_shape(Shape::Icosphere, 1280);
+  TriangleSoup result = test::cube(6);
+  for (Vec3& p : result.positions) p = 0.96 * (p - Vec3(0.5, 0.5, 0.5)).normalized();
+  test::jitter(result, 0.004, 12);
+  for (std::size_t f = 0; f < result.triangles.size(); f += 7) std::swap(result.triangles[f][1], result.triangles[f][2]);
+
+  const std::size_t faces = result.triangles.size();
+  std::vector<int> expected_match(faces);
+  double angle_sum = 0.0;
+  std::size_t flips = 0;
+  for (std::size_t f = 0; f < faces; ++f) {
+    const Triangle& t = result.triangles[f];
+    const Vec3 a = result.positions[t[0]], b = result.positions[t[1]], c = result.positions[t[2]];
+    const Vec3 centroid = (a + b + c) / 3.0;
+    double best = std::numeric_limits<double>::infinity(), second = best;
+    for (std::size_t g = 0; g < truth.triangles.size(); ++g) {
+      const Triangle& u = truth.triangles[g];
+      const double d = reference_distance(centroid, truth.positions[u[0]], truth.positions[u[1]], truth.positions[u[2]]);
+      if (d < best) {
+        second = best;
+        best = d;
+        expected_match[f] = static_cast<int>(g);
+      } else {
+        second = std::min(second, d);
+      }
+    }
+    REQUIRE(second - best > 1e-9);  // a unique nearest face
+    const Triangle& u = truth.triangles[static_cast<std::size_t>(expected_match[f])];
+    const Vec3 m = (truth.positions[u[1]] - truth.positions[u[0]]).cross(truth.positions[u[2]] - truth.positions[u[0]]).normalized();
+    const Vec3 n = (b - a).cross(c - a).normalized();
+    angle_sum += std::acos(std::clamp(n.dot(m), -1.0, 1.0)) * 180.0 / M_PI;
+    flips += n.dot(m) < 0.0;
+  }
+  for (Correspondence c : {Correspondence::Closest, Correspondence::Automatic}) {
+    const EvaluationReport r = evaluate(result, truth, {c});
+    CHECK(r.correspondence == Correspondence::Closest);
+    CHECK(r.face_match == expected_match);
+    CHECK(r.compared_faces == faces);
+    CHECK(r.mean_angle_deg == Approx(angle_sum / double(faces)).epsilon(1e-9));
+    CHECK(r.flipped_faces == flips);
+  }
+  CHECK(flips == (faces + 6) / 7);  // exactly the turned faces point against their match
 }
 
 TEST_CASE("per-element errors and the colour ramp", "[metrics]") {

@@ -51,9 +51,11 @@ TEST_CASE("random-direction noise moves every vertex by |N(0, sigma^2)| in all d
   params.level = 0.2;
   params.seed = 3;
   const NoiseReport report = add_noise(noisy, params);
+  CHECK(report.vertices_moved == clean.positions.size());
   Vec3 sum_squares = Vec3::Zero();
   for (std::size_t v = 0; v < clean.positions.size(); ++v) {
     const Vec3 d = noisy.positions[v] - clean.positions[v];
+    CHECK(d.norm() > 0.0);
     sum_squares += d.cwiseProduct(d);
   }
   const double n = double(clean.positions.size());

@@ -2,15 +2,24 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
+#include "gmnf/filter/denoise.hpp"
+#include "gmnf/filter/guided_filter.hpp"
+#include "gmnf/generate/scan.hpp"
+#include "gmnf/generate/shapes.hpp"
 #include "gmnf/io/cloud_io.hpp"
 #include "gmnf/io/mesh_io.hpp"
+#include "gmnf/noise/noise.hpp"
 #include "gmnf/pipeline/pipeline.hpp"
+#include "gmnf/triangulate/normals.hpp"
+#include "gmnf/triangulate/triangulate.hpp"
 #include "test_meshes.hpp"
 #include "test_support.hpp"
 
@@ -631,4 +640,361 @@ TEST_CASE("gmnf run and gmnf stages: exit codes, --validate, the catalogue", "[p
   CHECK(output.find("overwrite") != std::string::npos);
   CHECK(test::run_command(gmnf + " stages writers.mesch", &output) == 2);
   CHECK(output.find("did you mean 'writers.mesh'?") != std::string::npos);
+}
+
+// --- every option of every stage reaches its algorithm -----------------------------
+
+namespace {
+
+/// Exact text of numbers (hex floats), so that equal digests mean equal results.
+std::string digest(const std::vector<Vec3>& points) {
+  std::string text;
+  char buffer[64];
+  for (const Vec3& p : points)
+    for (int k = 0; k < 3; ++k) {
+      std::snprintf(buffer, sizeof buffer, "%a ", p[k]);
+      text += buffer;
+    }
+  return text;
+}
+
+/// Positions and triangles.
+std::string digest(const TriangleSoup& s) {
+  std::string text = "mesh " + digest(s.positions) + " faces";
+  for (const Triangle& t : s.triangles)
+    text += " " + std::to_string(t[0]) + " " + std::to_string(t[1]) + " " + std::to_string(t[2]);
+  return text;
+}
+
+std::string digest(const Artifact& a) {
+  std::string text;
+  if (a.mesh) text += digest(to_soup(*a.mesh));
+  if (a.cloud) text += " cloud " + digest(a.cloud->points) + " normals " + digest(a.cloud->normals);
+  if (a.metrics) text += " metrics " + a.metrics->dump();
+  if (a.vertex_colors)
+    for (const Color& c : *a.vertex_colors)
+      text += std::to_string(c[0]) + "," + std::to_string(c[1]) + "," + std::to_string(c[2]) + " ";
+  return text;
+}
+
+/// The inputs every stage under test reads: a noisy open box (the cube
+/// without its top, 160 faces, so that fix_boundary matters), its clean
+/// truth, and a noisy scan of a fandisk with a viewpoint.
+TriangleSoup options_truth() {
+  TriangleSoup s = test::cube(4);
+  std::vector<Triangle> kept;
+  for (const Triangle& t : s.triangles)
+    if (s.positions[t[0]].z() < 1.0 || s.positions[t[1]].z() < 1.0 || s.positions[t[2]].z() < 1.0) kept.push_back(t);
+  s.triangles = kept;
+  return s;
+}
+TriangleSoup options_noisy() {
+  TriangleSoup s = options_truth();
+  test::jitter(s, 0.02, 77);
+  return s;
+}
+PointCloud options_cloud() {
+  ScanParams p;
+  p.points = 1500;
+  p.kind = ScanKind::Viewpoint;
+  p.noise = 0.001;
+  p.seed = 3;
+  return simulate_scan(make_shape(Shape::Fandisk, 2000), p);
+}
+
+const StageRegistry& options_registry() {
+  static StageRegistry registry = [] {
+    StageRegistry r = StageRegistry::global();
+    auto mesh_stage = [](std::string type, TriangleSoup (*make)()) {
+      StageSpec s;
+      s.type = std::move(type);
+      s.description = "a fixed mesh";
+      s.produces = kMesh;
+      s.run = [make](StageContext&) {
+        Artifact a;
+        a.mesh = std::make_shared<const Mesh>(make_mesh(make()));
+        return a;
+      };
+      return s;
+    };
+    r.add(mesh_stage("test.noisy", &options_noisy));
+    r.add(mesh_stage("test.truth", &options_truth));
+    StageSpec cloud;
+    cloud.type = "test.cloud";
+    cloud.description = "a fixed point cloud";
+    cloud.produces = kCloud;
+    cloud.run = [](StageContext&) {
+      Artifact a;
+      a.cloud = std::make_shared<const PointCloud>(options_cloud());
+      return a;
+    };
+    r.add(cloud);
+    return r;
+  }();
+  return registry;
+}
+
+/// The resolved options of a stage: its defaults with `name` set to `value`
+/// (YAML text), as the direct C++ calls below read them.
+StageContext options_with(const StageSpec& spec, const std::string& name, const std::string& value) {
+  std::map<std::string, OptionValue> options;
+  for (const OptionSpec& o : spec.options)
+    if (o.default_value) options[o.name] = *o.default_value;
+  if (!name.empty()) {
+    const OptionSpec& o = *spec.find_option(name);
+    if (o.type == OptionType::Bool) options[name] = value == "true";
+    else if (o.type == OptionType::Int) options[name] = std::stoll(value);
+    else if (o.type == OptionType::Double) options[name] = std::stod(value);
+    else options[name] = value;
+  }
+  return StageContext(options);
+}
+
+NormalOrientation orientation_of(const std::string& name) {
+  return name == "viewpoint" ? NormalOrientation::Viewpoint
+         : name == "propagate" ? NormalOrientation::Propagate
+                                : NormalOrientation::Auto;
+}
+
+using DirectCall = std::function<std::string(const StageContext&)>;
+
+/// The library call each stage stands for, with its parameter struct filled
+/// from the options by hand (not by the stage's own code).
+std::map<std::string, DirectCall> direct_calls() {
+  std::map<std::string, DirectCall> calls;
+  calls["filters.guided"] = [](const StageContext& o) {
+    GuidedFilterParams p;
+    p.normal_iterations = static_cast<int>(o.integer("normal_iterations"));
+    p.vertex_iterations = static_cast<int>(o.integer("vertex_iterations"));
+    p.sigma_r = o.number("sigma_r");
+    p.sigma_s_scale = o.number("sigma_s");
+    p.radius_scale = o.number("radius");
+    p.neighborhood = parse_neighborhood(o.text("neighborhood"));
+    p.guidance = parse_guidance(o.text("guidance"));
+    p.fix_boundary = o.flag("fix_boundary");
+    p.threads = static_cast<int>(o.integer("threads"));
+    TriangleSoup s = to_soup(make_mesh(options_noisy()));
+    guided_filter(s.positions, s.triangles, p);
+    return digest(s);
+  };
+  calls["filters.noise"] = [](const StageContext& o) {
+    NoiseParams p;
+    p.kind = o.text("kind") == "impulsive" ? NoiseKind::Impulsive : NoiseKind::Gaussian;
+    p.level = o.number("level");
+    p.fraction = o.number("fraction");
+    p.direction = o.text("direction") == "random" ? NoiseDirection::Random : NoiseDirection::Normal;
+    p.seed = static_cast<std::uint64_t>(o.integer("seed"));
+    TriangleSoup s = to_soup(make_mesh(options_noisy()));
+    add_noise(s, p);
+    return digest(to_soup(make_mesh(s)));
+  };
+  calls["readers.generate"] = [](const StageContext& o) {
+    const TriangleSoup s = make_shape(shape_from_name(o.text("shape")), static_cast<std::size_t>(o.integer("faces")));
+    return digest(s);
+  };
+  calls["filters.scan"] = [](const StageContext& o) {
+    ScanParams p;
+    p.points = static_cast<std::size_t>(o.integer("points"));
+    p.kind = o.text("kind") == "viewpoint" ? ScanKind::Viewpoint : ScanKind::Uniform;
+    p.noise = o.number("noise");
+    p.normals = o.flag("normals");
+    p.seed = static_cast<std::uint64_t>(o.integer("seed"));
+    const PointCloud c = simulate_scan(to_soup(make_mesh(options_noisy())), p);
+    return " cloud " + digest(c.points) + " normals " + digest(c.normals);
+  };
+  calls["filters.triangulate"] = [](const StageContext& o) {
+    TriangulateParams p;
+    p.voxel_size = o.number("voxel_size");
+    p.normal_k = static_cast<int>(o.integer("normal_k"));
+    p.normal_radius = o.number("normal_radius");
+    p.use_cloud_normals = o.flag("use_cloud_normals");
+    p.orientation = orientation_of(o.text("orientation"));
+    p.search_radius = o.number("search_radius");
+    p.mu = o.number("mu");
+    p.max_nearest_neighbors = static_cast<int>(o.integer("max_nearest_neighbors"));
+    p.max_surface_angle = o.number("max_surface_angle");
+    p.min_angle = o.number("min_angle");
+    p.max_angle = o.number("max_angle");
+    p.min_component_faces = static_cast<std::size_t>(o.integer("min_component_faces"));
+    p.threads = static_cast<int>(o.integer("threads"));
+    const TriangulateResult r = triangulate(options_cloud(), p);
+    return digest(to_soup(r.mesh));
+  };
+  calls["filters.normals"] = [](const StageContext& o) {
+    NormalParams p;
+    p.normal_k = static_cast<int>(o.integer("normal_k"));
+    p.normal_radius = o.number("normal_radius");
+    p.orientation = orientation_of(o.text("orientation"));
+    p.threads = static_cast<int>(o.integer("threads"));
+    PointCloud c = options_cloud();
+    estimate_normals(c, p);
+    PointCloud kept = c;
+    if (o.flag("drop_without_normal")) {  // finite points without a normal go
+      kept.points.clear();
+      kept.normals.clear();
+      for (std::size_t i = 0; i < c.size(); ++i)
+        if (!c.points[i].allFinite() || c.normals[i].allFinite()) {
+          kept.points.push_back(c.points[i]);
+          kept.normals.push_back(c.normals[i]);
+        }
+    }
+    return " cloud " + digest(kept.points) + " normals " + digest(kept.normals);
+  };
+  // The comparison denoisers: the method registry's named-parameter call.
+  for (const DenoiseMethod& m : denoise_methods()) {
+    std::string type = "filters." + m.name;
+    std::replace(type.begin(), type.end(), '-', '_');
+    if (m.name == "guided") continue;
+    calls[type] = [name = m.name](const StageContext& o) {
+      ParameterValues values;
+      for (const auto& [key, value] : o.options()) values.emplace_back(key, format_option_value(value));
+      TriangleSoup s = to_soup(make_mesh(options_noisy()));
+      denoise_method(name).run(s.positions, s.triangles, values);
+      return digest(s);
+    };
+  }
+  return calls;
+}
+
+}  // namespace
+
+TEST_CASE("every stage option reaches its algorithm: non-default values change the output as the direct call does",
+          "[pipeline]") {
+  // For every registered stage and every option that is not a file name: a
+  // non-default value (every other choice, the flipped flag, a number nearby)
+  // runs through a pipeline. The output must differ from the defaults' (so a
+  // dropped option shows) and, where the stage stands for one library call,
+  // equal that call with its parameter struct set by hand (so swapped options
+  // show, e.g. sigma_r passed as sigma_s). A new stage or option needs no new
+  // code here unless its generic value is invalid or changes nothing.
+  const std::map<std::string, std::string> values = {
+      // numbers whose generic neighbour (default x 1.25, or + 1) is invalid or does nothing here
+      {"filters.guided.normal_iterations", "3"},
+      {"filters.noise.fraction", "0.5"},  // read only with kind impulsive: see `together`
+      {"filters.scan.points", "300"},
+      {"readers.generate.faces", "300"},
+      {"filters.evaluate.color_max", "2.5"},
+      {"filters.triangulate.voxel_size", "0.02"},
+      {"filters.triangulate.normal_radius", "0.08"},
+      {"filters.triangulate.search_radius", "0.05"},
+      {"filters.triangulate.max_nearest_neighbors", "8"},
+      {"filters.triangulate.max_surface_angle", "20"},
+      {"filters.triangulate.min_angle", "25"},
+      {"filters.triangulate.max_angle", "90"},
+      {"filters.triangulate.min_component_faces", "40"},
+      {"filters.normals.normal_radius", "0.08"},
+      {"filters.sun07.threshold", "0.9"},
+      {"filters.bilateral_normal_global.lambda", "0.3"},
+      {"filters.l0.alpha_decay", "0.9"},
+      {"filters.l0.beta_max", "100"},
+  };
+  // Options read only together with another one.
+  const std::map<std::string, std::string> together = {{"filters.noise.fraction", "kind: impulsive"}};
+  // Options (or "option=value") that cannot change the output here, and why.
+  const std::map<std::string, std::string> no_effect = {
+      {"threads", "the result is the same for every thread count (tested per algorithm)"},
+      {"overwrite", "only decides whether an existing file may be replaced"},
+      {"readers.cloud.drop_non_finite", "the scan has no non-finite points"},
+      {"filters.normals.drop_without_normal", "every scan point gets a normal"},
+      {"filters.triangulate.use_cloud_normals", "the scan carries no normals"},
+      {"writers.mesh.colors", "the mesh carries no vertex colours"},
+      {"filters.triangulate.orientation=viewpoint", "the scan has a viewpoint, which auto uses"},
+      {"filters.normals.orientation=viewpoint", "the scan has a viewpoint, which auto uses"},
+      {"filters.evaluate.correspondence=index", "automatic takes index for meshes with the same triangles"},
+  };
+  const std::map<std::string, DirectCall> calls = direct_calls();
+  test::TempDir dir;
+  CurrentDir cd(dir.path());
+  write_mesh(options_noisy(), "in.ply");
+  write_cloud(options_cloud(), "in.pcd");
+  std::size_t compared = 0, direct = 0;
+  for (const auto& [type, spec] : options_registry().all()) {
+    if (type.rfind("test.", 0) == 0) continue;
+    // The stage fed with its inputs and given its required file names.
+    std::string head = "pipeline:\n  - type: test.noisy\n    tag: noisy\n  - type: test.truth\n    tag: truth\n"
+                       "  - type: test.cloud\n    tag: cloud\n";
+    std::string inputs;
+    if (type == "writers.report") {
+      head += "  - type: filters.evaluate\n    tag: metrics\n    inputs: [noisy, truth]\n";
+      inputs = "metrics";
+    } else if (spec.inputs.size() == 2) {
+      inputs = "[noisy, truth]";
+    } else if (spec.inputs.size() == 1) {
+      inputs = spec.inputs[0].kinds & kMesh ? "noisy" : "cloud";
+    }
+    std::string stage = "  - type: " + type + "\n    tag: under_test\n";
+    if (!inputs.empty()) stage += "    inputs: " + inputs + "\n";
+    std::string output_file;
+    for (const OptionSpec& o : spec.options) {
+      if (o.type == OptionType::InputFile)
+        stage += "    " + o.name + ": " + (type == "readers.cloud" ? "in.pcd" : "in.ply") + "\n";
+      if (o.type == OptionType::OutputFile) {
+        output_file = type == "writers.report" ? "out.json" : type == "writers.cloud" ? "out.pcd" : "out.ply";
+        stage += "    " + o.name + ": " + output_file + "\n    overwrite: true\n";
+      }
+    }
+    auto run = [&](const std::string& extra) {
+      const std::string yaml = head + stage + extra;
+      const Pipeline p = Pipeline::from_string(yaml, [] {
+        PipelineOptions o;
+        o.registry = &options_registry();
+        o.use_environment = false;
+        return o;
+      }(), "options.yaml");
+      std::string problems;
+      for (const Diagnostic& d : p.validate()) problems += d.to_string() + "\n";
+      INFO(yaml << problems);
+      REQUIRE(problems.empty());
+      const RunResult r = p.run();
+      std::string text = digest(r.artifacts.at("under_test"));
+      if (!output_file.empty()) text += " file " + read_text(output_file);
+      return text;
+    };
+    const std::string at_defaults = run("");
+    for (const OptionSpec& o : spec.options) {
+      if (o.type == OptionType::InputFile || o.type == OptionType::OutputFile || o.type == OptionType::String) continue;
+      const std::string key = type + "." + o.name;
+      if (no_effect.count(o.name) || no_effect.count(key)) continue;
+      std::vector<std::string> tries;
+      if (values.count(key)) {
+        tries = {values.at(key)};
+      } else if (o.type == OptionType::Bool) {
+        tries = {std::get<bool>(*o.default_value) ? "false" : "true"};
+      } else if (o.type == OptionType::Choice) {
+        for (const std::string& c : o.choices)
+          if (c != std::get<std::string>(*o.default_value)) tries.push_back(c);
+      } else if (o.type == OptionType::Int) {
+        tries = {std::to_string(std::get<long long>(*o.default_value) + 1)};
+      } else {
+        const double d = std::get<double>(*o.default_value);
+        std::ostringstream text;
+        // whole numbers + 1 (the comparison stages declare integer parameters as numbers)
+        text << (d == 0.0 ? 0.5 : d == std::floor(d) ? d + 1.0 : 1.25 * d);
+        tries = {text.str()};
+      }
+      for (const std::string& value : tries) {
+        if (no_effect.count(key + "=" + value)) continue;
+        const std::string extra = together.count(key) ? "    " + together.at(key) + "\n" : "";
+        INFO(key << " = " << value);
+        const std::string changed = run(extra + "    " + o.name + ": " + value + "\n");
+        CHECK(changed != at_defaults);
+        ++compared;
+        if (calls.count(type)) {
+          StageContext options = options_with(spec, o.name, value);
+          if (!extra.empty()) {  // "name: value"
+            const std::string other = together.at(key);
+            const std::string other_name = other.substr(0, other.find(':'));
+            std::map<std::string, OptionValue> all = options.options();
+            all[other_name] = other.substr(other.find(": ") + 2);
+            options = StageContext(all);
+          }
+          CHECK(changed == calls.at(type)(options));
+          ++direct;
+        }
+      }
+    }
+  }
+  INFO(compared << " option values, " << direct << " against the direct call");
+  CHECK(compared > 60);
+  CHECK(direct > 40);
 }

@@ -121,7 +121,7 @@ TEST_CASE("with a viewpoint, faces face the viewpoint", "[triangulate]") {
   CHECK(triangulate(cloud, propagate).report.orientation == "propagated");
 }
 
-TEST_CASE("a densely sampled sphere becomes a closed, outward oriented surface", "[triangulate]") {
+TEST_CASE("a densely sampled sphere becomes one outward oriented surface with at most five holes", "[triangulate]") {
   const PointCloud cloud = sampled_sphere(4000, 1.0);
   const TriangulateResult result = triangulate(cloud);
   const TriangulateReport& r = result.report;
