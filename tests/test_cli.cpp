@@ -1,15 +1,13 @@
 // The gmnf executable: `gmnf info` on good and bad files.
-#include <catch2/catch.hpp>
-
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <string>
-
-#include <nlohmann/json.hpp>
 
 #include "gmnf/filter/guided_filter.hpp"
 #include "gmnf/io/cloud_io.hpp"
@@ -157,7 +155,7 @@ void write_obj_text(const fs::path& path, const TriangleSoup& soup) {
 
 }  // namespace
 
-TEST_CASE("every command refuses a bad input with one line and writes nothing", "[cli][robustness]") {
+TEST_CASE("every command refuses a bad input with one line per problem and writes nothing", "[cli][robustness]") {
   test::TempDir dir;
   TriangleSoup bad = test::grid(3);
   bad.positions[5].z() = std::numeric_limits<double>::quiet_NaN();
@@ -170,15 +168,16 @@ TEST_CASE("every command refuses a bad input with one line and writes nothing", 
   struct Case {
     std::string command;
     std::string arguments;
-    std::string names;  // what the one line must mention
+    std::string names;  // what the output must mention
+    std::size_t lines;  // one per problem; `run` adds a summary line
   };
   const std::vector<Case> cases = {
-      {"denoise", "nan.obj out.ply", "vertex 5"},
-      {"noise", "nan.obj out.ply", "vertex 5"},
-      {"evaluate", "nan.obj --truth good.obj", "vertex 5"},
-      {"evaluate", "good.obj --truth nan.obj", "vertex 5"},
-      {"triangulate", "junk.pcd out.ply", "junk.pcd"},
-      {"run", "tab.yaml", "tab"},
+      {"denoise", "nan.obj out.ply", "vertex 5", 1},
+      {"noise", "nan.obj out.ply", "vertex 5", 1},
+      {"evaluate", "nan.obj --truth good.obj", "vertex 5", 1},
+      {"evaluate", "good.obj --truth nan.obj", "vertex 5", 1},
+      {"triangulate", "junk.pcd out.ply", "junk.pcd", 1},
+      {"run", "tab.yaml", "tab", 3},  // the tab and the missing filename, then "2 problems; nothing was run"
   };
   for (const Case& c : cases) {
     if (!command_exists(c.command)) continue;  // commands land with their issues
@@ -191,7 +190,7 @@ TEST_CASE("every command refuses a bad input with one line and writes nothing", 
     INFO(output);
     CHECK(status != 0);
     CHECK(status < 128);
-    CHECK(lines_of(output).size() == 1);
+    CHECK(lines_of(output).size() == c.lines);
     CHECK_THAT(output, Catch::Contains(c.names));
     CHECK_FALSE(fs::exists(dir / "out.ply"));
   }
@@ -278,7 +277,8 @@ TEST_CASE("every flag of gmnf denoise reaches the guided filter: the output equa
       {"--neighborhood topological", [](GuidedFilterParams& p) { p.neighborhood = Neighborhood::Topological; }},
       {"--guidance self", [](GuidedFilterParams& p) { p.guidance = Guidance::Self; }},
       {"--guidance none", [](GuidedFilterParams& p) { p.guidance = Guidance::None; }},
-      {"--fix-boundary --radius 1.5", [](GuidedFilterParams& p) {  // the cube has no boundary: with a radius change
+      {"--fix-boundary --radius 1.5",
+       [](GuidedFilterParams& p) {  // the cube has no boundary: with a radius change
          p.fix_boundary = true;
          p.radius_scale = 1.5;
        }},

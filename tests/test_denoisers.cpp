@@ -158,7 +158,21 @@ TEST_CASE("every method leaves a noise-free plane in place", "[denoisers]") {
   }
 }
 
-TEST_CASE("every method lowers the normal error of a noisy sphere and a noisy cube", "[denoisers]") {
+TEST_CASE("every method lowers the normal error of a noisy sphere and a noisy cube to its measured value",
+          "[denoisers]") {
+  // Mean normal angle (degrees) after each method at its defaults, measured
+  // with this code (from 21.62 on the sphere, 23.59 on the cube). The runs are
+  // deterministic (fixed seed; results do not depend on the thread count), so
+  // only libm and compiler round-off can move them, by far less than the 1 %
+  // allowed here; a real change of a method moves its value by more and must
+  // update this table on purpose.
+  const std::map<std::string, std::pair<double, double>> measured = {{"guided", {2.6928, 2.5724}},
+                                                                     {"bilateral-normal", {2.0029, 3.1858}},
+                                                                     {"bilateral-normal-global", {1.7404, 2.5858}},
+                                                                     {"sun07", {2.2849, 3.1452}},
+                                                                     {"fleishman03", {5.3334, 12.4608}},
+                                                                     {"jones03", {5.1103, 11.6004}},
+                                                                     {"l0", {7.3091, 1.6581}}};
   struct Shape {
     const char* name;
     TriangleSoup clean;
@@ -172,7 +186,10 @@ TEST_CASE("every method lowers the normal error of a noisy sphere and a noisy cu
       m.run(result.positions, result.triangles, {});
       const double after = mean_normal_angle(result, shape.clean);
       INFO(shape.name << ", " << m.name << ": " << before << " -> " << after << " degrees");
-      CHECK(after < 0.75 * before);
+      REQUIRE(measured.count(m.name));
+      const double expected =
+          shape.name == std::string("icosphere") ? measured.at(m.name).first : measured.at(m.name).second;
+      CHECK(after == Approx(expected).epsilon(0.01));
       for (const Vec3& p : result.positions) REQUIRE(p.allFinite());
     }
   }

@@ -1,6 +1,5 @@
-#include <catch2/catch.hpp>
-
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 
 #include "gmnf/core/error.hpp"
@@ -174,7 +173,11 @@ TEST_CASE("the guided filter lowers the normal error on a noisy cube", "[filter]
   guided_filter(noisy.positions, noisy.triangles);
   const double after = mean_angle(noisy, clean);
   INFO("mean angle before " << before << " after " << after);
-  CHECK(after < 0.5 * before);
+  // Measured 0.6098 deg (from 5.204). The run is deterministic (fixed seed, the
+  // same result for any thread count), so only libm and compiler round-off can
+  // move it, by far less than the 1 % allowed; halving the Eq. 6 step or
+  // dropping the guidance moves it by more.
+  CHECK(after == Approx(0.6098).epsilon(0.01));
 }
 
 TEST_CASE("guidance patches on a two-plane crease do not straddle it", "[filter]") {
@@ -490,7 +493,8 @@ TEST_CASE("the README's C++ example denoises a mesh file", "[filter]") {
   CHECK(output.find("radius") != std::string::npos);
   const TriangleSoup denoised = read_mesh_file(dir / "out.ply").soup;
   CHECK(denoised.triangles.size() == noisy.triangles.size());
-  CHECK(mean_angle(denoised, test::cube(6)) < mean_angle(noisy, test::cube(6)));
+  // Measured 0.3362 deg (from 5.646); 1 % for round-off, as in "the guided filter lowers the normal error".
+  CHECK(mean_angle(denoised, test::cube(6)) == Approx(0.3362).epsilon(0.01));
   // Bad input: one line naming the file, non-zero exit.
   CHECK(test::run_command(example + " " + (dir / "missing.obj").string() + " " + (dir / "x.ply").string(),
                           &output) == 1);
@@ -577,8 +581,7 @@ TEST_CASE("guided_filter equals a brute-force reference of Algorithm 1 to 1e-9",
         }
 }
 
-TEST_CASE("vertex update: one step of Eq. 6 on a four-triangle fan equals the hand-derived positions",
-          "[filter]") {
+TEST_CASE("vertex update: one step of Eq. 6 on a four-triangle fan equals the hand-derived positions", "[filter]") {
   // Apex p0 = (0, 0, h) over the corners (+-1, 0, 0), (0, +-1, 0); every face
   // asks for the same unit normal n. Eq. 6 moves v by n (n . (mean_j c_j - v)).
   // Apex: the mean centroid of its four faces is p0 / 3 (the corners sum to 0),
@@ -596,8 +599,7 @@ TEST_CASE("vertex update: one step of Eq. 6 on a four-triangle fan equals the ha
     std::vector<Vec3> expected(5);
     const Vec3& p0 = fan.positions[0];
     expected[0] = p0 - (2.0 / 3.0) * n * n.dot(p0);
-    for (std::size_t v = 1; v < 5; ++v)
-      expected[v] = fan.positions[v] + n * n.dot(p0 - 2.0 * fan.positions[v]) / 3.0;
+    for (std::size_t v = 1; v < 5; ++v) expected[v] = fan.positions[v] + n * n.dot(p0 - 2.0 * fan.positions[v]) / 3.0;
     if (n.z() == 1.0) {  // the upright case in plain numbers: the apex drops to h/3, the corners rise to h/3
       CHECK((expected[0] - Vec3(0, 0, h / 3)).norm() < 1e-15);
       CHECK((expected[1] - Vec3(1, 0, h / 3)).norm() < 1e-15);

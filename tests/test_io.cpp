@@ -262,7 +262,7 @@ TEST_CASE("OBJ polygons, slash forms and negative indices", "[io]") {
   CHECK(data.soup.triangles[2] == Triangle{1, 4, 2});
 }
 
-TEST_CASE("PLY big-endian float is read; OFF with comments and colour columns gives its positions and faces",
+TEST_CASE("PLY big-endian float is read, and OFF with comments and colour columns gives its positions and faces",
           "[io]") {
   test::TempDir dir;
   std::string ply = "ply\nformat binary_big_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
@@ -288,7 +288,7 @@ TEST_CASE("PLY big-endian float is read; OFF with comments and colour columns gi
   REQUIRE(off.soup.positions.size() == 4);
   CHECK(off.soup.positions[1] == Vec3(1, 0, 0));  // the colour columns are skipped, not read as coordinates
   CHECK(off.soup.positions[3] == Vec3(0, 1, 0));
-  CHECK(off.vertex_colors.empty());              // the OFF reader keeps no colours (PLY does)
+  CHECK(off.vertex_colors.empty());  // the OFF reader keeps no colours (PLY does)
   CHECK(off.soup.triangles.size() == 2);
   CHECK(off.polygons_triangulated == 1);
 }

@@ -1,13 +1,11 @@
+#include <Eigen/Geometry>
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <set>
-
-#include <Eigen/Geometry>
-#include <nlohmann/json.hpp>
 
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/geometry.hpp"
@@ -192,8 +190,7 @@ TEST_CASE("flipped and degenerate faces are counted", "[metrics]") {
   CHECK(d.mean_angle_deg == 0.0);
 }
 
-TEST_CASE("closest correspondence on a sphere equals a brute-force matcher: matches, delta and flips",
-          "[metrics]") {
+TEST_CASE("closest correspondence on a sphere equals a brute-force matcher: matches, delta and flips", "[metrics]") {
   // Truth: an icosphere (1280 faces). Result: the cube grid pushed onto a
   // slightly smaller sphere and jittered (another triangulation, normals in
   // every direction), every seventh face turned over. The centroids lie inside
@@ -203,7 +200,8 @@ TEST_CASE("closest correspondence on a sphere equals a brute-force matcher: matc
   TriangleSoup result = test::cube(6);
   for (Vec3& p : result.positions) p = 0.96 * (p - Vec3(0.5, 0.5, 0.5)).normalized();
   test::jitter(result, 0.004, 12);
-  for (std::size_t f = 0; f < result.triangles.size(); f += 7) std::swap(result.triangles[f][1], result.triangles[f][2]);
+  for (std::size_t f = 0; f < result.triangles.size(); f += 7)
+    std::swap(result.triangles[f][1], result.triangles[f][2]);
 
   const std::size_t faces = result.triangles.size();
   std::vector<int> expected_match(faces);
@@ -216,7 +214,8 @@ TEST_CASE("closest correspondence on a sphere equals a brute-force matcher: matc
     double best = std::numeric_limits<double>::infinity(), second = best;
     for (std::size_t g = 0; g < truth.triangles.size(); ++g) {
       const Triangle& u = truth.triangles[g];
-      const double d = reference_distance(centroid, truth.positions[u[0]], truth.positions[u[1]], truth.positions[u[2]]);
+      const double d =
+          reference_distance(centroid, truth.positions[u[0]], truth.positions[u[1]], truth.positions[u[2]]);
       if (d < best) {
         second = best;
         best = d;
@@ -227,7 +226,9 @@ TEST_CASE("closest correspondence on a sphere equals a brute-force matcher: matc
     }
     REQUIRE(second - best > 1e-9);  // a unique nearest face
     const Triangle& u = truth.triangles[static_cast<std::size_t>(expected_match[f])];
-    const Vec3 m = (truth.positions[u[1]] - truth.positions[u[0]]).cross(truth.positions[u[2]] - truth.positions[u[0]]).normalized();
+    const Vec3 m = (truth.positions[u[1]] - truth.positions[u[0]])
+                       .cross(truth.positions[u[2]] - truth.positions[u[0]])
+                       .normalized();
     const Vec3 n = (b - a).cross(c - a).normalized();
     angle_sum += std::acos(std::clamp(n.dot(m), -1.0, 1.0)) * 180.0 / M_PI;
     flips += n.dot(m) < 0.0;

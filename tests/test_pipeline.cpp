@@ -1,14 +1,12 @@
-#include <catch2/catch.hpp>
-
 #include <unistd.h>
 
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "gmnf/filter/denoise.hpp"
 #include "gmnf/filter/guided_filter.hpp"
@@ -742,18 +740,22 @@ StageContext options_with(const StageSpec& spec, const std::string& name, const 
     if (o.default_value) options[o.name] = *o.default_value;
   if (!name.empty()) {
     const OptionSpec& o = *spec.find_option(name);
-    if (o.type == OptionType::Bool) options[name] = value == "true";
-    else if (o.type == OptionType::Int) options[name] = std::stoll(value);
-    else if (o.type == OptionType::Double) options[name] = std::stod(value);
-    else options[name] = value;
+    if (o.type == OptionType::Bool)
+      options[name] = value == "true";
+    else if (o.type == OptionType::Int)
+      options[name] = std::stoll(value);
+    else if (o.type == OptionType::Double)
+      options[name] = std::stod(value);
+    else
+      options[name] = value;
   }
   return StageContext(options);
 }
 
 NormalOrientation orientation_of(const std::string& name) {
-  return name == "viewpoint" ? NormalOrientation::Viewpoint
+  return name == "viewpoint"   ? NormalOrientation::Viewpoint
          : name == "propagate" ? NormalOrientation::Propagate
-                                : NormalOrientation::Auto;
+                               : NormalOrientation::Auto;
 }
 
 using DirectCall = std::function<std::string(const StageContext&)>;
@@ -911,8 +913,9 @@ TEST_CASE("every stage option reaches its algorithm: non-default values change t
   for (const auto& [type, spec] : options_registry().all()) {
     if (type.rfind("test.", 0) == 0) continue;
     // The stage fed with its inputs and given its required file names.
-    std::string head = "pipeline:\n  - type: test.noisy\n    tag: noisy\n  - type: test.truth\n    tag: truth\n"
-                       "  - type: test.cloud\n    tag: cloud\n";
+    std::string head =
+        "pipeline:\n  - type: test.noisy\n    tag: noisy\n  - type: test.truth\n    tag: truth\n"
+        "  - type: test.cloud\n    tag: cloud\n";
     std::string inputs;
     if (type == "writers.report") {
       head += "  - type: filters.evaluate\n    tag: metrics\n    inputs: [noisy, truth]\n";
@@ -935,12 +938,15 @@ TEST_CASE("every stage option reaches its algorithm: non-default values change t
     }
     auto run = [&](const std::string& extra) {
       const std::string yaml = head + stage + extra;
-      const Pipeline p = Pipeline::from_string(yaml, [] {
-        PipelineOptions o;
-        o.registry = &options_registry();
-        o.use_environment = false;
-        return o;
-      }(), "options.yaml");
+      const Pipeline p = Pipeline::from_string(
+          yaml,
+          [] {
+            PipelineOptions o;
+            o.registry = &options_registry();
+            o.use_environment = false;
+            return o;
+          }(),
+          "options.yaml");
       std::string problems;
       for (const Diagnostic& d : p.validate()) problems += d.to_string() + "\n";
       INFO(yaml << problems);

@@ -54,10 +54,10 @@ inline FaceGeometry face_geometry_of(const std::vector<Vec3>& p, const std::vect
 
 /// The topology Algorithm 1 keeps fixed.
 struct Topology {
-  std::vector<std::vector<int>> closed_ring;     // faces sharing a vertex with f, f included (the patch P_f)
-  std::vector<std::array<int, 2>> edge_pairs;    // faces sharing an edge that has exactly these two faces
-  std::vector<std::vector<int>> vertex_faces;    // F_v of Eq. 6
-  std::vector<bool> boundary;                    // on an edge without exactly two faces
+  std::vector<std::vector<int>> closed_ring;   // faces sharing a vertex with f, f included (the patch P_f)
+  std::vector<std::array<int, 2>> edge_pairs;  // faces sharing an edge that has exactly these two faces
+  std::vector<std::vector<int>> vertex_faces;  // F_v of Eq. 6
+  std::vector<bool> boundary;                  // on an edge without exactly two faces
 };
 
 inline Topology topology_of(std::size_t vertex_count, const std::vector<Triangle>& faces) {
@@ -185,10 +185,9 @@ inline std::vector<Vec3> guided_filter(const TriangleSoup& mesh, const Params& p
       Vec3 sum = Vec3::Zero();
       for (int j : neighbourhood[i]) {
         const double spatial = std::exp(-(g.centroid[i] - g.centroid[j]).squaredNorm() / (2.0 * sigma_s * sigma_s));
-        const double similar =
-            p.range == RangeInput::None
-                ? 1.0
-                : std::exp(-(range[i] - range[j]).squaredNorm() / (2.0 * p.sigma_r * p.sigma_r));
+        const double similar = p.range == RangeInput::None
+                                   ? 1.0
+                                   : std::exp(-(range[i] - range[j]).squaredNorm() / (2.0 * p.sigma_r * p.sigma_r));
         sum += g.area[j] * spatial * similar * g.normal[j];
       }
       filtered[i] = sum.norm() > 0.0 ? Vec3(sum.normalized()) : g.normal[i];
