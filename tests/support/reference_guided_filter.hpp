@@ -8,7 +8,7 @@
 // gmnf/filter/guided_filter.hpp): the radius is radius_scale x the mean
 // distance between centroids of edge-adjacent faces of the input, sigma_s is
 // sigma_s_scale x that distance of the current mesh, N_i is built once, and
-// zero-area faces carry no weight, no guidance and no pull.
+// zero-area faces weigh nothing in Eq. 4 and take no part in the guidance.
 #include <algorithm>
 #include <array>
 #include <cmath>
