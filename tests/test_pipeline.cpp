@@ -593,8 +593,9 @@ TEST_CASE("demo.yaml runs end to end into a temporary folder", "[pipeline]") {
   const auto& metrics = r.report["metrics"];
   REQUIRE(metrics.contains("noisy_error"));
   REQUIRE(metrics.contains("denoised_error"));
-  // Measured 11.691 deg (from 38.457), the same with 1 and 2 threads; 1 % leaves room for round-off only.
-  CHECK(metrics["denoised_error"]["mean_angle_deg"].get<double>() == Approx(11.691).epsilon(0.01));
+  // Measured 11.542 deg (from 38.457; 11.691 before folds were removed and holes closed in the truth), the
+  // same with 1 and 2 threads; 1 % leaves room for round-off only.
+  CHECK(metrics["denoised_error"]["mean_angle_deg"].get<double>() == Approx(11.542).epsilon(0.01));
   const nlohmann::json table = nlohmann::json::parse(read_text(out / "demo_metrics.json"));
   REQUIRE(table.size() == 2);
   CHECK(table[1]["stage"] == "denoised_error");
@@ -775,6 +776,7 @@ std::map<std::string, DirectCall> direct_calls() {
     p.neighborhood = parse_neighborhood(o.text("neighborhood"));
     p.guidance = parse_guidance(o.text("guidance"));
     p.fix_boundary = o.flag("fix_boundary");
+    p.limit_boundary_drift = o.flag("limit_boundary_drift");
     p.threads = static_cast<int>(o.integer("threads"));
     TriangleSoup s = to_soup(make_mesh(options_noisy()));
     guided_filter(s.positions, s.triangles, p);
@@ -818,6 +820,8 @@ std::map<std::string, DirectCall> direct_calls() {
     p.max_surface_angle = o.number("max_surface_angle");
     p.min_angle = o.number("min_angle");
     p.max_angle = o.number("max_angle");
+    p.fold_angle = o.number("fold_angle");
+    p.max_hole_edges = static_cast<std::size_t>(o.integer("max_hole_edges"));
     p.min_component_faces = static_cast<std::size_t>(o.integer("min_component_faces"));
     p.threads = static_cast<int>(o.integer("threads"));
     const TriangulateResult r = triangulate(options_cloud(), p);
@@ -885,6 +889,8 @@ TEST_CASE("every stage option reaches its algorithm: non-default values change t
       {"filters.triangulate.min_angle", "25"},
       {"filters.triangulate.max_angle", "90"},
       {"filters.triangulate.min_component_faces", "40"},
+      {"filters.triangulate.fold_angle", "30"},
+      {"filters.triangulate.max_hole_edges", "0"},
       {"filters.normals.normal_radius", "0.08"},
       {"filters.sun07.threshold", "0.9"},
       {"filters.bilateral_normal_global.lambda", "0.3"},
@@ -897,6 +903,7 @@ TEST_CASE("every stage option reaches its algorithm: non-default values change t
   const std::map<std::string, std::string> no_effect = {
       {"threads", "the result is the same for every thread count (tested per algorithm)"},
       {"overwrite", "only decides whether an existing file may be replaced"},
+      {"limit_boundary_drift", "the test mesh is closed (the open case: test_scans)"},
       {"readers.cloud.drop_non_finite", "the scan has no non-finite points"},
       {"filters.normals.drop_without_normal", "every scan point gets a normal"},
       {"filters.triangulate.use_cloud_normals", "the scan carries no normals"},
