@@ -243,3 +243,40 @@ TEST_CASE("denoise and noise on degenerate meshes write finite meshes or fail cl
     }
   }
 }
+
+TEST_CASE("gmnf denoise: --scheme, --smoothness and --vertex-update reach the filter and its JSON report", "[cli]") {
+  test::TempDir dir;
+  TriangleSoup noisy = test::cube(5);
+  test::jitter(noisy, 0.02, 3);
+  write_mesh(noisy, dir / "noisy.obj");
+  const std::string base = test::gmnf_binary() + " denoise " + quoted(dir / "noisy.obj") + " " + quoted(dir / "out.ply");
+  auto report = [&](const std::string& options) {
+    std::string output;
+    const int status = test::run_command(base + " --json --threads 1 " + options + " 2>/dev/null", &output);
+    INFO(options << "\n" << output);
+    REQUIRE(status == 0);
+    return nlohmann::json::parse(output);
+  };
+  const nlohmann::json plain = report("");
+  CHECK(plain["scheme"] == "local");
+  CHECK(plain["normal_iterations"] == 20);
+  CHECK(plain["vertex_update"] == "paper");
+  CHECK(plain["faces_folded_by_update"].is_number_unsigned());
+  const nlohmann::json global = report("--scheme global --smoothness 0.05 --vertex-update flip-safe");
+  CHECK(global["scheme"] == "global");
+  CHECK(global["normal_iterations"] == 1);  // the global scheme's default
+  CHECK(global["smoothness"] == 0.05);
+  CHECK(global["solver"] == "cg");
+  CHECK(global["solver_iterations"].get<int>() > 0);
+  CHECK(global["vertex_update"] == "flip-safe");
+  CHECK(global["faces_folded_by_update"] == 0);
+  CHECK(report("--scheme global --normal-iterations 3 --solver cholesky")["normal_iterations"] == 3);
+
+  std::string output;
+  CHECK(test::run_command(base + " --scheme global --smoothness 0", &output) != 0);
+  CHECK(output.find("smoothness") != std::string::npos);
+  CHECK(test::run_command(base + " --vertex-update safe", &output) != 0);
+  CHECK(output.find("--vertex-update") != std::string::npos);
+  CHECK(test::run_command(base + " --method sun07 --scheme global", &output) != 0);
+  CHECK(output.find("--scheme is an option of the guided filter") != std::string::npos);
+}

@@ -6,6 +6,7 @@
 #include <map>
 #include <random>
 
+#include <Eigen/Dense>
 #include <Eigen/Geometry>
 
 #include "gmnf/core/error.hpp"
@@ -16,7 +17,10 @@
 #include "gmnf/filter/l0_denoise.hpp"
 #include "gmnf/filter/robust_mollified_smoothing.hpp"
 #include "gmnf/filter/thresholded_normal_filter.hpp"
+#include "gmnf/filter/vertex_update.hpp"
+#include "gmnf/io/mesh_io.hpp"
 #include "test_meshes.hpp"
+#include "test_support.hpp"
 
 using namespace gmnf;
 
@@ -121,7 +125,7 @@ TriangleSoup tilted_plane() {
 
 TEST_CASE("the registry lists every comparison method with its parameters", "[denoisers]") {
   const std::vector<std::string> expected{"guided",  "bilateral-normal", "bilateral-normal-global",
-                                          "sun07",   "fleishman03",      "jones03", "l0"};
+                                          "bilateral-normal-global-zheng", "sun07", "fleishman03", "jones03", "l0"};
   std::vector<std::string> names = denoise_method_names();
   for (const std::string& name : expected) CHECK(std::find(names.begin(), names.end(), name) != names.end());
   for (const DenoiseMethod& m : denoise_methods()) {
@@ -183,11 +187,17 @@ TEST_CASE("invalid parameters give gmnf::Error", "[denoisers]") {
   std::vector<Vec3> positions = plane.positions;
   SECTION("parameter structs") {
     BilateralNormalGlobalParams global;
-    global.lambda = 1.0;
-    CHECK_THROWS_AS(bilateral_normal_global(positions, plane.triangles, global), Error);
+    global.smoothness = 0.0;
+    CHECK_THROWS_WITH(bilateral_normal_global(positions, plane.triangles, global), Catch::Contains("smoothness"));
     global = {};
     global.sigma_s = 0.0;
-    CHECK_THROWS_AS(bilateral_normal_global(positions, plane.triangles, global), Error);
+    CHECK_THROWS_WITH(bilateral_normal_global(positions, plane.triangles, global), Catch::Contains("sigma_s"));
+    BilateralNormalZhengParams zheng;
+    zheng.lambda = 1.0;
+    CHECK_THROWS_AS(bilateral_normal_global_zheng(positions, plane.triangles, zheng), Error);
+    zheng = {};
+    zheng.sigma_s = 0.0;
+    CHECK_THROWS_AS(bilateral_normal_global_zheng(positions, plane.triangles, zheng), Error);
     ThresholdedNormalParams sun;
     sun.threshold = 1.0;
     CHECK_THROWS_AS(thresholded_normal_filter(positions, plane.triangles, sun), Error);
@@ -227,5 +237,79 @@ TEST_CASE("invalid parameters give gmnf::Error", "[denoisers]") {
       bad[3].x() = std::nan("");
       CHECK_THROWS_AS(m.run(bad, plane.triangles, {}), Error);
     }
+  }
+}
+
+TEST_CASE("bilateral-normal-global: one solve of the reference's system, then Eq. 6 with the boundary fixed",
+          "[denoisers]") {
+  // A bumpy open grid (200 faces, with a boundary): small enough for a dense solve.
+  TriangleSoup s = test::grid(10, 0.1);
+  for (Vec3& p : s.positions) p.z() = 0.05 * std::sin(13.0 * p.x()) * std::cos(7.0 * p.y());
+  test::jitter(s, 0.02, 29);
+  const std::vector<Vec3> n = face_normals(s.positions, s.triangles);
+  const std::vector<double> area = face_areas(s.positions, s.triangles);
+  const std::vector<Vec3> c = face_centroids(s.positions, s.triangles);
+  const MeshAdjacency a = mesh_adjacency(s.triangles, s.positions.size());
+  const std::size_t faces = s.triangles.size();
+  const double sigma_c = mean_adjacent_centroid_distance(c, a), sigma_s = 0.35, lambda = 0.01;
+  for (FaceRing ring : {FaceRing::Vertex, FaceRing::Edge}) {
+    auto neighbours = [&](std::size_t i, std::size_t j) {
+      if (i == j) return false;  // f_i itself is not in N(i)
+      int shared = 0;
+      for (int u : s.triangles[i])
+        for (int v : s.triangles[j]) shared += u == v;
+      return ring == FaceRing::Vertex ? shared > 0 : shared == 2;
+    };
+    Eigen::MatrixXd w = Eigen::MatrixXd::Zero(faces, faces);
+    for (std::size_t i = 0; i < faces; ++i)
+      for (std::size_t j = 0; j < faces; ++j)
+        if (neighbours(i, j))
+          w(i, j) = area[j] * std::exp(-(c[i] - c[j]).squaredNorm() / (2 * sigma_c * sigma_c)) *
+                    std::exp(-(n[i] - n[j]).squaredNorm() / (2 * sigma_s * sigma_s));
+    const Eigen::MatrixXd m =
+        Eigen::MatrixXd::Identity(faces, faces) - w.rowwise().sum().cwiseInverse().asDiagonal() * w;
+    Eigen::MatrixXd rhs(faces, 3);
+    for (std::size_t i = 0; i < faces; ++i) rhs.row(i) = lambda * n[i].transpose();
+    const Eigen::MatrixXd x =
+        ((1 - lambda) * m.transpose() * m + lambda * Eigen::MatrixXd::Identity(faces, faces)).ldlt().solve(rhs);
+    std::vector<Vec3> filtered(faces);
+    for (std::size_t i = 0; i < faces; ++i) filtered[i] = x.row(i).transpose().normalized();
+    std::vector<Vec3> expected = s.positions;
+    update_vertices(expected, s.triangles, a, filtered, {10, true, 0});
+    for (GlobalSolver solver : {GlobalSolver::ConjugateGradient, GlobalSolver::Cholesky}) {
+      std::vector<Vec3> positions = s.positions;
+      BilateralNormalGlobalParams params;
+      params.neighborhood = ring;
+      params.solver = solver;
+      const DenoiseReport report = bilateral_normal_global(positions, s.triangles, params);
+      double worst = 0.0, moved = 0.0;
+      for (std::size_t v = 0; v < positions.size(); ++v) {
+        worst = std::max(worst, (positions[v] - expected[v]).norm());
+        moved = std::max(moved, (positions[v] - s.positions[v]).norm());
+        if (a.boundary_vertex[v]) CHECK(positions[v] == s.positions[v]);
+      }
+      INFO(to_string(ring) << ", " << to_string(solver));
+      CHECK(worst < 1e-8);
+      CHECK(moved > 1e-3);
+      CHECK(report.iterations == 1);
+    }
+  }
+}
+
+TEST_CASE("fidelity: bilateral-normal-global gives the reference's Global numbers on the shared meshes",
+          "[denoisers][shared]") {
+  GMNF_REQUIRE_SHARED_DATA();
+  // The reference implementation's bilateral normal filter, Denoise Type Global, at its
+  // defaults, from ../shared/data/README.md; the registry's defaults within 0.05 degrees.
+  const struct { const char* model; double reference; } cases[] = {
+      {"Fandisk0.3", 11.192}, {"Block0.4", 18.177}, {"Twelve0.5Impulsive", 14.567}, {"Bunny0.2", 6.503}};
+  for (const auto& c : cases) {
+    const auto folder = test::shared_data() / "meshes" / c.model;
+    TriangleSoup noisy = read_mesh_file(folder / "Noisy.obj").soup;
+    const TriangleSoup original = read_mesh_file(folder / "Original.obj").soup;
+    denoise_method("bilateral-normal-global").run(noisy.positions, noisy.triangles, {});
+    const double delta = mean_normal_angle(noisy, original);
+    INFO(c.model << ": delta " << delta << " (reference " << c.reference << ")");
+    CHECK(std::abs(delta - c.reference) < 0.05);
   }
 }

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
+
+#include <Eigen/Dense>
 
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/geometry.hpp"
@@ -31,6 +34,15 @@ double mean_angle(const TriangleSoup& a, const TriangleSoup& b) {
   double sum = 0.0;
   for (std::size_t f = 0; f < na.size(); ++f) sum += std::acos(std::clamp(na[f].dot(nb[f]), -1.0, 1.0));
   return sum / double(na.size()) * 180.0 / M_PI;
+}
+
+/// Faces whose normal points against the truth's (the flipped_faces of gmnf evaluate).
+std::size_t flipped_faces(const TriangleSoup& a, const TriangleSoup& truth) {
+  const auto na = face_normals(a.positions, a.triangles);
+  const auto nb = face_normals(truth.positions, truth.triangles);
+  std::size_t flipped = 0;
+  for (std::size_t f = 0; f < na.size(); ++f) flipped += na[f].dot(nb[f]) < 0.0;
+  return flipped;
 }
 
 /// A "roof": the grid folded along x = n/2 by `angle` radians; side(f) tells which half a face is on.
@@ -493,4 +505,224 @@ TEST_CASE("the README's C++ example denoises a mesh file", "[filter]") {
   CHECK(test::run_command(example + " " + (dir / "missing.obj").string() + " " + (dir / "x.ply").string(),
                           &output) == 1);
   CHECK(output.find("missing.obj: no such file") != std::string::npos);
+}
+
+TEST_CASE("global scheme: the filtered normals solve the system of global_normals.hpp (dense check)", "[filter]") {
+  // 200 faces: small enough for a dense solve of ((1 - lambda) M^T M + lambda I) X = lambda N.
+  TriangleSoup s = test::grid(10, 0.1);
+  for (Vec3& p : s.positions) p.z() = 0.05 * std::sin(13.0 * p.x()) * std::cos(7.0 * p.y());
+  test::jitter(s, 0.02, 23);
+  const std::vector<Vec3> n = face_normals(s.positions, s.triangles);
+  const std::vector<double> area = face_areas(s.positions, s.triangles);
+  const std::vector<Vec3> c = face_centroids(s.positions, s.triangles);
+  const MeshAdjacency a = mesh_adjacency(s.triangles, s.positions.size());
+  const std::size_t faces = s.triangles.size();
+  const double sigma_s = mean_adjacent_centroid_distance(c, a), sigma_r = 0.35;
+  for (Guidance guidance : {Guidance::Self, Guidance::Patch}) {
+    // g: the current normals, or the patch guidance (itself checked against a brute force above).
+    std::vector<Vec3> g = n;
+    if (guidance == Guidance::Patch) {
+      GuidanceWorkspace workspace;
+      patch_guidance_normals(n, area, s.triangles, a, guidance_patches(s.triangles, a), g, workspace);
+    }
+    for (double lambda : {0.01, 0.3}) {
+      // W over the faces sharing a vertex with f_i, f_i included (Eq. 5); M = I - D^-1 W.
+      Eigen::MatrixXd w = Eigen::MatrixXd::Zero(faces, faces);
+      for (std::size_t i = 0; i < faces; ++i)
+        for (std::size_t j = 0; j < faces; ++j)
+          if (share_a_vertex(s, i, j))
+            w(i, j) = area[j] * std::exp(-(c[i] - c[j]).squaredNorm() / (2 * sigma_s * sigma_s)) *
+                      std::exp(-(g[i] - g[j]).squaredNorm() / (2 * sigma_r * sigma_r));
+      const Eigen::VectorXd d = w.rowwise().sum();
+      const Eigen::MatrixXd m = Eigen::MatrixXd::Identity(faces, faces) - d.cwiseInverse().asDiagonal() * w;
+      const Eigen::MatrixXd system =
+          (1 - lambda) * m.transpose() * m + lambda * Eigen::MatrixXd::Identity(faces, faces);
+      Eigen::MatrixXd rhs(faces, 3);
+      for (std::size_t i = 0; i < faces; ++i) rhs.row(i) = lambda * n[i].transpose();
+      const Eigen::MatrixXd x = system.ldlt().solve(rhs);
+      for (GlobalSolver solver : {GlobalSolver::ConjugateGradient, GlobalSolver::Cholesky})
+        for (int threads : {1, 2}) {
+          GuidedFilterParams params;
+          params.scheme = Scheme::Global;
+          params.smoothness = lambda;
+          params.solver = solver;
+          params.normal_iterations = 1;
+          params.vertex_iterations = 0;
+          params.neighborhood = Neighborhood::Topological;
+          params.guidance = guidance;
+          params.threads = threads;
+          std::vector<Vec3> filtered, positions = s.positions;
+          const FilterReport report = guided_filter(positions, s.triangles, params, {},
+                                                    [&](const IterationState& st) { filtered = *st.filtered_normals; });
+          REQUIRE(filtered.size() == faces);
+          double worst = 0.0, moved = 0.0;
+          for (std::size_t i = 0; i < faces; ++i) {
+            const Vec3 expected = x.row(i).transpose().normalized();
+            worst = std::max(worst, (filtered[i] - expected).norm());
+            moved = std::max(moved, (expected - n[i]).norm());
+          }
+          INFO(to_string(guidance) << ", lambda " << lambda << ", " << to_string(solver) << ", " << threads
+                                   << " threads, " << report.solver_iterations << " CG iterations");
+          // CG stops at a relative residual of 1e-6 (GlobalNormalParams::tolerance).
+          CHECK(worst < (solver == GlobalSolver::Cholesky ? 1e-10 : 1e-5));
+          CHECK(moved > 0.05);  // the solve did something
+          CHECK(report.solver_residual < (solver == GlobalSolver::Cholesky ? 1e-12 : 1e-6));
+        }
+    }
+  }
+}
+
+TEST_CASE("global scheme: --scheme global runs 1 iteration by default and validates smoothness", "[filter]") {
+  CHECK(default_normal_iterations(Scheme::Global) == 1);
+  CHECK(default_normal_iterations(Scheme::Local) == GuidedFilterParams{}.normal_iterations);
+  CHECK(parse_scheme("global") == Scheme::Global);
+  CHECK_THROWS_WITH(parse_scheme("globl"), Catch::Contains("scheme"));
+  TriangleSoup s = test::cube(4);
+  test::jitter(s, 0.02, 5);
+  GuidedFilterParams params;
+  params.scheme = Scheme::Global;
+  for (double bad : {0.0, -0.5, 1.5, std::nan("")}) {
+    params.smoothness = bad;
+    std::vector<Vec3> positions = s.positions;
+    CHECK_THROWS_WITH(guided_filter(positions, s.triangles, params), Catch::Contains("smoothness"));
+    CHECK(positions == s.positions);
+  }
+  params.smoothness = 1.0;  // lambda = 1: X = N, the vertices do not move beyond Eq. 6 on the current normals
+  params.normal_iterations = 1;
+  std::vector<Vec3> positions = s.positions;
+  const FilterReport report = guided_filter(positions, s.triangles, params);
+  CHECK(report.solver_iterations == 0);  // the warm start N is the solution
+  CHECK(all_finite(positions));
+}
+
+/// A flat grid whose target normals lean up to 80 degrees in random directions:
+/// the paper's vertex update folds faces there.
+struct FoldingCase {
+  TriangleSoup mesh = test::grid(8);
+  std::vector<Vec3> targets;
+  FoldingCase() {
+    test::jitter(mesh, 0.05, 3);
+    for (Vec3& p : mesh.positions) p.z() = 0.0;
+    std::mt19937_64 random(11);
+    std::uniform_real_distribution<double> angle(-M_PI, M_PI), tilt(0.0, 80.0 * M_PI / 180.0);
+    for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
+      const double a = angle(random), t = tilt(random);
+      targets.emplace_back(std::sin(t) * std::cos(a), std::sin(t) * std::sin(a), std::cos(t));
+    }
+  }
+};
+
+TEST_CASE("flip-safe vertex update: no face folds where the paper update folds some", "[filter]") {
+  const FoldingCase c;
+  const TriangleSoup& s = c.mesh;
+  const MeshAdjacency a = mesh_adjacency(s.triangles, s.positions.size());
+  const std::vector<Vec3> before = face_normals(s.positions, s.triangles);
+  std::vector<Vec3> paper = s.positions;
+  update_vertices(paper, s.triangles, a, c.targets, {10, false, 0, VertexUpdate::Paper});
+  const std::size_t paper_folded = count_folded_faces(paper, s.triangles, before, c.targets);
+  INFO("the paper update folded " << paper_folded << " faces");
+  REQUIRE(paper_folded > 0);
+  for (int threads : {1, 2}) {
+    std::vector<Vec3> safe = s.positions;
+    const VertexUpdateReport r = update_vertices(safe, s.triangles, a, c.targets, {10, false, threads, VertexUpdate::FlipSafe});
+    CHECK(count_folded_faces(safe, s.triangles, before, c.targets) == 0);
+    CHECK(r.steps_shortened > 0);
+    // The guarantee, checked directly: every face keeps n . n0 > 0, and agrees with its target if it did before.
+    const std::vector<Vec3> after = face_normals(safe, s.triangles);
+    for (std::size_t f = 0; f < after.size(); ++f) {
+      INFO("face " << f);
+      CHECK(after[f].dot(before[f]) > 0.0);
+      if (before[f].dot(c.targets[f]) >= 0.0) CHECK(after[f].dot(c.targets[f]) >= 0.0);
+    }
+    CHECK(max_displacement(safe, s.positions) > 0.1);  // it did move
+    if (threads == 2) {
+      std::vector<Vec3> one = s.positions;
+      update_vertices(one, s.triangles, a, c.targets, {10, false, 1, VertexUpdate::FlipSafe});
+      CHECK(one == safe);
+    }
+  }
+  // Where nothing would fold, flip-safe is the paper update.
+  TriangleSoup cube = test::cube(5);
+  test::jitter(cube, 0.01, 8);
+  const MeshAdjacency ca = mesh_adjacency(cube.triangles, cube.positions.size());
+  const std::vector<Vec3> targets = face_normals(test::cube(5).positions, cube.triangles);
+  std::vector<Vec3> p1 = cube.positions, p2 = cube.positions;
+  update_vertices(p1, cube.triangles, ca, targets, {10, false, 0, VertexUpdate::Paper});
+  const VertexUpdateReport r = update_vertices(p2, cube.triangles, ca, targets, {10, false, 0, VertexUpdate::FlipSafe});
+  CHECK(r.steps_shortened == 0);
+  CHECK(p1 == p2);
+  CHECK(parse_vertex_update("flip-safe") == VertexUpdate::FlipSafe);
+  CHECK_THROWS_WITH(parse_vertex_update("safe"), Catch::Contains("vertex_update"));
+}
+
+TEST_CASE("the filter reports the faces its vertex update folded", "[filter]") {
+  TriangleSoup s = test::cube(6);
+  test::jitter(s, 0.06, 41);
+  GuidedFilterParams params;
+  params.normal_iterations = 5;
+  for (VertexUpdate mode : {VertexUpdate::Paper, VertexUpdate::FlipSafe}) {
+    params.vertex_update = mode;
+    std::size_t counted = 0;
+    std::vector<Vec3> previous = s.positions;
+    std::vector<Vec3> positions = s.positions;
+    const FilterReport report = guided_filter(positions, s.triangles, params, {}, [&](const IterationState& st) {
+      counted += count_folded_faces(*st.positions, s.triangles, face_normals(previous, s.triangles), *st.filtered_normals);
+      previous = *st.positions;
+    });
+    INFO(to_string(mode));
+    CHECK(report.faces_folded_by_update == counted);
+    if (mode == VertexUpdate::FlipSafe) CHECK(report.faces_folded_by_update == 0);
+  }
+}
+
+namespace {
+struct SharedCase {
+  const char* model;
+  double reference;  // delta (degrees) of the reference implementation
+  std::size_t noisy_flipped;
+};
+const SharedCase kGlobalCases[] = {
+    {"Fandisk0.3", 5.054, 4}, {"Block0.4", 6.950, 6}, {"Twelve0.5Impulsive", 7.143, 7}, {"Bunny0.2", 5.363, 33}};
+const SharedCase kLocalCases[] = {
+    {"Fandisk0.3", 2.933, 4}, {"Block0.4", 4.095, 6}, {"Twelve0.5Impulsive", 3.841, 7}, {"Bunny0.2", 6.664, 33}};
+}  // namespace
+
+TEST_CASE("fidelity: the reference's global scheme on the shared meshes", "[filter][shared]") {
+  GMNF_REQUIRE_SHARED_DATA();
+  // The reference implementation's guided filter, Denoise Type Global, at its defaults
+  // (1 iteration, smoothness 0.01), from ../shared/data/README.md; ours within 0.05 degrees.
+  for (const SharedCase& c : kGlobalCases) {
+    const auto folder = test::shared_data() / "meshes" / c.model;
+    TriangleSoup noisy = read_mesh_file(folder / "Noisy.obj").soup;
+    const TriangleSoup original = read_mesh_file(folder / "Original.obj").soup;
+    GuidedFilterParams params;
+    params.scheme = Scheme::Global;
+    params.normal_iterations = default_normal_iterations(Scheme::Global);
+    const FilterReport report = guided_filter(noisy.positions, noisy.triangles, params);
+    const double delta = mean_angle(noisy, original);
+    INFO(c.model << ": delta " << delta << " (reference " << c.reference << "), " << report.solver_iterations
+                 << " CG iterations");
+    CHECK(std::abs(delta - c.reference) < 0.05);
+  }
+}
+
+TEST_CASE("flip-safe update on the shared meshes: no more flipped faces than the input, delta within 2%",
+          "[filter][shared]") {
+  GMNF_REQUIRE_SHARED_DATA();
+  for (const SharedCase& c : kLocalCases) {
+    const auto folder = test::shared_data() / "meshes" / c.model;
+    TriangleSoup noisy = read_mesh_file(folder / "Noisy.obj").soup;
+    const TriangleSoup original = read_mesh_file(folder / "Original.obj").soup;
+    REQUIRE(flipped_faces(noisy, original) == c.noisy_flipped);
+    GuidedFilterParams params;
+    params.vertex_update = VertexUpdate::FlipSafe;
+    const FilterReport report = guided_filter(noisy.positions, noisy.triangles, params);
+    const double delta = mean_angle(noisy, original);
+    const std::size_t flipped = flipped_faces(noisy, original);
+    INFO(c.model << ": delta " << delta << " (paper update " << c.reference << "), flipped " << flipped
+                 << " (noisy " << c.noisy_flipped << ")");
+    CHECK(delta <= 1.02 * c.reference);
+    CHECK(flipped <= c.noisy_flipped);
+    CHECK(report.faces_folded_by_update == 0);
+  }
 }

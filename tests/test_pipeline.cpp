@@ -632,3 +632,28 @@ TEST_CASE("gmnf run and gmnf stages: exit codes, --validate, the catalogue", "[p
   CHECK(test::run_command(gmnf + " stages writers.mesch", &output) == 2);
   CHECK(output.find("did you mean 'writers.mesh'?") != std::string::npos);
 }
+
+TEST_CASE("filters.guided: scheme, smoothness, solver and vertex_update options reach the filter", "[pipeline]") {
+  test::TempDir dir;
+  CurrentDir cd(dir.path());
+  const std::string head = "pipeline:\n  - type: test.grid\n    cells: 6\n  - type: filters.guided\n";
+  const RunResult global =
+      Pipeline::from_string(head + "    scheme: global\n    smoothness: 0.05\n    vertex_update: flip-safe\n",
+                            test_options(), "t.yaml")
+          .run();
+  const nlohmann::json& g = global.report["stages"][1];
+  INFO(g.dump(2));
+  CHECK(g["parameters"]["normal_iterations_run"] == 1);  // -1: the global scheme's default
+  CHECK(g["parameters"]["faces_folded_by_update"] == 0);
+  CHECK(g["parameters"].contains("solver_iterations"));
+  const RunResult local = Pipeline::from_string(head, test_options(), "t.yaml").run();
+  CHECK(local.report["stages"][1]["parameters"]["normal_iterations_run"] == 20);
+  CHECK_FALSE(local.report["stages"][1]["parameters"].contains("solver_iterations"));
+  const RunResult three = Pipeline::from_string(head + "    scheme: global\n    normal_iterations: 3\n    solver: cholesky\n",
+                                                test_options(), "t.yaml")
+                              .run();
+  CHECK(three.report["stages"][1]["parameters"]["normal_iterations_run"] == 3);
+  require_one(problems_of(head + "    smoothness: 1.5\n"), 6, "smoothness");
+  require_one(problems_of(head + "    vertex_update: safe\n"), 6, "vertex_update");
+  require_one(problems_of(head + "    scheme: globl\n"), 6, "scheme");
+}

@@ -23,6 +23,9 @@ struct DenoiseOptions {
   GuidedFilterParams params;
   std::string neighborhood = "geometric";
   std::string guidance = "patch";
+  std::string scheme = "local";
+  std::string vertex_update = "paper";
+  std::string solver = "cg";
   std::vector<std::string> settings;  ///< --set NAME=VALUE for the comparison methods
   bool json = false;
   bool quiet = false;
@@ -30,7 +33,8 @@ struct DenoiseOptions {
 
 /// The guided filter's own options; the other methods take --set instead.
 const char* const kGuidedOptions[] = {"--normal-iterations", "--vertex-iterations", "--sigma-r", "--sigma-s",
-                                      "--radius", "--neighborhood", "--guidance", "--fix-boundary"};
+                                      "--radius",   "--neighborhood",      "--guidance", "--fix-boundary",
+                                      "--scheme",   "--smoothness",        "--solver",   "--vertex-update"};
 
 bool is_guided(const std::string& method) { return method == "guided" || method == "bilateral-normal"; }
 
@@ -103,11 +107,19 @@ void print_report(const FilterReport& r, const std::string& method) {
   const IterationTiming t = r.sum();
   std::fprintf(stderr,
                "%s: %zu faces, %zu vertices, %d threads\n"
+               "  scheme %s%s, vertex update %s (faces folded by the update: %zu)\n"
                "  normal_iterations %d, vertex_iterations %d, sigma_r %g, neighborhood %s, guidance %s%s\n"
                "  mean centroid distance %.6g -> radius %.6g (%.3g x), sigma_s %.6g .. %.6g (%.3g x)\n"
                "  mean neighbourhood %.1f faces\n"
                "  time %.3f s: setup %.3f, normals %.3f, guidance %.3f, filtering %.3f, vertex update %.3f\n",
-               method.c_str(), r.faces, r.vertices, r.threads, r.params.normal_iterations, r.params.vertex_iterations,
+               method.c_str(), r.faces, r.vertices, r.threads, to_string(r.params.scheme).c_str(),
+               r.params.scheme == Scheme::Global
+                   ? (", smoothness " + std::to_string(r.params.smoothness) + ", " + to_string(r.params.solver) + " " +
+                      std::to_string(r.solver_iterations) + " iterations")
+                         .c_str()
+                   : "",
+               to_string(r.params.vertex_update).c_str(), r.faces_folded_by_update, r.params.normal_iterations,
+               r.params.vertex_iterations,
                r.params.sigma_r, to_string(r.params.neighborhood).c_str(), to_string(r.params.guidance).c_str(),
                r.params.fix_boundary ? ", boundary fixed" : "", r.mean_centroid_distance, r.radius,
                r.params.radius_scale, r.sigma_s_first, r.sigma_s_last, r.params.sigma_s_scale,
@@ -129,6 +141,14 @@ nlohmann::json report_json(const FilterReport& r, const std::string& method) {
           {"neighborhood", to_string(r.params.neighborhood)},
           {"guidance", to_string(r.params.guidance)},
           {"fix_boundary", r.params.fix_boundary},
+          {"scheme", to_string(r.params.scheme)},
+          {"smoothness", r.params.smoothness},
+          {"solver", to_string(r.params.solver)},
+          {"solver_iterations", r.solver_iterations},
+          {"solver_residual", r.solver_residual},
+          {"vertex_update", to_string(r.params.vertex_update)},
+          {"faces_folded_by_update", r.faces_folded_by_update},
+          {"vertex_steps_shortened", r.vertex_steps_shortened},
           {"mean_centroid_distance", r.mean_centroid_distance},
           {"radius", r.radius},
           {"sigma_s_first", r.sigma_s_first},
@@ -175,6 +195,19 @@ const RegisterCommand registration(30, "denoise", [](CLI::App& app) {
       ->check(CLI::IsMember({"patch", "self", "none"}))
       ->capture_default_str();
   sub->add_flag("--fix-boundary", o->params.fix_boundary, "keep boundary vertices in place");
+  sub->add_option("--scheme", o->scheme,
+                  "local (Eq. 4) or global (one linear solve per iteration; default --normal-iterations 1)")
+      ->check(CLI::IsMember({"local", "global"}))
+      ->capture_default_str();
+  sub->add_option("--smoothness", o->params.smoothness, "global scheme: lambda of the linear system, in (0, 1]")
+      ->capture_default_str();
+  sub->add_option("--solver", o->solver, "global scheme: cg (preconditioned conjugate gradient) or cholesky")
+      ->check(CLI::IsMember({"cg", "cholesky"}))
+      ->capture_default_str();
+  sub->add_option("--vertex-update", o->vertex_update,
+                  "paper (Eq. 6) or flip-safe (steps shortened where they would fold a face)")
+      ->check(CLI::IsMember({"paper", "flip-safe"}))
+      ->capture_default_str();
   sub->add_option("--threads", o->params.threads, "OpenMP threads (0: all cores)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
@@ -189,6 +222,11 @@ const RegisterCommand registration(30, "denoise", [](CLI::App& app) {
       throw Error("--set is for the comparison methods; the guided filter takes its named options");
     o->params.neighborhood = parse_neighborhood(o->neighborhood);
     o->params.guidance = o->method == "bilateral-normal" ? Guidance::Self : parse_guidance(o->guidance);
+    o->params.scheme = parse_scheme(o->scheme);
+    o->params.solver = parse_global_solver(o->solver);
+    o->params.vertex_update = parse_vertex_update(o->vertex_update);
+    if (sub->count("--normal-iterations") == 0) o->params.normal_iterations = default_normal_iterations(o->params.scheme);
+    validate(o->params);  // before reading anything
     MeshReadResult read = read_mesh(o->input);
     if (read.faces.faces_lost() > 0)
       log::warning(o->input + ": " + std::to_string(read.faces.faces_lost()) +

@@ -1,6 +1,7 @@
 #include "gmnf/filter/bilateral_normal_global.hpp"
 
 #include <algorithm>
+#include <limits>
 
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
@@ -12,6 +13,71 @@
 namespace gmnf {
 
 void validate(const BilateralNormalGlobalParams& p) {
+  if (!(p.smoothness > 0.0 && p.smoothness <= 1.0))
+    throw Error("smoothness must lie in (0, 1], got " + std::to_string(p.smoothness));
+  detail::require_positive("sigma_c", p.sigma_c_scale);
+  detail::require_positive("sigma_s", p.sigma_s);
+  detail::require_non_negative("vertex_iterations", p.vertex_iterations);
+  detail::require_non_negative("threads", p.threads);
+}
+
+DenoiseReport bilateral_normal_global(std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                                      const BilateralNormalGlobalParams& params) {
+  validate(params);
+  detail::DenoiseRun run(positions, triangles, params.threads);
+  DenoiseReport& report = run.report;
+  const MeshAdjacency adjacency = mesh_adjacency(triangles, positions.size());
+  if (adjacency.interior_edges.empty()) throw Error("the mesh has no edge-adjacent faces");
+  const std::size_t n = triangles.size();
+  std::vector<Vec3> normals, centroids;
+  std::vector<double> areas;
+  detail::face_geometry(positions, triangles, normals, areas, centroids);
+  report.length_unit = mean_adjacent_centroid_distance(centroids, adjacency);
+  if (!(report.length_unit > 0.0)) throw Error("the mesh is collapsed (all edge-adjacent centroids coincide)");
+
+  // N(i) without f_i: the vertex ring, or the faces across f_i's edges.
+  CsrLists neighborhoods;
+  if (params.neighborhood == FaceRing::Vertex) {
+    neighborhoods = adjacency.face_ring;
+  } else {
+    neighborhoods.offsets.assign(n + 1, 0);
+    for (std::size_t f = 0; f < n; ++f) {
+      for (int g : adjacency.edge_neighbors[f])
+        if (g >= 0) neighborhoods.indices.push_back(g);
+      neighborhoods.offsets[f + 1] = static_cast<int>(neighborhoods.indices.size());
+    }
+  }
+  report.setup_seconds = run.elapsed();
+
+  // w_ij = A_j W_c W_s on the input's normals (ZFAT11 Sec. 4.2, the reference's weights).
+  const double sigma_c = params.sigma_c_scale * report.length_unit;
+  const double spatial_factor = std::max(-0.5 / (sigma_c * sigma_c), std::numeric_limits<double>::lowest());
+  const double range_factor = std::max(-0.5 / (params.sigma_s * params.sigma_s), std::numeric_limits<double>::lowest());
+  std::vector<double> weights(neighborhoods.indices.size());
+  const long long faces = static_cast<long long>(n);
+#pragma omp parallel for schedule(static)
+  for (long long f = 0; f < faces; ++f) {
+    const std::size_t i = static_cast<std::size_t>(f);
+    for (int e = neighborhoods.offsets[i]; e < neighborhoods.offsets[i + 1]; ++e) {
+      const std::size_t j = static_cast<std::size_t>(neighborhoods.indices[static_cast<std::size_t>(e)]);
+      weights[static_cast<std::size_t>(e)] =
+          areas[j] * std::exp(spatial_factor * (centroids[i] - centroids[j]).squaredNorm() +
+                              range_factor * (normals[i] - normals[j]).squaredNorm());
+    }
+  }
+  GlobalNormalParams solve;
+  solve.smoothness = params.smoothness;
+  solve.solver = params.solver;
+  std::vector<Vec3> filtered;
+  solve_global_normals(neighborhoods, weights, normals, solve, filtered);
+  const VertexUpdateParams vertex_params{params.vertex_iterations, params.fix_boundary, 0, VertexUpdate::Paper};
+  update_vertices(positions, triangles, adjacency, filtered, vertex_params);
+  report.iterations = 1;
+  report.total_seconds = run.elapsed();
+  return report;
+}
+
+void validate(const BilateralNormalZhengParams& p) {
   if (!(p.lambda > 0.0 && p.lambda < 1.0)) throw Error("lambda must lie in (0, 1), got " + std::to_string(p.lambda));
   detail::require_positive("sigma_c", p.sigma_c_scale);
   detail::require_positive("sigma_s", p.sigma_s);
@@ -20,8 +86,8 @@ void validate(const BilateralNormalGlobalParams& p) {
   detail::require_non_negative("threads", p.threads);
 }
 
-DenoiseReport bilateral_normal_global(std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
-                                      const BilateralNormalGlobalParams& params) {
+DenoiseReport bilateral_normal_global_zheng(std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                                            const BilateralNormalZhengParams& params) {
   validate(params);
   detail::DenoiseRun run(positions, triangles, params.threads);
   DenoiseReport& report = run.report;
@@ -79,9 +145,9 @@ DenoiseReport bilateral_normal_global(std::vector<Vec3>& positions, const std::v
     system.setFromTriplets(triplets.begin(), triplets.end());
     if (iteration == 0) solver.analyzePattern(system);  // the pattern is that of the face graph: fixed
     solver.factorize(system);
-    if (solver.info() != Eigen::Success) throw Error("bilateral_normal_global: the sparse factorization failed");
+    if (solver.info() != Eigen::Success) throw Error("bilateral_normal_global_zheng: the sparse factorization failed");
     const Eigen::MatrixX3d solution = solver.solve(rhs);
-    if (solver.info() != Eigen::Success) throw Error("bilateral_normal_global: the sparse solve failed");
+    if (solver.info() != Eigen::Success) throw Error("bilateral_normal_global_zheng: the sparse solve failed");
     for (std::size_t i = 0; i < n; ++i) {
       const Vec3 v = solution.row(static_cast<Eigen::Index>(i)).transpose();
       const double length = v.norm();

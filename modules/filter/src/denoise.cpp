@@ -168,6 +168,13 @@ std::vector<Field<GuidedFilterParams>> guided_fields(bool with_guidance) {
     f.push_back(choice("guidance", &P::guidance, "patch (the paper), self, none", &parse_guidance,
                        static_cast<std::string (*)(Guidance)>(&to_string)));
   f.push_back(field("fix_boundary", &P::fix_boundary, "keep boundary vertices in place"));
+  f.push_back(choice("scheme", &P::scheme, "local (Eq. 4) or global (one linear solve per iteration)", &parse_scheme,
+                     static_cast<std::string (*)(Scheme)>(&to_string)));
+  f.push_back(field("smoothness", &P::smoothness, "global scheme: lambda in (0, 1]"));
+  f.push_back(choice("solver", &P::solver, "global scheme: cg or cholesky", &parse_global_solver,
+                     static_cast<std::string (*)(GlobalSolver)>(&to_string)));
+  f.push_back(choice("vertex_update", &P::vertex_update, "paper (Eq. 6) or flip-safe", &parse_vertex_update,
+                     static_cast<std::string (*)(VertexUpdate)>(&to_string)));
   f.push_back(field("threads", &P::threads, "OpenMP threads, 0: default"));
   return f;
 }
@@ -196,7 +203,25 @@ std::vector<DenoiseMethod> build_methods() {
     using P = BilateralNormalGlobalParams;
     methods.push_back(make_method<P>(
         "bilateral-normal-global", "Zheng, Fu, Au, Tai 2011 [ZFAT11]",
-        "bilateral normal filtering, global scheme (sparse linear system)", P{},
+        "bilateral normal filtering, global scheme as the reference implementation has it (one solve)", P{},
+        {field("smoothness", &P::smoothness, "lambda of the system, in (0, 1]"),
+         field("sigma_c", &P::sigma_c_scale, "spatial sigma_c in mean adjacent-centroid distances (> 0)"),
+         field("sigma_s", &P::sigma_s, "range sigma_s on differences of the input normals (> 0)"),
+         choice("neighborhood", &P::neighborhood, "vertex (faces sharing a vertex) or edge", &parse_face_ring,
+                static_cast<std::string (*)(FaceRing)>(&to_string)),
+         field("vertex_iterations", &P::vertex_iterations, "vertex update steps after the solve (>= 0)"),
+         field("fix_boundary", &P::fix_boundary, "keep boundary vertices in place"),
+         choice("solver", &P::solver, "cg or cholesky", &parse_global_solver,
+                static_cast<std::string (*)(GlobalSolver)>(&to_string)),
+         field("threads", &P::threads, "OpenMP threads, 0: default")},
+        {{"smoothness", {"0.001", "0.01", "0.1"}}, {"sigma_s", {"0.25", "0.35", "0.5"}}},
+        static_cast<void (*)(const P&)>(&validate), bilateral_normal_global));
+  }
+  {
+    using P = BilateralNormalZhengParams;
+    methods.push_back(make_method<P>(
+        "bilateral-normal-global-zheng", "after Zheng, Fu, Au, Tai 2011 [ZFAT11]",
+        "gmnf's reading of ZFAT11's global energy, weights re-estimated over 20 solves", P{},
         {field("lambda", &P::lambda, "smoothness weight in (0, 1)"),
          field("sigma_c", &P::sigma_c_scale, "spatial sigma_c in mean adjacent-centroid distances (> 0)"),
          field("sigma_s", &P::sigma_s, "range sigma_s on normal differences (> 0)"),
@@ -205,7 +230,7 @@ std::vector<DenoiseMethod> build_methods() {
          field("fix_boundary", &P::fix_boundary, "keep boundary vertices in place"),
          field("threads", &P::threads, "OpenMP threads, 0: default")},
         {{"lambda", {"0.4", "0.6", "0.8"}}, {"iterations", {"10", "20", "40"}}},
-        static_cast<void (*)(const P&)>(&validate), bilateral_normal_global));
+        static_cast<void (*)(const P&)>(&validate), bilateral_normal_global_zheng));
   }
   {
     using P = ThresholdedNormalParams;

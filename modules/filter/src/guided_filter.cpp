@@ -40,7 +40,11 @@ void validate(const GuidedFilterParams& p) {
   detail::require_positive("sigma_s", p.sigma_s_scale);
   detail::require_positive("radius", p.radius_scale);
   detail::require_non_negative("threads", p.threads);
+  if (!(p.smoothness > 0.0 && p.smoothness <= 1.0))
+    throw Error("smoothness must lie in (0, 1], got " + std::to_string(p.smoothness));
 }
+
+int default_normal_iterations(Scheme scheme) { return scheme == Scheme::Global ? 1 : 20; }
 
 namespace {
 
@@ -78,7 +82,12 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
   GuidanceWorkspace guidance_workspace;
   if (params.guidance == Guidance::Patch) patches = guidance_patches(triangles, adjacency);
   VertexUpdateWorkspace vertex_workspace;
-  const VertexUpdateParams vertex_params{params.vertex_iterations, params.fix_boundary, 0};
+  const VertexUpdateParams vertex_params{params.vertex_iterations, params.fix_boundary, 0, params.vertex_update};
+  GlobalNormalParams global_params;
+  global_params.smoothness = params.smoothness;
+  global_params.solver = params.solver;
+  std::vector<double> global_weights;  // w_ij of the global scheme, one per entry of N_i
+  if (params.scheme == Scheme::Global) resize_huge(global_weights, neighborhoods.indices.size());
   std::vector<Vec3> filtered;
   resize_huge(filtered, face_count);
   struct KernelPoint {
@@ -121,6 +130,31 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
     // the factor -inf and the exponent of a zero distance NaN (-inf * 0).
     const double spatial_factor = std::max(-0.5 / (sigma_s * sigma_s), std::numeric_limits<double>::lowest());
     const double range_factor = std::max(-0.5 / (params.sigma_r * params.sigma_r), std::numeric_limits<double>::lowest());
+    if (params.scheme == Scheme::Global) {
+      // The weights of Eq. 4 without the sum: w_ij = A_j K_s K_r, then the
+      // system of global_normals.hpp with N the current normals.
+#pragma omp parallel
+      {
+        std::vector<double> exponent(largest_neighborhood + kExpPadding);
+#pragma omp for schedule(static)
+        for (long long f = 0; f < faces; ++f) {
+          const std::size_t i = static_cast<std::size_t>(f);
+          const int* first = neighborhoods.begin(i);
+          const std::size_t count = neighborhoods.count(i);
+          for (std::size_t k = 0; k < count; ++k) {
+            const std::size_t j = static_cast<std::size_t>(first[k]);
+            const double range = range_normals ? ((*range_normals)[i] - (*range_normals)[j]).squaredNorm() : 0.0;
+            exponent[k] = spatial_factor * (centroids[i] - centroids[j]).squaredNorm() + range_factor * range;
+          }
+          exp_in_place(exponent.data(), count);
+          double* w = global_weights.data() + neighborhoods.offsets[i];
+          for (std::size_t k = 0; k < count; ++k) w[k] = areas[static_cast<std::size_t>(first[k])] * exponent[k];
+        }
+      }
+      const GlobalNormalReport solve = solve_global_normals(neighborhoods, global_weights, normals, global_params, filtered);
+      report.solver_iterations += solve.iterations;
+      report.solver_residual = std::max(report.solver_residual, solve.relative_residual);
+    } else {
 #pragma omp parallel
     {
       // What a neighbour j contributes, packed per face so that each loop
@@ -162,10 +196,13 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
         }
       }
     }
+    }
     timing.filtering = seconds_since(phase);
 
     phase = Clock::now();
-    update_vertices(positions, triangles, adjacency, filtered, vertex_params, &vertex_workspace);
+    report.vertex_steps_shortened +=
+        update_vertices(positions, triangles, adjacency, filtered, vertex_params, &vertex_workspace).steps_shortened;
+    report.faces_folded_by_update += count_folded_faces(positions, triangles, normals, filtered);
     timing.vertex_update = seconds_since(phase);
 
     report.iterations.push_back(timing);
@@ -244,6 +281,14 @@ std::string to_string(Guidance guidance) {
     case Guidance::None: return "none";
   }
   return "patch";
+}
+
+std::string to_string(Scheme scheme) { return scheme == Scheme::Global ? "global" : "local"; }
+
+Scheme parse_scheme(const std::string& name) {
+  if (name == "local") return Scheme::Local;
+  if (name == "global") return Scheme::Global;
+  throw Error("unknown scheme '" + name + "' (expected local or global)");
 }
 
 Neighborhood parse_neighborhood(const std::string& name) {

@@ -1,10 +1,12 @@
 #include "gmnf/filter/vertex_update.hpp"
 
+#include <algorithm>
 #include <utility>
 
 #include <omp.h>
 
 #include "gmnf/core/error.hpp"
+#include "gmnf/core/geometry.hpp"
 #include "gmnf/core/huge_pages.hpp"
 
 namespace gmnf {
@@ -20,24 +22,38 @@ struct InverseValences {
 };
 constexpr InverseValences kInverseValence;
 
-}  // namespace
+// One step of Eq. 6 for vertex vi, reading `current`.
+inline Vec3 eq6_position(std::size_t vi, const Vec3* current, const MeshAdjacency& adjacency,
+                         const std::vector<Vec3>& normals) {
+  const CsrLists& vertex_faces = adjacency.vertex_faces;
+  const Vec3 p = current[vi];
+  const int first = vertex_faces.offsets[vi];
+  const int last = vertex_faces.offsets[vi + 1];
+  // sum_j n_j (n_j . (c_j - v)), with c_j - v = (a + b - 2 v) / 3 for the
+  // other corners a, b; the 1/3 is applied once, after the sum.
+  const Vec3 two_p = 2.0 * p;
+  Vec3 move = Vec3::Zero();
+  for (int k = first; k < last; ++k) {
+    const std::size_t ks = static_cast<std::size_t>(k);
+    const std::array<int, 2>& others = adjacency.incident_others[ks];
+    const Vec3& n = normals[static_cast<std::size_t>(vertex_faces.indices[ks])];
+    const Vec3 to_centroid_3 = current[others[0]] + current[others[1]] - two_p;
+    move += n * n.dot(to_centroid_3);
+  }
+  const int valence = last - first;
+  const double scale = valence < kTabulatedValences ? kInverseValence.value[valence] : 1.0 / (3.0 * valence);
+  return p + scale * move;
+}
 
-void update_vertices(std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
-                     const MeshAdjacency& adjacency, const std::vector<Vec3>& normals,
-                     const VertexUpdateParams& params, VertexUpdateWorkspace* workspace) {
-  if (params.iterations < 0) throw Error("vertex_iterations must be >= 0, got " + std::to_string(params.iterations));
-  if (normals.size() != triangles.size() || adjacency.face_count != triangles.size() ||
-      adjacency.vertex_count != positions.size() ||
-      adjacency.incident_others.size() != adjacency.vertex_faces.indices.size())
-    throw Error("update_vertices: positions, triangles, adjacency and normals do not match");
-  VertexUpdateWorkspace local;
-  VertexUpdateWorkspace& w = workspace ? *workspace : local;
-  if (params.iterations == 0) return;
-  resize_huge(w.next_positions, positions.size());
-  const int threads = params.threads > 0 ? params.threads : omp_get_max_threads();
+inline Vec3 area_vector(const Vec3* positions, const Triangle& t) {
+  return triangle_area_vector(positions[t[0]], positions[t[1]], positions[t[2]]);
+}
+
+// Eq. 6 as published (the hot path of the guided filter).
+void paper_update(std::vector<Vec3>& positions, const MeshAdjacency& adjacency, const std::vector<Vec3>& normals,
+                  const VertexUpdateParams& params, int threads, VertexUpdateWorkspace& w) {
   const long long vertex_count = static_cast<long long>(positions.size());
   const CsrLists& vertex_faces = adjacency.vertex_faces;
-
 #pragma omp parallel num_threads(threads)
   {
     // Each thread keeps its own copy of the two buffers' roles and swaps them
@@ -48,33 +64,177 @@ void update_vertices(std::vector<Vec3>& positions, const std::vector<Triangle>& 
 #pragma omp for schedule(static)
       for (long long v = 0; v < vertex_count; ++v) {
         const std::size_t vi = static_cast<std::size_t>(v);
-        const Vec3 p = current[vi];
-        const int first = vertex_faces.offsets[vi];
-        const int last = vertex_faces.offsets[vi + 1];
-        if (first == last || (params.fix_boundary && adjacency.boundary_vertex[vi])) {
-          next[vi] = p;
+        if (vertex_faces.offsets[vi] == vertex_faces.offsets[vi + 1] ||
+            (params.fix_boundary && adjacency.boundary_vertex[vi])) {
+          next[vi] = current[vi];
           continue;
         }
-        // sum_j n_j (n_j . (c_j - v)), with c_j - v = (a + b - 2 v) / 3 for the
-        // other corners a, b; the 1/3 is applied once, after the sum.
-        const Vec3 two_p = 2.0 * p;
-        Vec3 move = Vec3::Zero();
-        for (int k = first; k < last; ++k) {
-          const std::size_t ks = static_cast<std::size_t>(k);
-          const std::array<int, 2>& others = adjacency.incident_others[ks];
-          const Vec3& n = normals[static_cast<std::size_t>(vertex_faces.indices[ks])];
-          const Vec3 to_centroid_3 = current[others[0]] + current[others[1]] - two_p;
-          move += n * n.dot(to_centroid_3);
-        }
-        const int valence = last - first;
-        const double scale = valence < kTabulatedValences ? kInverseValence.value[valence] : 1.0 / (3.0 * valence);
-        next[vi] = p + scale * move;
+        next[vi] = eq6_position(vi, current, adjacency, normals);
       }
       std::swap(current, next);
     }
   }
   // After an odd number of sweeps the result is in the workspace.
   if (params.iterations % 2 == 1) positions.swap(w.next_positions);
+}
+
+constexpr int kMaxHalvings = 10;
+
+// The flip-safe update (see the header): Eq. 6 sweeps, each followed by
+// backtracking of the steps that would fold a face.
+VertexUpdateReport flip_safe_update(std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                                    const MeshAdjacency& adjacency, const std::vector<Vec3>& normals,
+                                    const VertexUpdateParams& params, int threads, VertexUpdateWorkspace& w) {
+  VertexUpdateReport report;
+  const std::size_t vertex_count = positions.size();
+  const std::size_t face_count = triangles.size();
+  const long long vertices = static_cast<long long>(vertex_count);
+  const long long faces = static_cast<long long>(face_count);
+  const CsrLists& vertex_faces = adjacency.vertex_faces;
+  resize_huge(w.start_normals, face_count);
+  w.floor.resize(face_count);
+  w.halvings.assign(vertex_count, 0);
+  w.face_mark.assign(face_count, 0);
+  w.against.clear();
+  // n0 and the first floors: 0 for faces agreeing with their target, n0 . nbar for the others.
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (long long f = 0; f < faces; ++f) {
+    const std::size_t fs = static_cast<std::size_t>(f);
+    const Triangle& t = triangles[fs];
+    w.start_normals[fs] = triangle_normal(positions[t[0]], positions[t[1]], positions[t[2]]);
+    w.floor[fs] = std::min(0.0, w.start_normals[fs].dot(normals[fs]));
+  }
+  for (std::size_t f = 0; f < face_count; ++f)
+    if (w.floor[f] < 0.0) w.against.push_back(static_cast<int>(f));
+
+  Vec3* current = positions.data();
+  Vec3* next = w.next_positions.data();
+  // True when face f, with its corners at `next`, fails the check; a face
+  // whose corners all stay put is in the state the sweep started from, which passed.
+  auto offends = [&](std::size_t f) {
+    const Triangle& t = triangles[f];
+    if (next[t[0]] == current[t[0]] && next[t[1]] == current[t[1]] && next[t[2]] == current[t[2]]) return false;
+    const Vec3 cross = area_vector(next, t);
+    const Vec3& n0 = w.start_normals[f];
+    if (n0.squaredNorm() > 0.0 && !(cross.dot(n0) > 0.0)) return true;
+    const double along = cross.dot(normals[f]);
+    return w.floor[f] == 0.0 ? along < 0.0 : along < w.floor[f] * cross.norm();
+  };
+  std::vector<std::vector<int>> found(static_cast<std::size_t>(threads));
+  for (int step = 0; step < params.iterations; ++step) {
+#pragma omp parallel num_threads(threads)
+    {
+      std::vector<int>& mine = found[static_cast<std::size_t>(omp_get_thread_num())];
+      mine.clear();
+#pragma omp for schedule(static)
+      for (long long v = 0; v < vertices; ++v) {
+        const std::size_t vi = static_cast<std::size_t>(v);
+        if (vertex_faces.offsets[vi] == vertex_faces.offsets[vi + 1] ||
+            (params.fix_boundary && adjacency.boundary_vertex[vi])) {
+          next[vi] = current[vi];
+          continue;
+        }
+        next[vi] = eq6_position(vi, current, adjacency, normals);
+      }
+#pragma omp for schedule(static)
+      for (long long f = 0; f < faces; ++f)
+        if (offends(static_cast<std::size_t>(f))) mine.push_back(static_cast<int>(f));
+    }
+    // Backtracking, in ascending face order whatever the thread count.
+    w.offending.clear();
+    for (const std::vector<int>& list : found) w.offending.insert(w.offending.end(), list.begin(), list.end());
+    w.shortened.clear();
+    while (!w.offending.empty()) {
+      w.touched.clear();
+      for (int f : w.offending)
+        for (int v : triangles[static_cast<std::size_t>(f)]) {
+          const std::size_t vs = static_cast<std::size_t>(v);
+          if (next[vs] != current[vs]) w.touched.push_back(v);  // a corner that stays put has nothing to halve
+        }
+      std::sort(w.touched.begin(), w.touched.end());
+      w.touched.erase(std::unique(w.touched.begin(), w.touched.end()), w.touched.end());
+      w.candidates.clear();
+      for (int v : w.touched) {
+        const std::size_t vs = static_cast<std::size_t>(v);
+        if (w.halvings[vs] == 0) w.shortened.push_back(v);
+        ++w.halvings[vs];
+        next[vs] = w.halvings[vs] >= kMaxHalvings ? current[vs] : Vec3(current[vs] + 0.5 * (next[vs] - current[vs]));
+        ++report.steps_shortened;
+        for (const int* f = vertex_faces.begin(vs); f != vertex_faces.end(vs); ++f)
+          if (!w.face_mark[static_cast<std::size_t>(*f)]) {
+            w.face_mark[static_cast<std::size_t>(*f)] = 1;
+            w.candidates.push_back(*f);
+          }
+      }
+      std::sort(w.candidates.begin(), w.candidates.end());
+      w.offending.clear();
+      for (int f : w.candidates) {
+        w.face_mark[static_cast<std::size_t>(f)] = 0;
+        if (offends(static_cast<std::size_t>(f))) w.offending.push_back(f);
+      }
+    }
+    for (int v : w.shortened) w.halvings[static_cast<std::size_t>(v)] = 0;
+    std::swap(current, next);
+    // Faces that disagree with their target may only turn towards it: the floor follows them.
+    std::size_t kept = 0;
+    for (int f : w.against) {
+      const std::size_t fs = static_cast<std::size_t>(f);
+      const Triangle& t = triangles[fs];
+      const Vec3 n = triangle_normal(current[t[0]], current[t[1]], current[t[2]]);
+      w.floor[fs] = std::min(0.0, std::max(w.floor[fs], n.dot(normals[fs])));
+      if (w.floor[fs] < 0.0) w.against[kept++] = f;
+    }
+    w.against.resize(kept);
+  }
+  if (params.iterations % 2 == 1) positions.swap(w.next_positions);
+  return report;
+}
+
+}  // namespace
+
+VertexUpdateReport update_vertices(std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                                   const MeshAdjacency& adjacency, const std::vector<Vec3>& normals,
+                                   const VertexUpdateParams& params, VertexUpdateWorkspace* workspace) {
+  if (params.iterations < 0) throw Error("vertex_iterations must be >= 0, got " + std::to_string(params.iterations));
+  if (normals.size() != triangles.size() || adjacency.face_count != triangles.size() ||
+      adjacency.vertex_count != positions.size() ||
+      adjacency.incident_others.size() != adjacency.vertex_faces.indices.size())
+    throw Error("update_vertices: positions, triangles, adjacency and normals do not match");
+  VertexUpdateWorkspace local;
+  VertexUpdateWorkspace& w = workspace ? *workspace : local;
+  if (params.iterations == 0) return {};
+  resize_huge(w.next_positions, positions.size());
+  const int threads = params.threads > 0 ? params.threads : omp_get_max_threads();
+  if (params.mode == VertexUpdate::FlipSafe)
+    return flip_safe_update(positions, triangles, adjacency, normals, params, threads, w);
+  paper_update(positions, adjacency, normals, params, threads, w);
+  return {};
+}
+
+std::size_t count_folded_faces(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                               const std::vector<Vec3>& normals_before, const std::vector<Vec3>& targets) {
+  if (normals_before.size() != triangles.size() || targets.size() != triangles.size())
+    throw Error("count_folded_faces: triangles and normals do not match");
+  const long long faces = static_cast<long long>(triangles.size());
+  long long folded = 0;
+#pragma omp parallel for schedule(static) reduction(+ : folded)
+  for (long long f = 0; f < faces; ++f) {
+    const std::size_t fs = static_cast<std::size_t>(f);
+    const Vec3 cross = area_vector(positions.data(), triangles[fs]);
+    const Vec3& n0 = normals_before[fs];
+    const bool turned_over = n0.squaredNorm() > 0.0 && !(cross.dot(n0) > 0.0);
+    const bool against_target = n0.dot(targets[fs]) >= 0.0 && cross.dot(targets[fs]) < 0.0;
+    folded += turned_over || against_target;
+  }
+  return static_cast<std::size_t>(folded);
+}
+
+std::string to_string(VertexUpdate mode) { return mode == VertexUpdate::FlipSafe ? "flip-safe" : "paper"; }
+
+VertexUpdate parse_vertex_update(const std::string& name) {
+  if (name == "paper") return VertexUpdate::Paper;
+  if (name == "flip-safe") return VertexUpdate::FlipSafe;
+  throw Error("unknown vertex_update '" + name + "' (expected paper or flip-safe)");
 }
 
 }  // namespace gmnf

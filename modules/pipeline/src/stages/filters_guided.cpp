@@ -18,6 +18,13 @@ GuidedFilterParams guided_params(const StageContext& ctx) {
   p.guidance = parse_guidance(ctx.text("guidance"));
   p.fix_boundary = ctx.flag("fix_boundary");
   p.threads = static_cast<int>(ctx.integer("threads"));
+  p.scheme = parse_scheme(ctx.text("scheme"));
+  p.smoothness = ctx.number("smoothness");
+  p.solver = parse_global_solver(ctx.text("solver"));
+  p.vertex_update = parse_vertex_update(ctx.text("vertex_update"));
+  // -1: the scheme's own default (20 local, 1 global, as the reference implementation).
+  const long long iterations = ctx.integer("normal_iterations");
+  p.normal_iterations = iterations < 0 ? default_normal_iterations(p.scheme) : static_cast<int>(iterations);
   return p;
 }
 
@@ -29,7 +36,8 @@ void register_filters_guided(StageRegistry& registry) {
   s.type = "filters.guided";
   s.description = "Guided mesh normal filtering (Zhang et al. 2015): denoise, keeping sharp features";
   s.options = {
-      int_option("normal_iterations", d.normal_iterations, 0, 100000, "k_iter of Algorithm 1"),
+      int_option("normal_iterations", -1, -1, 100000,
+                 "k_iter of Algorithm 1; -1: the scheme's default (20 local, 1 global)"),
       int_option("vertex_iterations", d.vertex_iterations, 0, 100000, "v_iter: vertex updates (Eq. 6) per iteration"),
       double_option("sigma_r", d.sigma_r, 0.0, kNoLimit, "range kernel width (Eq. 2)", true),
       double_option("sigma_s", d.sigma_s_scale, 0.0, 1e6,
@@ -40,6 +48,14 @@ void register_filters_guided(StageRegistry& registry) {
       choice_option("guidance", to_string(d.guidance), {"patch", "self", "none"},
                     "range kernel input: patch guidance (Sec. 3), current normals, or none"),
       bool_option("fix_boundary", d.fix_boundary, "keep boundary vertices in place"),
+      choice_option("scheme", to_string(d.scheme), {"local", "global"},
+                    "local (Eq. 4 face by face) or global (one linear solve per iteration, Sec. 4)"),
+      double_option("smoothness", d.smoothness, 0.0, 1.0, "global scheme: lambda of the linear system, in (0, 1]",
+                    true),
+      choice_option("solver", to_string(d.solver), {"cg", "cholesky"},
+                    "global scheme: preconditioned conjugate gradient or sparse Cholesky (LDLT)"),
+      choice_option("vertex_update", to_string(d.vertex_update), {"paper", "flip-safe"},
+                    "paper (Eq. 6) or flip-safe (steps shortened where they would fold a face)"),
       int_option("threads", d.threads, 0, 4096, "OpenMP threads; 0: the default")};
   s.inputs = {{"mesh", kMesh}};
   s.produces = kMesh;
@@ -53,6 +69,12 @@ void register_filters_guided(StageRegistry& registry) {
     ctx.parameter("mean_centroid_distance", r.mean_centroid_distance);
     ctx.parameter("mean_neighborhood_size", r.mean_neighborhood_size);
     ctx.parameter("normal_iterations_run", r.normal_iterations_run);
+    ctx.parameter("faces_folded_by_update", r.faces_folded_by_update);
+    ctx.parameter("vertex_steps_shortened", r.vertex_steps_shortened);
+    if (r.params.scheme == Scheme::Global) {
+      ctx.parameter("solver_iterations", r.solver_iterations);
+      ctx.parameter("solver_residual", r.solver_residual);
+    }
     ctx.parameter("threads", r.threads);
     ctx.parameter("setup_seconds", r.setup_seconds);
     Artifact out;

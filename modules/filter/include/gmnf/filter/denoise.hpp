@@ -7,7 +7,8 @@
 ///   | name                    | paper   | function                       |
 ///   | guided                  | ZDZBL15 | guided_filter (Guidance::Patch) |
 ///   | bilateral-normal        | ZFAT11  | guided_filter (Guidance::Self), local scheme |
-///   | bilateral-normal-global | ZFAT11  | bilateral_normal_global        |
+///   | bilateral-normal-global | ZFAT11  | bilateral_normal_global (as the reference) |
+///   | bilateral-normal-global-zheng | after ZFAT11 | bilateral_normal_global_zheng |
 ///   | sun07                   | SRML07  | thresholded_normal_filter      |
 ///   | fleishman03             | FDCO03  | bilateral_mesh_denoise         |
 ///   | jones03                 | JDD03   | robust_mollified_smoothing     |

@@ -1,12 +1,15 @@
 #pragma once
 /// Guided mesh normal filtering (Zhang, Deng, Zhang, Bouaziz, Liu,
-/// Pacific Graphics 2015), the local scheme of Algorithm 1.
+/// Pacific Graphics 2015): the local scheme of Algorithm 1 and the global
+/// scheme of Sec. 4, with the paper's vertex update (Eq. 6) or a flip-safe one.
 #include <functional>
 #include <string>
 #include <vector>
 
 #include "gmnf/core/mesh.hpp"
 #include "gmnf/core/progress.hpp"
+#include "gmnf/filter/global_normals.hpp"
+#include "gmnf/filter/vertex_update.hpp"
 
 namespace gmnf {
 
@@ -23,6 +26,14 @@ enum class Guidance {
   None,   ///< no range kernel: spatial Gaussian only
 };
 
+/// How the filtered normals are computed from the guidance.
+enum class Scheme {
+  Local,   ///< the joint bilateral filter, Eq. 4, face by face (Algorithm 1)
+  Global,  ///< one linear system over all faces per iteration (Sec. 4; the reference's
+           ///< updateFilteredNormalsGlobalScheme, see global_normals.hpp), weights
+           ///< w_ij = A_j K_s(|c_i - c_j|) K_r(|g_i - g_j|) over the same N_i
+};
+
 /// Parameters of guided mesh normal filtering. Defaults are those of the
 /// authors' reference implementation, so results can be compared.
 struct GuidedFilterParams {
@@ -37,7 +48,14 @@ struct GuidedFilterParams {
   Guidance guidance = Guidance::Patch;
   bool fix_boundary = false;       ///< keep boundary vertices in place during Eq. 6
   int threads = 0;                 ///< OpenMP threads; 0: OpenMP's default
+  Scheme scheme = Scheme::Local;
+  double smoothness = 0.01;        ///< global scheme: lambda of the system, in (0, 1]
+  GlobalSolver solver = GlobalSolver::ConjugateGradient;  ///< global scheme: how the system is solved
+  VertexUpdate vertex_update = VertexUpdate::Paper;       ///< Eq. 6 as published, or flip-safe
 };
+
+/// The reference implementation's normal iterations for a scheme: 20 local, 1 global.
+int default_normal_iterations(Scheme scheme);
 
 /// Throws gmnf::Error naming the first invalid parameter.
 void validate(const GuidedFilterParams& params);
@@ -46,7 +64,7 @@ void validate(const GuidedFilterParams& params);
 struct IterationTiming {
   double normals = 0.0;        ///< face normals, areas, centroids, sigma_s
   double guidance = 0.0;       ///< Sec. 3
-  double filtering = 0.0;      ///< Eq. 4
+  double filtering = 0.0;      ///< Eq. 4, or the global solve
   double vertex_update = 0.0;  ///< Eq. 6
 };
 
@@ -62,6 +80,10 @@ struct FilterReport {
   double sigma_s_last = 0;            ///< ... and of the last
   double mean_neighborhood_size = 0;  ///< faces per N_i, f_i included
   int normal_iterations_run = 0;
+  std::size_t faces_folded_by_update = 0;  ///< see count_folded_faces, summed over iterations
+  std::size_t vertex_steps_shortened = 0;  ///< flip-safe: vertex steps halved, summed over iterations
+  int solver_iterations = 0;               ///< global scheme: CG iterations, summed over iterations
+  double solver_residual = 0;              ///< global scheme: largest relative residual of a solve
   double setup_seconds = 0;           ///< all of the following:
   double order_seconds = 0;           ///<   renumbering for memory locality
   double adjacency_seconds = 0;       ///<   mesh adjacency and the input's centroid spacing
@@ -95,10 +117,12 @@ FilterReport guided_filter(std::vector<Vec3>& positions, const std::vector<Trian
 FilterReport guided_filter(Mesh& mesh, const GuidedFilterParams& params = {}, const Progress& progress = {},
                            const IterationObserver& observer = {});
 
-/// Names used by the CLI and pipelines: "geometric"/"topological", "patch"/"self"/"none".
+/// Names used by the CLI and pipelines: "geometric"/"topological", "patch"/"self"/"none", "local"/"global".
 std::string to_string(Neighborhood neighborhood);
 std::string to_string(Guidance guidance);
+std::string to_string(Scheme scheme);
 Neighborhood parse_neighborhood(const std::string& name);  ///< throws gmnf::Error
 Guidance parse_guidance(const std::string& name);          ///< throws gmnf::Error
+Scheme parse_scheme(const std::string& name);              ///< throws gmnf::Error
 
 }  // namespace gmnf
