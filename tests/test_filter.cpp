@@ -626,7 +626,7 @@ TEST_CASE("flip-safe vertex update: no face folds where the paper update folds s
     std::vector<Vec3> safe = s.positions;
     const VertexUpdateReport r = update_vertices(safe, s.triangles, a, c.targets, {10, false, threads, VertexUpdate::FlipSafe});
     CHECK(count_folded_faces(safe, s.triangles, before, c.targets) == 0);
-    CHECK(r.steps_shortened > 0);
+    CHECK(r.moves_shortened > 0);
     // The guarantee, checked directly: every face keeps n . n0 > 0, and agrees with its target if it did before.
     const std::vector<Vec3> after = face_normals(safe, s.triangles);
     for (std::size_t f = 0; f < after.size(); ++f) {
@@ -649,7 +649,7 @@ TEST_CASE("flip-safe vertex update: no face folds where the paper update folds s
   std::vector<Vec3> p1 = cube.positions, p2 = cube.positions;
   update_vertices(p1, cube.triangles, ca, targets, {10, false, 0, VertexUpdate::Paper});
   const VertexUpdateReport r = update_vertices(p2, cube.triangles, ca, targets, {10, false, 0, VertexUpdate::FlipSafe});
-  CHECK(r.steps_shortened == 0);
+  CHECK(r.moves_shortened == 0);
   CHECK(p1 == p2);
   CHECK(parse_vertex_update("flip-safe") == VertexUpdate::FlipSafe);
   CHECK_THROWS_WITH(parse_vertex_update("safe"), Catch::Contains("vertex_update"));

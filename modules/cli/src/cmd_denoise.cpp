@@ -148,7 +148,7 @@ nlohmann::json report_json(const FilterReport& r, const std::string& method) {
           {"solver_residual", r.solver_residual},
           {"vertex_update", to_string(r.params.vertex_update)},
           {"faces_folded_by_update", r.faces_folded_by_update},
-          {"vertex_steps_shortened", r.vertex_steps_shortened},
+          {"vertex_moves_shortened", r.vertex_moves_shortened},
           {"mean_centroid_distance", r.mean_centroid_distance},
           {"radius", r.radius},
           {"sigma_s_first", r.sigma_s_first},
@@ -205,7 +205,7 @@ const RegisterCommand registration(30, "denoise", [](CLI::App& app) {
       ->check(CLI::IsMember({"cg", "cholesky"}))
       ->capture_default_str();
   sub->add_option("--vertex-update", o->vertex_update,
-                  "paper (Eq. 6) or flip-safe (steps shortened where they would fold a face)")
+                  "paper (Eq. 6) or flip-safe (moves shortened where they would fold a face)")
       ->check(CLI::IsMember({"paper", "flip-safe"}))
       ->capture_default_str();
   sub->add_option("--threads", o->params.threads, "OpenMP threads (0: all cores)")

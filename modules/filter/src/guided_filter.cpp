@@ -200,8 +200,8 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
     timing.filtering = seconds_since(phase);
 
     phase = Clock::now();
-    report.vertex_steps_shortened +=
-        update_vertices(positions, triangles, adjacency, filtered, vertex_params, &vertex_workspace).steps_shortened;
+    report.vertex_moves_shortened +=
+        update_vertices(positions, triangles, adjacency, filtered, vertex_params, &vertex_workspace).moves_shortened;
     report.faces_folded_by_update += count_folded_faces(positions, triangles, normals, filtered);
     timing.vertex_update = seconds_since(phase);
 

@@ -79,114 +79,86 @@ void paper_update(std::vector<Vec3>& positions, const MeshAdjacency& adjacency, 
 }
 
 constexpr int kMaxHalvings = 10;
+// cos 60 degrees: a face within 60 degrees of its target stays so; one further off may not turn away.
+constexpr double kAlignmentFloor = 0.5;
 
-// The flip-safe update (see the header): Eq. 6 sweeps, each followed by
-// backtracking of the steps that would fold a face.
+// The flip-safe update (see the header): the paper's sweeps, then
+// backtracking of the whole update's moves where a face would end folded.
 VertexUpdateReport flip_safe_update(std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
                                     const MeshAdjacency& adjacency, const std::vector<Vec3>& normals,
                                     const VertexUpdateParams& params, int threads, VertexUpdateWorkspace& w) {
   VertexUpdateReport report;
   const std::size_t vertex_count = positions.size();
   const std::size_t face_count = triangles.size();
-  const long long vertices = static_cast<long long>(vertex_count);
   const long long faces = static_cast<long long>(face_count);
   const CsrLists& vertex_faces = adjacency.vertex_faces;
   resize_huge(w.start_normals, face_count);
-  w.floor.resize(face_count);
+  w.start_positions = positions;
   w.halvings.assign(vertex_count, 0);
   w.face_mark.assign(face_count, 0);
-  w.against.clear();
-  // n0 and the first floors: 0 for faces agreeing with their target, n0 . nbar for the others.
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (long long f = 0; f < faces; ++f) {
     const std::size_t fs = static_cast<std::size_t>(f);
     const Triangle& t = triangles[fs];
     w.start_normals[fs] = triangle_normal(positions[t[0]], positions[t[1]], positions[t[2]]);
-    w.floor[fs] = std::min(0.0, w.start_normals[fs].dot(normals[fs]));
   }
-  for (std::size_t f = 0; f < face_count; ++f)
-    if (w.floor[f] < 0.0) w.against.push_back(static_cast<int>(f));
+  paper_update(positions, adjacency, normals, params, threads, w);
 
-  Vec3* current = positions.data();
-  Vec3* next = w.next_positions.data();
-  // True when face f, with its corners at `next`, fails the check; a face
-  // whose corners all stay put is in the state the sweep started from, which passed.
+  const Vec3* start = w.start_positions.data();
+  Vec3* end = positions.data();
+  // True when face f, with its corners at `end`, turned over (n . n0 <= 0) or
+  // moved away from its target beyond min(n0 . nbar, cos 60 degrees), which
+  // covers the folds of count_folded_faces; a face whose corners all stay put
+  // is as it was, which passes.
   auto offends = [&](std::size_t f) {
     const Triangle& t = triangles[f];
-    if (next[t[0]] == current[t[0]] && next[t[1]] == current[t[1]] && next[t[2]] == current[t[2]]) return false;
-    const Vec3 cross = area_vector(next, t);
+    if (end[t[0]] == start[t[0]] && end[t[1]] == start[t[1]] && end[t[2]] == start[t[2]]) return false;
+    const Vec3 cross = area_vector(end, t);
     const Vec3& n0 = w.start_normals[f];
     if (n0.squaredNorm() > 0.0 && !(cross.dot(n0) > 0.0)) return true;
-    const double along = cross.dot(normals[f]);
-    return w.floor[f] == 0.0 ? along < 0.0 : along < w.floor[f] * cross.norm();
+    const double before = n0.dot(normals[f]), along = cross.dot(normals[f]);
+    return along < std::min(before, kAlignmentFloor) * cross.norm();
   };
   std::vector<std::vector<int>> found(static_cast<std::size_t>(threads));
-  for (int step = 0; step < params.iterations; ++step) {
 #pragma omp parallel num_threads(threads)
-    {
-      std::vector<int>& mine = found[static_cast<std::size_t>(omp_get_thread_num())];
-      mine.clear();
+  {
+    std::vector<int>& mine = found[static_cast<std::size_t>(omp_get_thread_num())];
+    mine.clear();
 #pragma omp for schedule(static)
-      for (long long v = 0; v < vertices; ++v) {
-        const std::size_t vi = static_cast<std::size_t>(v);
-        if (vertex_faces.offsets[vi] == vertex_faces.offsets[vi + 1] ||
-            (params.fix_boundary && adjacency.boundary_vertex[vi])) {
-          next[vi] = current[vi];
-          continue;
-        }
-        next[vi] = eq6_position(vi, current, adjacency, normals);
-      }
-#pragma omp for schedule(static)
-      for (long long f = 0; f < faces; ++f)
-        if (offends(static_cast<std::size_t>(f))) mine.push_back(static_cast<int>(f));
-    }
-    // Backtracking, in ascending face order whatever the thread count.
-    w.offending.clear();
-    for (const std::vector<int>& list : found) w.offending.insert(w.offending.end(), list.begin(), list.end());
-    w.shortened.clear();
-    while (!w.offending.empty()) {
-      w.touched.clear();
-      for (int f : w.offending)
-        for (int v : triangles[static_cast<std::size_t>(f)]) {
-          const std::size_t vs = static_cast<std::size_t>(v);
-          if (next[vs] != current[vs]) w.touched.push_back(v);  // a corner that stays put has nothing to halve
-        }
-      std::sort(w.touched.begin(), w.touched.end());
-      w.touched.erase(std::unique(w.touched.begin(), w.touched.end()), w.touched.end());
-      w.candidates.clear();
-      for (int v : w.touched) {
-        const std::size_t vs = static_cast<std::size_t>(v);
-        if (w.halvings[vs] == 0) w.shortened.push_back(v);
-        ++w.halvings[vs];
-        next[vs] = w.halvings[vs] >= kMaxHalvings ? current[vs] : Vec3(current[vs] + 0.5 * (next[vs] - current[vs]));
-        ++report.steps_shortened;
-        for (const int* f = vertex_faces.begin(vs); f != vertex_faces.end(vs); ++f)
-          if (!w.face_mark[static_cast<std::size_t>(*f)]) {
-            w.face_mark[static_cast<std::size_t>(*f)] = 1;
-            w.candidates.push_back(*f);
-          }
-      }
-      std::sort(w.candidates.begin(), w.candidates.end());
-      w.offending.clear();
-      for (int f : w.candidates) {
-        w.face_mark[static_cast<std::size_t>(f)] = 0;
-        if (offends(static_cast<std::size_t>(f))) w.offending.push_back(f);
-      }
-    }
-    for (int v : w.shortened) w.halvings[static_cast<std::size_t>(v)] = 0;
-    std::swap(current, next);
-    // Faces that disagree with their target may only turn towards it: the floor follows them.
-    std::size_t kept = 0;
-    for (int f : w.against) {
-      const std::size_t fs = static_cast<std::size_t>(f);
-      const Triangle& t = triangles[fs];
-      const Vec3 n = triangle_normal(current[t[0]], current[t[1]], current[t[2]]);
-      w.floor[fs] = std::min(0.0, std::max(w.floor[fs], n.dot(normals[fs])));
-      if (w.floor[fs] < 0.0) w.against[kept++] = f;
-    }
-    w.against.resize(kept);
+    for (long long f = 0; f < faces; ++f)
+      if (offends(static_cast<std::size_t>(f))) mine.push_back(static_cast<int>(f));
   }
-  if (params.iterations % 2 == 1) positions.swap(w.next_positions);
+  // Backtracking, in ascending face order whatever the thread count: the
+  // moves of the corners of folded faces are halved, the faces around them
+  // checked again, until none is folded.
+  w.offending.clear();
+  for (const std::vector<int>& list : found) w.offending.insert(w.offending.end(), list.begin(), list.end());
+  while (!w.offending.empty()) {
+    w.touched.clear();
+    for (int f : w.offending)
+      for (int v : triangles[static_cast<std::size_t>(f)])
+        if (end[v] != start[v]) w.touched.push_back(v);  // a corner that stays put has nothing to halve
+    std::sort(w.touched.begin(), w.touched.end());
+    w.touched.erase(std::unique(w.touched.begin(), w.touched.end()), w.touched.end());
+    w.candidates.clear();
+    for (int v : w.touched) {
+      const std::size_t vs = static_cast<std::size_t>(v);
+      ++w.halvings[vs];
+      end[vs] = w.halvings[vs] >= kMaxHalvings ? start[vs] : Vec3(start[vs] + 0.5 * (end[vs] - start[vs]));
+      ++report.moves_shortened;
+      for (const int* f = vertex_faces.begin(vs); f != vertex_faces.end(vs); ++f)
+        if (!w.face_mark[static_cast<std::size_t>(*f)]) {
+          w.face_mark[static_cast<std::size_t>(*f)] = 1;
+          w.candidates.push_back(*f);
+        }
+    }
+    std::sort(w.candidates.begin(), w.candidates.end());
+    w.offending.clear();
+    for (int f : w.candidates) {
+      w.face_mark[static_cast<std::size_t>(f)] = 0;
+      if (offends(static_cast<std::size_t>(f))) w.offending.push_back(f);
+    }
+  }
   return report;
 }
 

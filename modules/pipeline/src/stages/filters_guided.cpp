@@ -55,7 +55,7 @@ void register_filters_guided(StageRegistry& registry) {
       choice_option("solver", to_string(d.solver), {"cg", "cholesky"},
                     "global scheme: preconditioned conjugate gradient or sparse Cholesky (LDLT)"),
       choice_option("vertex_update", to_string(d.vertex_update), {"paper", "flip-safe"},
-                    "paper (Eq. 6) or flip-safe (steps shortened where they would fold a face)"),
+                    "paper (Eq. 6) or flip-safe (moves shortened where they would fold a face)"),
       int_option("threads", d.threads, 0, 4096, "OpenMP threads; 0: the default")};
   s.inputs = {{"mesh", kMesh}};
   s.produces = kMesh;
@@ -70,7 +70,7 @@ void register_filters_guided(StageRegistry& registry) {
     ctx.parameter("mean_neighborhood_size", r.mean_neighborhood_size);
     ctx.parameter("normal_iterations_run", r.normal_iterations_run);
     ctx.parameter("faces_folded_by_update", r.faces_folded_by_update);
-    ctx.parameter("vertex_steps_shortened", r.vertex_steps_shortened);
+    ctx.parameter("vertex_moves_shortened", r.vertex_moves_shortened);
     if (r.params.scheme == Scheme::Global) {
       ctx.parameter("solver_iterations", r.solver_iterations);
       ctx.parameter("solver_residual", r.solver_residual);

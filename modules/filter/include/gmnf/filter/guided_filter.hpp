@@ -81,7 +81,7 @@ struct FilterReport {
   double mean_neighborhood_size = 0;  ///< faces per N_i, f_i included
   int normal_iterations_run = 0;
   std::size_t faces_folded_by_update = 0;  ///< see count_folded_faces, summed over iterations
-  std::size_t vertex_steps_shortened = 0;  ///< flip-safe: vertex steps halved, summed over iterations
+  std::size_t vertex_moves_shortened = 0;  ///< flip-safe: halvings of vertex moves, summed over iterations
   int solver_iterations = 0;               ///< global scheme: CG iterations, summed over iterations
   double solver_residual = 0;              ///< global scheme: largest relative residual of a solve
   double setup_seconds = 0;           ///< all of the following:

@@ -13,7 +13,7 @@ namespace gmnf {
 /// How the vertices follow the filtered normals.
 enum class VertexUpdate {
   Paper,     ///< Eq. 6 as published: every vertex takes its full step
-  FlipSafe,  ///< Eq. 6 with steps shortened where they would fold a face (see update_vertices)
+  FlipSafe,  ///< Eq. 6 with moves shortened where they would fold a face (see update_vertices)
 };
 
 struct VertexUpdateParams {
@@ -27,16 +27,15 @@ struct VertexUpdateParams {
 struct VertexUpdateWorkspace {
   std::vector<Vec3> next_positions;
   // flip-safe only
-  std::vector<Vec3> start_normals;           ///< n_f before the update
-  std::vector<double> floor;                 ///< least n_f . nbar_f allowed at the end of a step
-  std::vector<std::uint8_t> halvings;        ///< per vertex, within one step
+  std::vector<Vec3> start_positions, start_normals;  ///< before the update
+  std::vector<std::uint8_t> halvings;                ///< per vertex
   std::vector<std::uint8_t> face_mark;
-  std::vector<int> offending, candidates, touched, shortened, against;
+  std::vector<int> offending, candidates, touched;
 };
 
 /// What a flip-safe update did (zero for the paper update).
 struct VertexUpdateReport {
-  std::size_t steps_shortened = 0;  ///< vertex steps halved (or cancelled), summed over the sweeps
+  std::size_t moves_shortened = 0;  ///< halvings (or cancellations) of a vertex's move
 };
 
 /// `params.iterations` steps of
@@ -46,17 +45,19 @@ struct VertexUpdateReport {
 /// `normals` holds one target unit normal per face; zero normals (zero-area
 /// faces) pull nothing. Isolated vertices stay where they are.
 ///
-/// VertexUpdate::FlipSafe: after each sweep every face is checked; a face is
-/// offending when its normal n would end the sweep with n . n0 <= 0 (n0 its
-/// normal before the update; zero area counts as folded) or with
-/// n . nbar < min(0, its value at the start of the sweep) (nbar its target:
-/// a face that agrees with its target keeps agreeing, one that does not may
-/// only turn towards it). The steps of the corners of offending faces are
-/// halved, the faces around them checked again, until none offends; a step
-/// halved 10 times is cancelled. Each sweep therefore ends in a state
-/// where every face passes, because the state it started from passes (a face
-/// whose three corners stay put is in that state). The result does not depend
-/// on the thread count.
+/// VertexUpdate::FlipSafe: the same sweeps, then every face is checked at
+/// the end of the update. A face fails when its normal n turned over against
+/// its normal n0 before the update (n . n0 <= 0; zero area counts), or when
+/// n . nbar < min(n0 . nbar, cos 60 deg) for its target nbar: a face within
+/// 60 degrees of its target stays within 60 degrees, one further off may not
+/// turn further away (so none that agreed with its target ends against it).
+/// The moves (end - start) of the corners of failing faces are halved and the
+/// faces around them checked again until none fails; a move halved 10 times
+/// is cancelled. The loop ends because a face whose corners are all back at
+/// the start is as it was, which passes; the check is on the final positions
+/// of all corners at once, so neighbours moving together (Jacobi) are
+/// accounted for. Vertices no failing face touches keep the paper's result
+/// exactly. The result does not depend on the thread count.
 VertexUpdateReport update_vertices(std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
                                    const MeshAdjacency& adjacency, const std::vector<Vec3>& normals,
                                    const VertexUpdateParams& params = {}, VertexUpdateWorkspace* workspace = nullptr);
