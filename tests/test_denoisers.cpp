@@ -289,7 +289,7 @@ TEST_CASE("bilateral-normal-global: one solve of the reference's system, then Eq
         if (a.boundary_vertex[v]) CHECK(positions[v] == s.positions[v]);
       }
       INFO(to_string(ring) << ", " << to_string(solver));
-      CHECK(worst < 1e-8);
+      CHECK(worst < (solver == GlobalSolver::Cholesky ? 1e-10 : 1e-6));  // CG: relative residual 1e-6
       CHECK(moved > 1e-3);
       CHECK(report.iterations == 1);
     }

@@ -653,7 +653,7 @@ TEST_CASE("filters.guided: scheme, smoothness, solver and vertex_update options 
                                                 test_options(), "t.yaml")
                               .run();
   CHECK(three.report["stages"][1]["parameters"]["normal_iterations_run"] == 3);
-  require_one(problems_of(head + "    smoothness: 1.5\n"), 6, "smoothness");
-  require_one(problems_of(head + "    vertex_update: safe\n"), 6, "vertex_update");
-  require_one(problems_of(head + "    scheme: globl\n"), 6, "scheme");
+  require_one(problems_of(head + "    smoothness: 1.5\n"), 5, "smoothness");
+  require_one(problems_of(head + "    vertex_update: safe\n"), 5, "vertex_update");
+  require_one(problems_of(head + "    scheme: globl\n"), 5, "scheme");
 }
