@@ -48,6 +48,30 @@ int default_normal_iterations(Scheme scheme) { return scheme == Scheme::Global ?
 
 namespace {
 
+// face_geometry of the next iteration fused with count_folded_faces of the
+// update that just ran: `normals` hold the normals before that update on
+// entry (n0) and the new ones on return; `targets` the normals it followed.
+std::size_t face_geometry_counting_folds(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                                         std::vector<Vec3>& normals, std::vector<double>& areas,
+                                         std::vector<Vec3>& centroids, const std::vector<Vec3>& targets) {
+  const long long face_count = static_cast<long long>(triangles.size());
+  long long folded = 0;
+#pragma omp parallel for schedule(static) reduction(+ : folded)
+  for (long long f = 0; f < face_count; ++f) {
+    const std::size_t fs = static_cast<std::size_t>(f);
+    const Triangle& t = triangles[fs];
+    const Vec3 cross = triangle_area_vector(positions[t[0]], positions[t[1]], positions[t[2]]);
+    const Vec3& n0 = normals[fs];
+    folded += (n0.squaredNorm() > 0.0 && !(cross.dot(n0) > 0.0)) ||
+              (n0.dot(targets[fs]) >= 0.0 && cross.dot(targets[fs]) < 0.0);
+    const double length = cross.norm();
+    normals[fs] = length > 0.0 ? Vec3(cross / length) : Vec3::Zero();
+    areas[fs] = 0.5 * length;
+    centroids[fs] = (positions[t[0]] + positions[t[1]] + positions[t[2]]) / 3.0;
+  }
+  return static_cast<std::size_t>(folded);
+}
+
 // Algorithm 1 on a mesh already checked and renumbered; fills `report` from
 // the adjacency on. `start` is when the call began (setup time counts from it).
 void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
@@ -103,7 +127,9 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
   for (int iteration = 1; iteration <= params.normal_iterations; ++iteration) {
     IterationTiming timing;
     phase = Clock::now();
-    if (iteration > 1) face_geometry(positions, triangles, normals, areas, centroids);
+    if (iteration > 1)
+      report.faces_folded_by_update +=
+          face_geometry_counting_folds(positions, triangles, normals, areas, centroids, filtered);
     const double sigma_s = params.sigma_s_scale * mean_adjacent_centroid_distance(centroids, adjacency);
     if (!(sigma_s > 0.0)) throw Error("the mesh collapsed during filtering (sigma_s became 0)");
     if (iteration == 1) report.sigma_s_first = sigma_s;
@@ -202,7 +228,6 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
     phase = Clock::now();
     report.vertex_moves_shortened +=
         update_vertices(positions, triangles, adjacency, filtered, vertex_params, &vertex_workspace).moves_shortened;
-    report.faces_folded_by_update += count_folded_faces(positions, triangles, normals, filtered);
     timing.vertex_update = seconds_since(phase);
 
     report.iterations.push_back(timing);
@@ -210,6 +235,8 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
     if (observer) observer(IterationState{iteration, &positions, &triangles, &filtered});
     progress(static_cast<double>(iteration) / params.normal_iterations, "guided filter");
   }
+  // The folds of the last update (the others were counted with the next iteration's normals).
+  if (params.normal_iterations > 0) report.faces_folded_by_update += count_folded_faces(positions, triangles, normals, filtered);
 }
 
 }  // namespace

@@ -22,29 +22,6 @@ struct InverseValences {
 };
 constexpr InverseValences kInverseValence;
 
-// One step of Eq. 6 for vertex vi, reading `current`.
-inline Vec3 eq6_position(std::size_t vi, const Vec3* current, const MeshAdjacency& adjacency,
-                         const std::vector<Vec3>& normals) {
-  const CsrLists& vertex_faces = adjacency.vertex_faces;
-  const Vec3 p = current[vi];
-  const int first = vertex_faces.offsets[vi];
-  const int last = vertex_faces.offsets[vi + 1];
-  // sum_j n_j (n_j . (c_j - v)), with c_j - v = (a + b - 2 v) / 3 for the
-  // other corners a, b; the 1/3 is applied once, after the sum.
-  const Vec3 two_p = 2.0 * p;
-  Vec3 move = Vec3::Zero();
-  for (int k = first; k < last; ++k) {
-    const std::size_t ks = static_cast<std::size_t>(k);
-    const std::array<int, 2>& others = adjacency.incident_others[ks];
-    const Vec3& n = normals[static_cast<std::size_t>(vertex_faces.indices[ks])];
-    const Vec3 to_centroid_3 = current[others[0]] + current[others[1]] - two_p;
-    move += n * n.dot(to_centroid_3);
-  }
-  const int valence = last - first;
-  const double scale = valence < kTabulatedValences ? kInverseValence.value[valence] : 1.0 / (3.0 * valence);
-  return p + scale * move;
-}
-
 inline Vec3 area_vector(const Vec3* positions, const Triangle& t) {
   return triangle_area_vector(positions[t[0]], positions[t[1]], positions[t[2]]);
 }
@@ -64,12 +41,27 @@ void paper_update(std::vector<Vec3>& positions, const MeshAdjacency& adjacency, 
 #pragma omp for schedule(static)
       for (long long v = 0; v < vertex_count; ++v) {
         const std::size_t vi = static_cast<std::size_t>(v);
-        if (vertex_faces.offsets[vi] == vertex_faces.offsets[vi + 1] ||
-            (params.fix_boundary && adjacency.boundary_vertex[vi])) {
-          next[vi] = current[vi];
+        const Vec3 p = current[vi];
+        const int first = vertex_faces.offsets[vi];
+        const int last = vertex_faces.offsets[vi + 1];
+        if (first == last || (params.fix_boundary && adjacency.boundary_vertex[vi])) {
+          next[vi] = p;
           continue;
         }
-        next[vi] = eq6_position(vi, current, adjacency, normals);
+        // sum_j n_j (n_j . (c_j - v)), with c_j - v = (a + b - 2 v) / 3 for the
+        // other corners a, b; the 1/3 is applied once, after the sum.
+        const Vec3 two_p = 2.0 * p;
+        Vec3 move = Vec3::Zero();
+        for (int k = first; k < last; ++k) {
+          const std::size_t ks = static_cast<std::size_t>(k);
+          const std::array<int, 2>& others = adjacency.incident_others[ks];
+          const Vec3& n = normals[static_cast<std::size_t>(vertex_faces.indices[ks])];
+          const Vec3 to_centroid_3 = current[others[0]] + current[others[1]] - two_p;
+          move += n * n.dot(to_centroid_3);
+        }
+        const int valence = last - first;
+        const double scale = valence < kTabulatedValences ? kInverseValence.value[valence] : 1.0 / (3.0 * valence);
+        next[vi] = p + scale * move;
       }
       std::swap(current, next);
     }
