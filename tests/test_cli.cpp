@@ -249,7 +249,8 @@ TEST_CASE("gmnf denoise: --scheme, --smoothness and --vertex-update reach the fi
   TriangleSoup noisy = test::cube(5);
   test::jitter(noisy, 0.02, 3);
   write_mesh(noisy, dir / "noisy.obj");
-  const std::string base = test::gmnf_binary() + " denoise " + quoted(dir / "noisy.obj") + " " + quoted(dir / "out.ply");
+  const std::string base =
+      test::gmnf_binary() + " denoise " + quoted(dir / "noisy.obj") + " " + quoted(dir / "out.ply");
   auto report = [&](const std::string& options) {
     std::string output;
     const int status = test::run_command(base + " --json --threads 1 " + options + " 2>/dev/null", &output);

@@ -1,13 +1,12 @@
 // The comparison denoisers (issue 7) and their registry: identity on a plane,
 // lower normal error on noisy generated shapes, errors for bad parameters.
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <map>
 #include <random>
-
-#include <Eigen/Dense>
-#include <Eigen/Geometry>
 
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/geometry.hpp"
@@ -124,8 +123,14 @@ TriangleSoup tilted_plane() {
 }  // namespace
 
 TEST_CASE("the registry lists every comparison method with its parameters", "[denoisers]") {
-  const std::vector<std::string> expected{"guided",  "bilateral-normal", "bilateral-normal-global",
-                                          "bilateral-normal-global-zheng", "sun07", "fleishman03", "jones03", "l0"};
+  const std::vector<std::string> expected{"guided",
+                                          "bilateral-normal",
+                                          "bilateral-normal-global",
+                                          "bilateral-normal-global-zheng",
+                                          "sun07",
+                                          "fleishman03",
+                                          "jones03",
+                                          "l0"};
   std::vector<std::string> names = denoise_method_names();
   for (const std::string& name : expected) CHECK(std::find(names.begin(), names.end(), name) != names.end());
   for (const DenoiseMethod& m : denoise_methods()) {
@@ -301,8 +306,10 @@ TEST_CASE("fidelity: bilateral-normal-global gives the reference's Global number
   GMNF_REQUIRE_SHARED_DATA();
   // The reference implementation's bilateral normal filter, Denoise Type Global, at its
   // defaults, from ../shared/data/README.md; the registry's defaults within 0.05 degrees.
-  const struct { const char* model; double reference; } cases[] = {
-      {"Fandisk0.3", 11.192}, {"Block0.4", 18.177}, {"Twelve0.5Impulsive", 14.567}, {"Bunny0.2", 6.503}};
+  const struct {
+    const char* model;
+    double reference;
+  } cases[] = {{"Fandisk0.3", 11.192}, {"Block0.4", 18.177}, {"Twelve0.5Impulsive", 14.567}, {"Bunny0.2", 6.503}};
   for (const auto& c : cases) {
     const auto folder = test::shared_data() / "meshes" / c.model;
     TriangleSoup noisy = read_mesh_file(folder / "Noisy.obj").soup;

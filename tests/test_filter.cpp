@@ -1,10 +1,8 @@
-#include <catch2/catch.hpp>
-
+#include <Eigen/Dense>
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <random>
-
-#include <Eigen/Dense>
 
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/geometry.hpp"
@@ -624,7 +622,8 @@ TEST_CASE("flip-safe vertex update: no face folds where the paper update folds s
   REQUIRE(paper_folded > 0);
   for (int threads : {1, 2}) {
     std::vector<Vec3> safe = s.positions;
-    const VertexUpdateReport r = update_vertices(safe, s.triangles, a, c.targets, {10, false, threads, VertexUpdate::FlipSafe});
+    const VertexUpdateReport r =
+        update_vertices(safe, s.triangles, a, c.targets, {10, false, threads, VertexUpdate::FlipSafe});
     CHECK(count_folded_faces(safe, s.triangles, before, c.targets) == 0);
     CHECK(r.moves_shortened > 0);
     // The guarantee, checked directly: every face keeps n . n0 > 0, and agrees with its target if it did before.
@@ -666,7 +665,8 @@ TEST_CASE("the filter reports the faces its vertex update folded", "[filter]") {
     std::vector<Vec3> previous = s.positions;
     std::vector<Vec3> positions = s.positions;
     const FilterReport report = guided_filter(positions, s.triangles, params, {}, [&](const IterationState& st) {
-      counted += count_folded_faces(*st.positions, s.triangles, face_normals(previous, s.triangles), *st.filtered_normals);
+      counted +=
+          count_folded_faces(*st.positions, s.triangles, face_normals(previous, s.triangles), *st.filtered_normals);
       previous = *st.positions;
     });
     INFO(to_string(mode));
@@ -719,8 +719,8 @@ TEST_CASE("flip-safe update on the shared meshes: no more flipped faces than the
     const FilterReport report = guided_filter(noisy.positions, noisy.triangles, params);
     const double delta = mean_angle(noisy, original);
     const std::size_t flipped = flipped_faces(noisy, original);
-    INFO(c.model << ": delta " << delta << " (paper update " << c.reference << "), flipped " << flipped
-                 << " (noisy " << c.noisy_flipped << ")");
+    INFO(c.model << ": delta " << delta << " (paper update " << c.reference << "), flipped " << flipped << " (noisy "
+                 << c.noisy_flipped << ")");
     CHECK(delta <= 1.02 * c.reference);
     CHECK(flipped <= c.noisy_flipped);
     CHECK(report.faces_folded_by_update == 0);

@@ -649,9 +649,10 @@ TEST_CASE("filters.guided: scheme, smoothness, solver and vertex_update options 
   const RunResult local = Pipeline::from_string(head, test_options(), "t.yaml").run();
   CHECK(local.report["stages"][1]["parameters"]["normal_iterations_run"] == 20);
   CHECK_FALSE(local.report["stages"][1]["parameters"].contains("solver_iterations"));
-  const RunResult three = Pipeline::from_string(head + "    scheme: global\n    normal_iterations: 3\n    solver: cholesky\n",
-                                                test_options(), "t.yaml")
-                              .run();
+  const RunResult three =
+      Pipeline::from_string(head + "    scheme: global\n    normal_iterations: 3\n    solver: cholesky\n",
+                            test_options(), "t.yaml")
+          .run();
   CHECK(three.report["stages"][1]["parameters"]["normal_iterations_run"] == 3);
   require_one(problems_of(head + "    smoothness: 1.5\n"), 5, "smoothness");
   require_one(problems_of(head + "    vertex_update: safe\n"), 5, "vertex_update");

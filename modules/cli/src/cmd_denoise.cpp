@@ -32,9 +32,9 @@ struct DenoiseOptions {
 };
 
 /// The guided filter's own options; the other methods take --set instead.
-const char* const kGuidedOptions[] = {"--normal-iterations", "--vertex-iterations", "--sigma-r", "--sigma-s",
-                                      "--radius",   "--neighborhood",      "--guidance", "--fix-boundary",
-                                      "--scheme",   "--smoothness",        "--solver",   "--vertex-update"};
+const char* const kGuidedOptions[] = {
+    "--normal-iterations", "--vertex-iterations", "--sigma-r", "--sigma-s",    "--radius", "--neighborhood",
+    "--guidance",          "--fix-boundary",      "--scheme",  "--smoothness", "--solver", "--vertex-update"};
 
 bool is_guided(const std::string& method) { return method == "guided" || method == "bilateral-normal"; }
 
@@ -119,12 +119,11 @@ void print_report(const FilterReport& r, const std::string& method) {
                          .c_str()
                    : "",
                to_string(r.params.vertex_update).c_str(), r.faces_folded_by_update, r.params.normal_iterations,
-               r.params.vertex_iterations,
-               r.params.sigma_r, to_string(r.params.neighborhood).c_str(), to_string(r.params.guidance).c_str(),
-               r.params.fix_boundary ? ", boundary fixed" : "", r.mean_centroid_distance, r.radius,
-               r.params.radius_scale, r.sigma_s_first, r.sigma_s_last, r.params.sigma_s_scale,
-               r.mean_neighborhood_size, r.total_seconds, r.setup_seconds, t.normals, t.guidance, t.filtering,
-               t.vertex_update);
+               r.params.vertex_iterations, r.params.sigma_r, to_string(r.params.neighborhood).c_str(),
+               to_string(r.params.guidance).c_str(), r.params.fix_boundary ? ", boundary fixed" : "",
+               r.mean_centroid_distance, r.radius, r.params.radius_scale, r.sigma_s_first, r.sigma_s_last,
+               r.params.sigma_s_scale, r.mean_neighborhood_size, r.total_seconds, r.setup_seconds, t.normals,
+               t.guidance, t.filtering, t.vertex_update);
 }
 
 nlohmann::json report_json(const FilterReport& r, const std::string& method) {
@@ -225,7 +224,8 @@ const RegisterCommand registration(30, "denoise", [](CLI::App& app) {
     o->params.scheme = parse_scheme(o->scheme);
     o->params.solver = parse_global_solver(o->solver);
     o->params.vertex_update = parse_vertex_update(o->vertex_update);
-    if (sub->count("--normal-iterations") == 0) o->params.normal_iterations = default_normal_iterations(o->params.scheme);
+    if (sub->count("--normal-iterations") == 0)
+      o->params.normal_iterations = default_normal_iterations(o->params.scheme);
     validate(o->params);  // before reading anything
     MeshReadResult read = read_mesh(o->input);
     if (read.faces.faces_lost() > 0)

@@ -1,10 +1,9 @@
 #include "gmnf/filter/bilateral_normal_global.hpp"
 
-#include <algorithm>
-#include <limits>
-
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
+#include <algorithm>
+#include <limits>
 
 #include "denoise_common.hpp"
 #include "gmnf/filter/vertex_update.hpp"

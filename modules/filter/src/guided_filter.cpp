@@ -44,7 +44,9 @@ void validate(const GuidedFilterParams& p) {
     throw Error("smoothness must lie in (0, 1], got " + std::to_string(p.smoothness));
 }
 
-int default_normal_iterations(Scheme scheme) { return scheme == Scheme::Global ? 1 : 20; }
+int default_normal_iterations(Scheme scheme) {
+  return scheme == Scheme::Global ? 1 : 20;
+}
 
 namespace {
 
@@ -177,51 +179,54 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
           for (std::size_t k = 0; k < count; ++k) w[k] = areas[static_cast<std::size_t>(first[k])] * exponent[k];
         }
       }
-      const GlobalNormalReport solve = solve_global_normals(neighborhoods, global_weights, normals, global_params, filtered);
+      const GlobalNormalReport solve =
+          solve_global_normals(neighborhoods, global_weights, normals, global_params, filtered);
       report.solver_iterations += solve.iterations;
       report.solver_residual = std::max(report.solver_residual, solve.relative_residual);
     } else {
 #pragma omp parallel
-    {
-      // What a neighbour j contributes, packed per face so that each loop
-      // below reads one record per j: (c_j, g_j) for the exponents, A_j n_j for the sum.
+      {
+        // What a neighbour j contributes, packed per face so that each loop
+        // below reads one record per j: (c_j, g_j) for the exponents, A_j n_j for the sum.
 #pragma omp for schedule(static)
-      for (long long j = 0; j < faces; ++j) {
-        const std::size_t js = static_cast<std::size_t>(j);
-        kernel_points[js] = {centroids[js], range_normals ? (*range_normals)[js] : Vec3::Zero(),
-                             areas[js] * normals[js]};
-      }
-      // The exponents of faces_per_exp consecutive faces, whose neighbour
-      // lists are consecutive in the CSR array, go through one exp_in_place
-      // call: up to 16 faces, fewer when the neighbourhoods are so large that
-      // one face alone fills the vectors.
-      const long long faces_per_exp =
-          std::clamp(static_cast<long long>(1024 / std::max<std::size_t>(largest_neighborhood, 1)), 1LL, 16LL);
-      std::vector<double> weight(static_cast<std::size_t>(faces_per_exp) * largest_neighborhood + kExpPadding);
-      const long long blocks = (faces + faces_per_exp - 1) / faces_per_exp;
+        for (long long j = 0; j < faces; ++j) {
+          const std::size_t js = static_cast<std::size_t>(j);
+          kernel_points[js] = {centroids[js], range_normals ? (*range_normals)[js] : Vec3::Zero(),
+                               areas[js] * normals[js]};
+        }
+        // The exponents of faces_per_exp consecutive faces, whose neighbour
+        // lists are consecutive in the CSR array, go through one exp_in_place
+        // call: up to 16 faces, fewer when the neighbourhoods are so large that
+        // one face alone fills the vectors.
+        const long long faces_per_exp =
+            std::clamp(static_cast<long long>(1024 / std::max<std::size_t>(largest_neighborhood, 1)), 1LL, 16LL);
+        std::vector<double> weight(static_cast<std::size_t>(faces_per_exp) * largest_neighborhood + kExpPadding);
+        const long long blocks = (faces + faces_per_exp - 1) / faces_per_exp;
 #pragma omp for schedule(static)
-      for (long long b = 0; b < blocks; ++b) {
-        const std::size_t block_begin = static_cast<std::size_t>(b * faces_per_exp);
-        const std::size_t block_end = static_cast<std::size_t>(std::min(faces, (b + 1) * faces_per_exp));
-        const int* entries = neighborhoods.begin(block_begin);
-        for (std::size_t i = block_begin; i < block_end; ++i) {
-          const KernelPoint& pi = kernel_points[i];
-          for (const int* j = neighborhoods.begin(i); j != neighborhoods.end(i); ++j) {
-            const KernelPoint& pj = kernel_points[static_cast<std::size_t>(*j)];
-            weight[static_cast<std::size_t>(j - entries)] = spatial_factor * (pi.centroid - pj.centroid).squaredNorm() +
-                                                            range_factor * (pi.range_normal - pj.range_normal).squaredNorm();
+        for (long long b = 0; b < blocks; ++b) {
+          const std::size_t block_begin = static_cast<std::size_t>(b * faces_per_exp);
+          const std::size_t block_end = static_cast<std::size_t>(std::min(faces, (b + 1) * faces_per_exp));
+          const int* entries = neighborhoods.begin(block_begin);
+          for (std::size_t i = block_begin; i < block_end; ++i) {
+            const KernelPoint& pi = kernel_points[i];
+            for (const int* j = neighborhoods.begin(i); j != neighborhoods.end(i); ++j) {
+              const KernelPoint& pj = kernel_points[static_cast<std::size_t>(*j)];
+              weight[static_cast<std::size_t>(j - entries)] =
+                  spatial_factor * (pi.centroid - pj.centroid).squaredNorm() +
+                  range_factor * (pi.range_normal - pj.range_normal).squaredNorm();
+            }
+          }
+          exp_in_place(weight.data(), static_cast<std::size_t>(neighborhoods.end(block_end - 1) - entries));
+          for (std::size_t i = block_begin; i < block_end; ++i) {
+            Vec3 sum = Vec3::Zero();
+            for (const int* j = neighborhoods.begin(i); j != neighborhoods.end(i); ++j)
+              sum += weight[static_cast<std::size_t>(j - entries)] *
+                     kernel_points[static_cast<std::size_t>(*j)].weighted_normal;
+            const double length = sum.norm();
+            filtered[i] = length > 0.0 ? Vec3(sum / length) : normals[i];
           }
         }
-        exp_in_place(weight.data(), static_cast<std::size_t>(neighborhoods.end(block_end - 1) - entries));
-        for (std::size_t i = block_begin; i < block_end; ++i) {
-          Vec3 sum = Vec3::Zero();
-          for (const int* j = neighborhoods.begin(i); j != neighborhoods.end(i); ++j)
-            sum += weight[static_cast<std::size_t>(j - entries)] * kernel_points[static_cast<std::size_t>(*j)].weighted_normal;
-          const double length = sum.norm();
-          filtered[i] = length > 0.0 ? Vec3(sum / length) : normals[i];
-        }
       }
-    }
     }
     timing.filtering = seconds_since(phase);
 
@@ -236,7 +241,8 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
     progress(static_cast<double>(iteration) / params.normal_iterations, "guided filter");
   }
   // The folds of the last update (the others were counted with the next iteration's normals).
-  if (params.normal_iterations > 0) report.faces_folded_by_update += count_folded_faces(positions, triangles, normals, filtered);
+  if (params.normal_iterations > 0)
+    report.faces_folded_by_update += count_folded_faces(positions, triangles, normals, filtered);
 }
 
 }  // namespace
@@ -310,7 +316,9 @@ std::string to_string(Guidance guidance) {
   return "patch";
 }
 
-std::string to_string(Scheme scheme) { return scheme == Scheme::Global ? "global" : "local"; }
+std::string to_string(Scheme scheme) {
+  return scheme == Scheme::Global ? "global" : "local";
+}
 
 Scheme parse_scheme(const std::string& name) {
   if (name == "local") return Scheme::Local;

@@ -1,9 +1,9 @@
 #include "gmnf/filter/vertex_update.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <utility>
-
-#include <omp.h>
 
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/geometry.hpp"
@@ -193,7 +193,9 @@ std::size_t count_folded_faces(const std::vector<Vec3>& positions, const std::ve
   return static_cast<std::size_t>(folded);
 }
 
-std::string to_string(VertexUpdate mode) { return mode == VertexUpdate::FlipSafe ? "flip-safe" : "paper"; }
+std::string to_string(VertexUpdate mode) {
+  return mode == VertexUpdate::FlipSafe ? "flip-safe" : "paper";
+}
 
 VertexUpdate parse_vertex_update(const std::string& name) {
   if (name == "paper") return VertexUpdate::Paper;

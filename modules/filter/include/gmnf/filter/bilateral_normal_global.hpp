@@ -32,14 +32,14 @@ namespace gmnf {
 
 /// Defaults are those of the reference implementation.
 struct BilateralNormalGlobalParams {
-  double smoothness = 0.01;              ///< lambda, in (0, 1]
-  double sigma_c_scale = 1.0;            ///< spatial sigma_c in mean distances between edge-adjacent centroids (> 0)
-  double sigma_s = 0.35;                 ///< range sigma_s on |n_i - n_j| (> 0)
+  double smoothness = 0.01;    ///< lambda, in (0, 1]
+  double sigma_c_scale = 1.0;  ///< spatial sigma_c in mean distances between edge-adjacent centroids (> 0)
+  double sigma_s = 0.35;       ///< range sigma_s on |n_i - n_j| (> 0)
   FaceRing neighborhood = FaceRing::Vertex;  ///< N(i): faces sharing a vertex (default) or an edge with f_i
-  int vertex_iterations = 10;            ///< steps of Eq. 6 after the solve (>= 0)
-  bool fix_boundary = true;              ///< keep boundary vertices in place (the reference does)
+  int vertex_iterations = 10;                ///< steps of Eq. 6 after the solve (>= 0)
+  bool fix_boundary = true;                  ///< keep boundary vertices in place (the reference does)
   GlobalSolver solver = GlobalSolver::ConjugateGradient;
-  int threads = 0;                       ///< OpenMP threads; 0: OpenMP's default
+  int threads = 0;  ///< OpenMP threads; 0: OpenMP's default
 };
 
 /// Throws gmnf::Error naming the first invalid parameter.

@@ -49,7 +49,7 @@ struct GuidedFilterParams {
   bool fix_boundary = false;       ///< keep boundary vertices in place during Eq. 6
   int threads = 0;                 ///< OpenMP threads; 0: OpenMP's default
   Scheme scheme = Scheme::Local;
-  double smoothness = 0.01;        ///< global scheme: lambda of the system, in (0, 1]
+  double smoothness = 0.01;                               ///< global scheme: lambda of the system, in (0, 1]
   GlobalSolver solver = GlobalSolver::ConjugateGradient;  ///< global scheme: how the system is solved
   VertexUpdate vertex_update = VertexUpdate::Paper;       ///< Eq. 6 as published, or flip-safe
 };
