@@ -85,8 +85,8 @@ Vec3 safe_divide(const Vec3& a, const Vec3& b) {
 }
 
 // Jacobi-preconditioned CG on the three columns at once (one alpha and beta
-// per column), warm-started from N. One iteration is two parallel regions:
-// p, A p and p . A p; then x, r, z, r . z and r . r.
+// per column), warm-started from N. One iteration: p; A p (two passes) with
+// p . A p; then x, r, z, r . z and r . r.
 GlobalNormalReport conjugate_gradient(const SystemOperator& op, const std::vector<double>& inverse_diagonal,
                                       const std::vector<Vec3>& normals, const GlobalNormalParams& params,
                                       std::vector<Vec3>& x) {
@@ -105,8 +105,7 @@ GlobalNormalReport conjugate_gradient(const SystemOperator& op, const std::vecto
     z[is] = inverse_diagonal[is] * r[is];
   }
   const Vec3 b_norm = (lambda * lambda * column_dots(normals, normals, partial)).cwiseSqrt();
-  Vec3 rz = column_dots(r, z, partial);
-  Vec3 beta = Vec3::Zero();  // p = z + beta p; p starts as z
+  const Vec3 rz = column_dots(r, z, partial);
   GlobalNormalReport report;
   auto relative = [&](const Vec3& r_norm) {
     double worst = 0.0;
@@ -120,36 +119,48 @@ GlobalNormalReport conjugate_gradient(const SystemOperator& op, const std::vecto
   };
   report.relative_residual = relative(column_dots(r, r, partial).cwiseSqrt());
   partial.assign(static_cast<std::size_t>(blocks), Vec3::Zero());
-  while (report.relative_residual > params.tolerance && report.iterations < params.max_iterations) {
+  // The whole loop is one parallel region (four barriers per iteration):
+  // every thread computes the same scalars from the same partial sums, added
+  // in the same order, so all take the same decisions.
+  const double first_residual = report.relative_residual;
 #pragma omp parallel
-    {
+  {
+    Vec3 beta = Vec3::Zero(), rz_current = rz;  // p = z + beta p; p starts as z
+    double residual = first_residual;
+    int iterations = 0;
+    while (residual > params.tolerance && iterations < params.max_iterations) {
 #pragma omp for schedule(static)
       for (long long i = 0; i < rows; ++i) {
         const std::size_t is = static_cast<std::size_t>(i);
         p[is] = z[is] + beta.cwiseProduct(p[is]);
       }
       op.apply_in_region(p, q, &partial);  // partial: p . A p per block
-    }
-    const Vec3 alpha = safe_divide(rz, in_order(partial));
-#pragma omp parallel for schedule(static)
-    for (long long k = 0; k < blocks; ++k) {
-      Vec3 sum_rz = Vec3::Zero(), sum_rr = Vec3::Zero();
-      for (long long i = k * kBlock; i < std::min(rows, (k + 1) * kBlock); ++i) {
-        const std::size_t is = static_cast<std::size_t>(i);
-        x[is] += alpha.cwiseProduct(p[is]);
-        r[is] -= alpha.cwiseProduct(q[is]);
-        z[is] = inverse_diagonal[is] * r[is];
-        sum_rz += r[is].cwiseProduct(z[is]);
-        sum_rr += r[is].cwiseProduct(r[is]);
+      const Vec3 alpha = safe_divide(rz_current, in_order(partial));
+#pragma omp for schedule(static)
+      for (long long k = 0; k < blocks; ++k) {
+        Vec3 sum_rz = Vec3::Zero(), sum_rr = Vec3::Zero();
+        for (long long i = k * kBlock; i < std::min(rows, (k + 1) * kBlock); ++i) {
+          const std::size_t is = static_cast<std::size_t>(i);
+          x[is] += alpha.cwiseProduct(p[is]);
+          r[is] -= alpha.cwiseProduct(q[is]);
+          z[is] = inverse_diagonal[is] * r[is];
+          sum_rz += r[is].cwiseProduct(z[is]);
+          sum_rr += r[is].cwiseProduct(r[is]);
+        }
+        partial_rz[static_cast<std::size_t>(k)] = sum_rz;
+        partial_rr[static_cast<std::size_t>(k)] = sum_rr;
       }
-      partial_rz[static_cast<std::size_t>(k)] = sum_rz;
-      partial_rr[static_cast<std::size_t>(k)] = sum_rr;
+      const Vec3 rz_next = in_order(partial_rz);
+      beta = safe_divide(rz_next, rz_current);
+      rz_current = rz_next;
+      ++iterations;
+      residual = relative(in_order(partial_rr).cwiseSqrt());
     }
-    const Vec3 rz_next = in_order(partial_rz);
-    beta = safe_divide(rz_next, rz);
-    rz = rz_next;
-    ++report.iterations;
-    report.relative_residual = relative(in_order(partial_rr).cwiseSqrt());
+#pragma omp single
+    {
+      report.iterations = iterations;
+      report.relative_residual = residual;
+    }
   }
   return report;
 }
