@@ -593,9 +593,9 @@ TEST_CASE("demo.yaml runs end to end into a temporary folder", "[pipeline]") {
   const auto& metrics = r.report["metrics"];
   REQUIRE(metrics.contains("noisy_error"));
   REQUIRE(metrics.contains("denoised_error"));
-  // Measured 11.542 deg (from 38.457; 11.691 before folds were removed and holes closed in the truth), the
+  // Measured 11.371 deg (from 38.457; 11.691 before folds were removed and holes closed in the truth), the
   // same with 1 and 2 threads; 1 % leaves room for round-off only.
-  CHECK(metrics["denoised_error"]["mean_angle_deg"].get<double>() == Approx(11.542).epsilon(0.01));
+  CHECK(metrics["denoised_error"]["mean_angle_deg"].get<double>() == Approx(11.371).epsilon(0.01));
   const nlohmann::json table = nlohmann::json::parse(read_text(out / "demo_metrics.json"));
   REQUIRE(table.size() == 2);
   CHECK(table[1]["stage"] == "denoised_error");
@@ -778,6 +778,12 @@ std::map<std::string, DirectCall> direct_calls() {
     p.fix_boundary = o.flag("fix_boundary");
     p.limit_boundary_drift = o.flag("limit_boundary_drift");
     p.threads = static_cast<int>(o.integer("threads"));
+    p.scheme = o.text("scheme") == "global" ? Scheme::Global : Scheme::Local;
+    p.smoothness = o.number("smoothness");
+    p.solver = o.text("solver") == "cholesky" ? GlobalSolver::Cholesky : GlobalSolver::ConjugateGradient;
+    p.vertex_update = o.text("vertex_update") == "flip-safe" ? VertexUpdate::FlipSafe : VertexUpdate::Paper;
+    const long long k = o.integer("normal_iterations");  // -1: 20 for the local scheme, 1 for the global one
+    p.normal_iterations = k >= 0 ? static_cast<int>(k) : p.scheme == Scheme::Global ? 1 : 20;
     TriangleSoup s = to_soup(make_mesh(options_noisy()));
     guided_filter(s.positions, s.triangles, p);
     return digest(s);
@@ -898,12 +904,19 @@ TEST_CASE("every stage option reaches its algorithm: non-default values change t
       {"filters.l0.beta_max", "100"},
   };
   // Options read only together with another one.
-  const std::map<std::string, std::string> together = {{"filters.noise.fraction", "kind: impulsive"}};
+  const std::map<std::string, std::string> together = {{"filters.noise.fraction", "kind: impulsive"},
+                                                       {"filters.guided.smoothness", "scheme: global"},
+                                                       {"filters.guided.solver", "scheme: global"},
+                                                       {"filters.bilateral_normal.smoothness", "scheme: global"},
+                                                       {"filters.bilateral_normal.solver", "scheme: global"}};
   // Options (or "option=value") that cannot change the output here, and why.
   const std::map<std::string, std::string> no_effect = {
       {"threads", "the result is the same for every thread count (tested per algorithm)"},
       {"overwrite", "only decides whether an existing file may be replaced"},
-      {"limit_boundary_drift", "the test mesh is closed (the open case: test_scans)"},
+      {"filters.guided.vertex_update=flip-safe",
+       "no face folds on this mesh, where flip-safe equals the paper update exactly (test_filter builds one)"},
+      {"filters.bilateral_normal.vertex_update=flip-safe",
+       "no face folds on this mesh, where flip-safe equals the paper update exactly (test_filter builds one)"},
       {"readers.cloud.drop_non_finite", "the scan has no non-finite points"},
       {"filters.normals.drop_without_normal", "every scan point gets a normal"},
       {"filters.triangulate.use_cloud_normals", "the scan carries no normals"},
@@ -1011,4 +1024,30 @@ TEST_CASE("every stage option reaches its algorithm: non-default values change t
   INFO(compared << " option values, " << direct << " against the direct call");
   CHECK(compared > 60);
   CHECK(direct > 40);
+}
+
+TEST_CASE("filters.guided: scheme, smoothness, solver and vertex_update options reach the filter", "[pipeline]") {
+  test::TempDir dir;
+  CurrentDir cd(dir.path());
+  const std::string head = "pipeline:\n  - type: test.grid\n    cells: 6\n  - type: filters.guided\n";
+  const RunResult global =
+      Pipeline::from_string(head + "    scheme: global\n    smoothness: 0.05\n    vertex_update: flip-safe\n",
+                            test_options(), "t.yaml")
+          .run();
+  const nlohmann::json& g = global.report["stages"][1];
+  INFO(g.dump(2));
+  CHECK(g["parameters"]["normal_iterations_run"] == 1);  // -1: the global scheme's default
+  CHECK(g["parameters"]["faces_folded_by_update"] == 0);
+  CHECK(g["parameters"].contains("solver_iterations"));
+  const RunResult local = Pipeline::from_string(head, test_options(), "t.yaml").run();
+  CHECK(local.report["stages"][1]["parameters"]["normal_iterations_run"] == 20);
+  CHECK_FALSE(local.report["stages"][1]["parameters"].contains("solver_iterations"));
+  const RunResult three =
+      Pipeline::from_string(head + "    scheme: global\n    normal_iterations: 3\n    solver: cholesky\n",
+                            test_options(), "t.yaml")
+          .run();
+  CHECK(three.report["stages"][1]["parameters"]["normal_iterations_run"] == 3);
+  require_one(problems_of(head + "    smoothness: 1.5\n"), 5, "smoothness");
+  require_one(problems_of(head + "    vertex_update: safe\n"), 5, "vertex_update");
+  require_one(problems_of(head + "    scheme: globl\n"), 5, "scheme");
 }

@@ -365,11 +365,11 @@ TEST_CASE("the boundary limit changes nothing on a closed mesh and holds the bou
           "[scans][filter]") {
   TriangleSoup cube = test::cube(6);
   test::jitter(cube, 0.01, 3);
-  GuidedFilterParams free_boundary;
-  free_boundary.limit_boundary_drift = false;
+  GuidedFilterParams limited;
+  limited.limit_boundary_drift = true;
   std::vector<Vec3> a = cube.positions, b = cube.positions;
   guided_filter(a, cube.triangles);
-  guided_filter(b, cube.triangles, free_boundary);
+  guided_filter(b, cube.triangles, limited);
   CHECK(a == b);
 
   // An open patch: no boundary vertex ends further from its start than 90 %
@@ -378,7 +378,7 @@ TEST_CASE("the boundary limit changes nothing on a closed mesh and holds the bou
   test::jitter(sheet, 0.02, 5);
   const Mesh mesh = make_mesh(sheet);
   std::vector<Vec3> filtered = sheet.positions;
-  const FilterReport r = guided_filter(filtered, sheet.triangles);
+  const FilterReport r = guided_filter(filtered, sheet.triangles, limited);
   std::vector<double> interior;
   double boundary_max = 0.0;
   for (const auto vh : mesh.vertices()) {

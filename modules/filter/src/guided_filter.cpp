@@ -11,7 +11,6 @@
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/geometry.hpp"
 #include "gmnf/core/huge_pages.hpp"
-#include "gmnf/filter/boundary_drift.hpp"
 #include "gmnf/filter/guidance.hpp"
 #include "gmnf/filter/vertex_update.hpp"
 #include "gmnf/neighbors/face_neighborhoods.hpp"
@@ -41,9 +40,39 @@ void validate(const GuidedFilterParams& p) {
   detail::require_positive("sigma_s", p.sigma_s_scale);
   detail::require_positive("radius", p.radius_scale);
   detail::require_non_negative("threads", p.threads);
+  if (!(p.smoothness > 0.0 && p.smoothness <= 1.0))
+    throw Error("smoothness must lie in (0, 1], got " + std::to_string(p.smoothness));
+}
+
+int default_normal_iterations(Scheme scheme) {
+  return scheme == Scheme::Global ? 1 : 20;
 }
 
 namespace {
+
+// face_geometry of the next iteration fused with count_folded_faces of the
+// update that just ran: `normals` hold the normals before that update on
+// entry (n0) and the new ones on return; `targets` the normals it followed.
+std::size_t face_geometry_counting_folds(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                                         std::vector<Vec3>& normals, std::vector<double>& areas,
+                                         std::vector<Vec3>& centroids, const std::vector<Vec3>& targets) {
+  const long long face_count = static_cast<long long>(triangles.size());
+  long long folded = 0;
+#pragma omp parallel for schedule(static) reduction(+ : folded)
+  for (long long f = 0; f < face_count; ++f) {
+    const std::size_t fs = static_cast<std::size_t>(f);
+    const Triangle& t = triangles[fs];
+    const Vec3 cross = triangle_area_vector(positions[t[0]], positions[t[1]], positions[t[2]]);
+    const Vec3& n0 = normals[fs];
+    folded += (n0.squaredNorm() > 0.0 && !(cross.dot(n0) > 0.0)) ||
+              (n0.dot(targets[fs]) >= 0.0 && cross.dot(targets[fs]) < 0.0);
+    const double length = cross.norm();
+    normals[fs] = length > 0.0 ? Vec3(cross / length) : Vec3::Zero();
+    areas[fs] = 0.5 * length;
+    centroids[fs] = (positions[t[0]] + positions[t[1]] + positions[t[2]]) / 3.0;
+  }
+  return static_cast<std::size_t>(folded);
+}
 
 // Algorithm 1 on a mesh already checked and renumbered; fills `report` from
 // the adjacency on. `start` is when the call began (setup time counts from it).
@@ -79,7 +108,12 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
   GuidanceWorkspace guidance_workspace;
   if (params.guidance == Guidance::Patch) patches = guidance_patches(triangles, adjacency);
   VertexUpdateWorkspace vertex_workspace;
-  const VertexUpdateParams vertex_params{params.vertex_iterations, params.fix_boundary, 0};
+  VertexUpdateParams vertex_params{params.vertex_iterations, params.fix_boundary, 0, params.vertex_update};
+  GlobalNormalParams global_params;
+  global_params.smoothness = params.smoothness;
+  global_params.solver = params.solver;
+  std::vector<double> global_weights;  // w_ij of the global scheme, one per entry of N_i
+  if (params.scheme == Scheme::Global) resize_huge(global_weights, neighborhoods.indices.size());
   std::vector<Vec3> filtered;
   resize_huge(filtered, face_count);
   struct KernelPoint {
@@ -96,12 +130,15 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
       params.limit_boundary_drift && !params.fix_boundary && params.vertex_iterations > 0 &&
       std::any_of(adjacency.boundary_vertex.begin(), adjacency.boundary_vertex.end(), [](std::uint8_t b) { return b; });
   const std::vector<Vec3> input_positions = limit_drift ? positions : std::vector<Vec3>();
+  if (limit_drift) vertex_params.drift_origin = &input_positions;
 
   const long long faces = static_cast<long long>(face_count);
   for (int iteration = 1; iteration <= params.normal_iterations; ++iteration) {
     IterationTiming timing;
     phase = Clock::now();
-    if (iteration > 1) face_geometry(positions, triangles, normals, areas, centroids);
+    if (iteration > 1)
+      report.faces_folded_by_update +=
+          face_geometry_counting_folds(positions, triangles, normals, areas, centroids, filtered);
     const double sigma_s = params.sigma_s_scale * mean_adjacent_centroid_distance(centroids, adjacency);
     if (!(sigma_s > 0.0)) throw Error("the mesh collapsed during filtering (sigma_s became 0)");
     if (iteration == 1) report.sigma_s_first = sigma_s;
@@ -128,53 +165,83 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
     // the factor -inf and the exponent of a zero distance NaN (-inf * 0).
     const double spatial_factor = std::max(-0.5 / (sigma_s * sigma_s), std::numeric_limits<double>::lowest());
     const double range_factor = std::max(-0.5 / (params.sigma_r * params.sigma_r), std::numeric_limits<double>::lowest());
+    if (params.scheme == Scheme::Global) {
+      // The weights of Eq. 4 without the sum: w_ij = A_j K_s K_r, then the
+      // system of global_normals.hpp with N the current normals.
 #pragma omp parallel
-    {
-      // What a neighbour j contributes, packed per face so that each loop
-      // below reads one record per j: (c_j, g_j) for the exponents, A_j n_j for the sum.
+      {
+        std::vector<double> exponent(largest_neighborhood + kExpPadding);
 #pragma omp for schedule(static)
-      for (long long j = 0; j < faces; ++j) {
-        const std::size_t js = static_cast<std::size_t>(j);
-        kernel_points[js] = {centroids[js], range_normals ? (*range_normals)[js] : Vec3::Zero(),
-                             areas[js] * normals[js]};
-      }
-      // The exponents of faces_per_exp consecutive faces, whose neighbour
-      // lists are consecutive in the CSR array, go through one exp_in_place
-      // call: up to 16 faces, fewer when the neighbourhoods are so large that
-      // one face alone fills the vectors.
-      const long long faces_per_exp =
-          std::clamp(static_cast<long long>(1024 / std::max<std::size_t>(largest_neighborhood, 1)), 1LL, 16LL);
-      std::vector<double> weight(static_cast<std::size_t>(faces_per_exp) * largest_neighborhood + kExpPadding);
-      const long long blocks = (faces + faces_per_exp - 1) / faces_per_exp;
-#pragma omp for schedule(static)
-      for (long long b = 0; b < blocks; ++b) {
-        const std::size_t block_begin = static_cast<std::size_t>(b * faces_per_exp);
-        const std::size_t block_end = static_cast<std::size_t>(std::min(faces, (b + 1) * faces_per_exp));
-        const int* entries = neighborhoods.begin(block_begin);
-        for (std::size_t i = block_begin; i < block_end; ++i) {
-          const KernelPoint& pi = kernel_points[i];
-          for (const int* j = neighborhoods.begin(i); j != neighborhoods.end(i); ++j) {
-            const KernelPoint& pj = kernel_points[static_cast<std::size_t>(*j)];
-            weight[static_cast<std::size_t>(j - entries)] = spatial_factor * (pi.centroid - pj.centroid).squaredNorm() +
-                                                            range_factor * (pi.range_normal - pj.range_normal).squaredNorm();
+        for (long long f = 0; f < faces; ++f) {
+          const std::size_t i = static_cast<std::size_t>(f);
+          const int* first = neighborhoods.begin(i);
+          const std::size_t count = neighborhoods.count(i);
+          for (std::size_t k = 0; k < count; ++k) {
+            const std::size_t j = static_cast<std::size_t>(first[k]);
+            const double range = range_normals ? ((*range_normals)[i] - (*range_normals)[j]).squaredNorm() : 0.0;
+            exponent[k] = spatial_factor * (centroids[i] - centroids[j]).squaredNorm() + range_factor * range;
           }
+          exp_in_place(exponent.data(), count);
+          double* w = global_weights.data() + neighborhoods.offsets[i];
+          for (std::size_t k = 0; k < count; ++k) w[k] = areas[static_cast<std::size_t>(first[k])] * exponent[k];
         }
-        exp_in_place(weight.data(), static_cast<std::size_t>(neighborhoods.end(block_end - 1) - entries));
-        for (std::size_t i = block_begin; i < block_end; ++i) {
-          Vec3 sum = Vec3::Zero();
-          for (const int* j = neighborhoods.begin(i); j != neighborhoods.end(i); ++j)
-            sum += weight[static_cast<std::size_t>(j - entries)] * kernel_points[static_cast<std::size_t>(*j)].weighted_normal;
-          const double length = sum.norm();
-          filtered[i] = length > 0.0 ? Vec3(sum / length) : normals[i];
+      }
+      const GlobalNormalReport solve =
+          solve_global_normals(neighborhoods, global_weights, normals, global_params, filtered);
+      report.solver_iterations += solve.iterations;
+      report.solver_residual = std::max(report.solver_residual, solve.relative_residual);
+    } else {
+#pragma omp parallel
+      {
+        // What a neighbour j contributes, packed per face so that each loop
+        // below reads one record per j: (c_j, g_j) for the exponents, A_j n_j for the sum.
+#pragma omp for schedule(static)
+        for (long long j = 0; j < faces; ++j) {
+          const std::size_t js = static_cast<std::size_t>(j);
+          kernel_points[js] = {centroids[js], range_normals ? (*range_normals)[js] : Vec3::Zero(),
+                               areas[js] * normals[js]};
+        }
+        // The exponents of faces_per_exp consecutive faces, whose neighbour
+        // lists are consecutive in the CSR array, go through one exp_in_place
+        // call: up to 16 faces, fewer when the neighbourhoods are so large that
+        // one face alone fills the vectors.
+        const long long faces_per_exp =
+            std::clamp(static_cast<long long>(1024 / std::max<std::size_t>(largest_neighborhood, 1)), 1LL, 16LL);
+        std::vector<double> weight(static_cast<std::size_t>(faces_per_exp) * largest_neighborhood + kExpPadding);
+        const long long blocks = (faces + faces_per_exp - 1) / faces_per_exp;
+#pragma omp for schedule(static)
+        for (long long b = 0; b < blocks; ++b) {
+          const std::size_t block_begin = static_cast<std::size_t>(b * faces_per_exp);
+          const std::size_t block_end = static_cast<std::size_t>(std::min(faces, (b + 1) * faces_per_exp));
+          const int* entries = neighborhoods.begin(block_begin);
+          for (std::size_t i = block_begin; i < block_end; ++i) {
+            const KernelPoint& pi = kernel_points[i];
+            for (const int* j = neighborhoods.begin(i); j != neighborhoods.end(i); ++j) {
+              const KernelPoint& pj = kernel_points[static_cast<std::size_t>(*j)];
+              weight[static_cast<std::size_t>(j - entries)] =
+                  spatial_factor * (pi.centroid - pj.centroid).squaredNorm() +
+                  range_factor * (pi.range_normal - pj.range_normal).squaredNorm();
+            }
+          }
+          exp_in_place(weight.data(), static_cast<std::size_t>(neighborhoods.end(block_end - 1) - entries));
+          for (std::size_t i = block_begin; i < block_end; ++i) {
+            Vec3 sum = Vec3::Zero();
+            for (const int* j = neighborhoods.begin(i); j != neighborhoods.end(i); ++j)
+              sum += weight[static_cast<std::size_t>(j - entries)] *
+                     kernel_points[static_cast<std::size_t>(*j)].weighted_normal;
+            const double length = sum.norm();
+            filtered[i] = length > 0.0 ? Vec3(sum / length) : normals[i];
+          }
         }
       }
     }
     timing.filtering = seconds_since(phase);
 
     phase = Clock::now();
-    update_vertices(positions, triangles, adjacency, filtered, vertex_params, &vertex_workspace);
-    if (limit_drift)
-      report.boundary_vertices_limited += limit_boundary_drift(positions, input_positions, adjacency.boundary_vertex);
+    const VertexUpdateReport moved =
+        update_vertices(positions, triangles, adjacency, filtered, vertex_params, &vertex_workspace);
+    report.vertex_moves_shortened += moved.moves_shortened;
+    report.boundary_vertices_limited += moved.boundary_vertices_limited;
     timing.vertex_update = seconds_since(phase);
 
     report.iterations.push_back(timing);
@@ -182,6 +249,9 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
     if (observer) observer(IterationState{iteration, &positions, &triangles, &filtered});
     progress(static_cast<double>(iteration) / params.normal_iterations, "guided filter");
   }
+  // The folds of the last update (the others were counted with the next iteration's normals).
+  if (params.normal_iterations > 0)
+    report.faces_folded_by_update += count_folded_faces(positions, triangles, normals, filtered);
 }
 
 }  // namespace
@@ -253,6 +323,16 @@ std::string to_string(Guidance guidance) {
     case Guidance::None: return "none";
   }
   return "patch";
+}
+
+std::string to_string(Scheme scheme) {
+  return scheme == Scheme::Global ? "global" : "local";
+}
+
+Scheme parse_scheme(const std::string& name) {
+  if (name == "local") return Scheme::Local;
+  if (name == "global") return Scheme::Global;
+  throw Error("unknown scheme '" + name + "' (expected local or global)");
 }
 
 Neighborhood parse_neighborhood(const std::string& name) {

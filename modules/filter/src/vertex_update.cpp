@@ -1,10 +1,13 @@
 #include "gmnf/filter/vertex_update.hpp"
 
-#include <utility>
-
 #include <omp.h>
 
+#include <algorithm>
+#include <utility>
+
 #include "gmnf/core/error.hpp"
+#include "gmnf/filter/boundary_drift.hpp"
+#include "gmnf/core/geometry.hpp"
 #include "gmnf/core/huge_pages.hpp"
 
 namespace gmnf {
@@ -20,24 +23,15 @@ struct InverseValences {
 };
 constexpr InverseValences kInverseValence;
 
-}  // namespace
+inline Vec3 area_vector(const Vec3* positions, const Triangle& t) {
+  return triangle_area_vector(positions[t[0]], positions[t[1]], positions[t[2]]);
+}
 
-void update_vertices(std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
-                     const MeshAdjacency& adjacency, const std::vector<Vec3>& normals,
-                     const VertexUpdateParams& params, VertexUpdateWorkspace* workspace) {
-  if (params.iterations < 0) throw Error("vertex_iterations must be >= 0, got " + std::to_string(params.iterations));
-  if (normals.size() != triangles.size() || adjacency.face_count != triangles.size() ||
-      adjacency.vertex_count != positions.size() ||
-      adjacency.incident_others.size() != adjacency.vertex_faces.indices.size())
-    throw Error("update_vertices: positions, triangles, adjacency and normals do not match");
-  VertexUpdateWorkspace local;
-  VertexUpdateWorkspace& w = workspace ? *workspace : local;
-  if (params.iterations == 0) return;
-  resize_huge(w.next_positions, positions.size());
-  const int threads = params.threads > 0 ? params.threads : omp_get_max_threads();
+// Eq. 6 as published (the hot path of the guided filter).
+void paper_update(std::vector<Vec3>& positions, const MeshAdjacency& adjacency, const std::vector<Vec3>& normals,
+                  const VertexUpdateParams& params, int threads, VertexUpdateWorkspace& w) {
   const long long vertex_count = static_cast<long long>(positions.size());
   const CsrLists& vertex_faces = adjacency.vertex_faces;
-
 #pragma omp parallel num_threads(threads)
   {
     // Each thread keeps its own copy of the two buffers' roles and swaps them
@@ -75,6 +69,146 @@ void update_vertices(std::vector<Vec3>& positions, const std::vector<Triangle>& 
   }
   // After an odd number of sweeps the result is in the workspace.
   if (params.iterations % 2 == 1) positions.swap(w.next_positions);
+}
+
+constexpr int kMaxHalvings = 10;
+// cos 60 degrees: a face within 60 degrees of its target stays so; one further off may not turn away.
+constexpr double kAlignmentFloor = 0.5;
+
+// The flip-safe update (see the header): the paper's sweeps, then
+// backtracking of the whole update's moves where a face would end folded.
+VertexUpdateReport flip_safe_update(std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                                    const MeshAdjacency& adjacency, const std::vector<Vec3>& normals,
+                                    const VertexUpdateParams& params, int threads, VertexUpdateWorkspace& w) {
+  VertexUpdateReport report;
+  const std::size_t vertex_count = positions.size();
+  const std::size_t face_count = triangles.size();
+  const long long faces = static_cast<long long>(face_count);
+  const CsrLists& vertex_faces = adjacency.vertex_faces;
+  resize_huge(w.start_normals, face_count);
+  w.start_positions = positions;
+  w.halvings.assign(vertex_count, 0);
+  w.face_mark.assign(face_count, 0);
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (long long f = 0; f < faces; ++f) {
+    const std::size_t fs = static_cast<std::size_t>(f);
+    const Triangle& t = triangles[fs];
+    w.start_normals[fs] = triangle_normal(positions[t[0]], positions[t[1]], positions[t[2]]);
+  }
+  paper_update(positions, adjacency, normals, params, threads, w);
+  if (params.drift_origin)
+    report.boundary_vertices_limited =
+        limit_boundary_drift(positions, *params.drift_origin, adjacency.boundary_vertex);
+
+  const Vec3* start = w.start_positions.data();
+  Vec3* end = positions.data();
+  // True when face f, with its corners at `end`, turned over (n . n0 <= 0) or
+  // moved away from its target beyond min(n0 . nbar, cos 60 degrees), which
+  // covers the folds of count_folded_faces; a face whose corners all stay put
+  // is as it was, which passes.
+  auto offends = [&](std::size_t f) {
+    const Triangle& t = triangles[f];
+    if (end[t[0]] == start[t[0]] && end[t[1]] == start[t[1]] && end[t[2]] == start[t[2]]) return false;
+    const Vec3 cross = area_vector(end, t);
+    const Vec3& n0 = w.start_normals[f];
+    if (n0.squaredNorm() > 0.0 && !(cross.dot(n0) > 0.0)) return true;
+    const double before = n0.dot(normals[f]), along = cross.dot(normals[f]);
+    return along < std::min(before, kAlignmentFloor) * cross.norm();
+  };
+  std::vector<std::vector<int>> found(static_cast<std::size_t>(threads));
+#pragma omp parallel num_threads(threads)
+  {
+    std::vector<int>& mine = found[static_cast<std::size_t>(omp_get_thread_num())];
+    mine.clear();
+#pragma omp for schedule(static)
+    for (long long f = 0; f < faces; ++f)
+      if (offends(static_cast<std::size_t>(f))) mine.push_back(static_cast<int>(f));
+  }
+  // Backtracking, in ascending face order whatever the thread count: the
+  // moves of the corners of folded faces are halved, the faces around them
+  // checked again, until none is folded.
+  w.offending.clear();
+  for (const std::vector<int>& list : found) w.offending.insert(w.offending.end(), list.begin(), list.end());
+  while (!w.offending.empty()) {
+    w.touched.clear();
+    for (int f : w.offending)
+      for (int v : triangles[static_cast<std::size_t>(f)])
+        if (end[v] != start[v]) w.touched.push_back(v);  // a corner that stays put has nothing to halve
+    std::sort(w.touched.begin(), w.touched.end());
+    w.touched.erase(std::unique(w.touched.begin(), w.touched.end()), w.touched.end());
+    w.candidates.clear();
+    for (int v : w.touched) {
+      const std::size_t vs = static_cast<std::size_t>(v);
+      ++w.halvings[vs];
+      end[vs] = w.halvings[vs] >= kMaxHalvings ? start[vs] : Vec3(start[vs] + 0.5 * (end[vs] - start[vs]));
+      ++report.moves_shortened;
+      for (const int* f = vertex_faces.begin(vs); f != vertex_faces.end(vs); ++f)
+        if (!w.face_mark[static_cast<std::size_t>(*f)]) {
+          w.face_mark[static_cast<std::size_t>(*f)] = 1;
+          w.candidates.push_back(*f);
+        }
+    }
+    std::sort(w.candidates.begin(), w.candidates.end());
+    w.offending.clear();
+    for (int f : w.candidates) {
+      w.face_mark[static_cast<std::size_t>(f)] = 0;
+      if (offends(static_cast<std::size_t>(f))) w.offending.push_back(f);
+    }
+  }
+  return report;
+}
+
+}  // namespace
+
+VertexUpdateReport update_vertices(std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                                   const MeshAdjacency& adjacency, const std::vector<Vec3>& normals,
+                                   const VertexUpdateParams& params, VertexUpdateWorkspace* workspace) {
+  if (params.iterations < 0) throw Error("vertex_iterations must be >= 0, got " + std::to_string(params.iterations));
+  if (normals.size() != triangles.size() || adjacency.face_count != triangles.size() ||
+      adjacency.vertex_count != positions.size() ||
+      adjacency.incident_others.size() != adjacency.vertex_faces.indices.size())
+    throw Error("update_vertices: positions, triangles, adjacency and normals do not match");
+  VertexUpdateWorkspace local;
+  VertexUpdateWorkspace& w = workspace ? *workspace : local;
+  if (params.iterations == 0) return {};
+  resize_huge(w.next_positions, positions.size());
+  const int threads = params.threads > 0 ? params.threads : omp_get_max_threads();
+  if (params.mode == VertexUpdate::FlipSafe)
+    return flip_safe_update(positions, triangles, adjacency, normals, params, threads, w);
+  paper_update(positions, adjacency, normals, params, threads, w);
+  VertexUpdateReport report;
+  if (params.drift_origin)
+    report.boundary_vertices_limited =
+        limit_boundary_drift(positions, *params.drift_origin, adjacency.boundary_vertex);
+  return report;
+}
+
+std::size_t count_folded_faces(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                               const std::vector<Vec3>& normals_before, const std::vector<Vec3>& targets) {
+  if (normals_before.size() != triangles.size() || targets.size() != triangles.size())
+    throw Error("count_folded_faces: triangles and normals do not match");
+  const long long faces = static_cast<long long>(triangles.size());
+  long long folded = 0;
+#pragma omp parallel for schedule(static) reduction(+ : folded)
+  for (long long f = 0; f < faces; ++f) {
+    const std::size_t fs = static_cast<std::size_t>(f);
+    const Vec3 cross = area_vector(positions.data(), triangles[fs]);
+    const Vec3& n0 = normals_before[fs];
+    const bool turned_over = n0.squaredNorm() > 0.0 && !(cross.dot(n0) > 0.0);
+    const bool against_target = n0.dot(targets[fs]) >= 0.0 && cross.dot(targets[fs]) < 0.0;
+    folded += turned_over || against_target;
+  }
+  return static_cast<std::size_t>(folded);
+}
+
+std::string to_string(VertexUpdate mode) {
+  return mode == VertexUpdate::FlipSafe ? "flip-safe" : "paper";
+}
+
+VertexUpdate parse_vertex_update(const std::string& name) {
+  if (name == "paper") return VertexUpdate::Paper;
+  if (name == "flip-safe") return VertexUpdate::FlipSafe;
+  throw Error("unknown vertex_update '" + name + "' (expected paper or flip-safe)");
 }
 
 }  // namespace gmnf

@@ -1,6 +1,8 @@
 #pragma once
 /// Vertex positions from filtered face normals (Zhang et al. 2015, Eq. 6;
 /// the iterative scheme of Sun et al. 2007 as used by Zheng et al. 2011).
+#include <cstdint>
+#include <string>
 #include <vector>
 
 #include "gmnf/core/mesh.hpp"
@@ -8,15 +10,37 @@
 
 namespace gmnf {
 
+/// How the vertices follow the filtered normals.
+enum class VertexUpdate {
+  Paper,     ///< Eq. 6 as published: every vertex takes its full step
+  FlipSafe,  ///< Eq. 6 with moves shortened where they would fold a face (see update_vertices)
+};
+
 struct VertexUpdateParams {
   int iterations = 10;        ///< v_iter: gradient steps of Eq. 6
   bool fix_boundary = false;  ///< keep vertices on boundary edges in place
   int threads = 0;            ///< OpenMP threads; 0: OpenMP's default
+  VertexUpdate mode = VertexUpdate::Paper;
+  /// When set (one position per vertex): after the sweeps, and before the
+  /// flip-safe check, boundary vertices are held within the drift of the
+  /// interior from these positions (limit_boundary_drift(), quantile 0.9).
+  const std::vector<Vec3>* drift_origin = nullptr;
 };
 
 /// Reusable buffers, so that repeated calls allocate nothing.
 struct VertexUpdateWorkspace {
   std::vector<Vec3> next_positions;
+  // flip-safe only
+  std::vector<Vec3> start_positions, start_normals;  ///< before the update
+  std::vector<std::uint8_t> halvings;                ///< per vertex
+  std::vector<std::uint8_t> face_mark;
+  std::vector<int> offending, candidates, touched;
+};
+
+/// What a flip-safe update did (zero for the paper update).
+struct VertexUpdateReport {
+  std::size_t moves_shortened = 0;  ///< halvings (or cancellations) of a vertex's move
+  std::size_t boundary_vertices_limited = 0;  ///< see VertexUpdateParams::drift_origin
 };
 
 /// `params.iterations` steps of
@@ -25,8 +49,35 @@ struct VertexUpdateWorkspace {
 /// once (Jacobi: one sweep reads the previous step's positions only).
 /// `normals` holds one target unit normal per face; zero normals (zero-area
 /// faces) pull nothing. Isolated vertices stay where they are.
-void update_vertices(std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
-                     const MeshAdjacency& adjacency, const std::vector<Vec3>& normals,
-                     const VertexUpdateParams& params = {}, VertexUpdateWorkspace* workspace = nullptr);
+///
+/// VertexUpdate::FlipSafe: the same sweeps, then every face is checked at
+/// the end of the update. A face fails when its normal n turned over against
+/// its normal n0 before the update (n . n0 <= 0; zero area counts), or when
+/// n . nbar < min(n0 . nbar, cos 60 deg) for its target nbar: a face within
+/// 60 degrees of its target stays within 60 degrees, one further off may not
+/// turn further away (so none that agreed with its target ends against it).
+/// The moves (end - start) of the corners of failing faces are halved and the
+/// faces around them checked again until none fails; a move halved 10 times
+/// is cancelled. The loop ends because a face whose corners are all back at
+/// the start is as it was, which passes; the check is on the final positions
+/// of all corners at once, so neighbours moving together (Jacobi) are
+/// accounted for. Vertices no failing face touches keep the paper's result
+/// exactly. The result does not depend on the thread count.
+VertexUpdateReport update_vertices(std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                                   const MeshAdjacency& adjacency, const std::vector<Vec3>& normals,
+                                   const VertexUpdateParams& params = {}, VertexUpdateWorkspace* workspace = nullptr);
+
+/// Faces an update folded: those whose normal after it points against their
+/// normal before it (n . n0 <= 0, zero area included; faces that had zero
+/// area before are not counted for this), or against their target normal
+/// (n . nbar < 0) although they agreed with it before (n0 . nbar >= 0).
+/// `normals_before` are unit (or zero) normals of the faces before the
+/// update, `targets` the filtered normals it followed. OpenMP-parallel.
+std::size_t count_folded_faces(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                               const std::vector<Vec3>& normals_before, const std::vector<Vec3>& targets);
+
+/// "paper" / "flip-safe".
+std::string to_string(VertexUpdate mode);
+VertexUpdate parse_vertex_update(const std::string& name);  ///< throws gmnf::Error
 
 }  // namespace gmnf
