@@ -52,6 +52,16 @@ pipeline:
     correspondence: closest
     tag: guided
 
+  - type: filters.guided            # as pipelines/scan_denoise.yaml runs it: config/scan.yaml's
+    inputs: scan_mesh               # boundary limit and flip-safe update, the paper's iterations
+    tag: guided_scan_mesh
+    limit_boundary_drift: true
+    vertex_update: flip-safe
+  - type: filters.evaluate
+    inputs: [guided_scan_mesh, truth]
+    correspondence: closest
+    tag: guided_scan
+
   - type: filters.bilateral_normal
     inputs: scan_mesh
     tag: bilateral_normal_mesh
@@ -101,6 +111,6 @@ pipeline:
     tag: l0
 
   - type: writers.report
-    inputs: [floor, unfiltered, guided, bilateral_normal, bilateral_normal_global, sun07, fleishman03, jones03, l0]
+    inputs: [floor, unfiltered, guided, guided_scan, bilateral_normal, bilateral_normal_global, sun07, fleishman03, jones03, l0]
     filename: ${OUT:-.}/${NAME:-scan_benchmark}.csv
     overwrite: true

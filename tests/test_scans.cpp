@@ -203,13 +203,15 @@ TEST_CASE("find_folded_faces marks a face turned over and its partner, nothing o
   const int moved = 2 * 7 + 2;  // vertex (2, 2) of the 7 x 7
   grid.positions[moved] += Vec3(2.6, 2.6, 0.0);
   const std::vector<char> folded = find_folded_faces(grid.positions, grid.triangles, up, labels);
-  std::size_t count = 0;
+  std::size_t count = 0, partners = 0;
   for (std::size_t f = 0; f < folded.size(); ++f) {
     const Vec3 n = triangle_normal(grid.positions[grid.triangles[f][0]], grid.positions[grid.triangles[f][1]],
                                    grid.positions[grid.triangles[f][2]]);
-    if (n.z() < 0.0) CHECK(folded[f]);  // every turned-over face is found
-    count += folded[f];
+    if (n.z() < 0.0) CHECK((folded[f] & kFoldedAgainstPoints));  // every turned-over face is found
+    count += folded[f] != 0;
+    partners += folded[f] == kFoldPartner;
   }
+  CHECK(partners > 0);  // faces in line with the grid that a folded one lies over
   CHECK(count > 0);
   CHECK(count < 16);  // the fold and its partners, not the whole grid
   CHECK_THROWS_AS(find_folded_faces(grid.positions, grid.triangles, up, labels, 200.0), Error);

@@ -65,7 +65,7 @@ bool consistently_oriented(const std::vector<Triangle>& triangles) {
 void check_accounting(const TriangulateReport& r) {
   CHECK(r.faces + r.faces_refused + r.faces_degenerate + r.faces_duplicate + r.faces_removed + r.faces_folded ==
         r.triangles + r.hole_faces);
-  if (r.components_removed == 0)  // removed components take their loops with them
+  if (r.components_removed == 0 && r.folds_kept == 0)  // both change loops after the filling
     CHECK(r.boundary_loops_before == r.boundary_loops + r.holes_filled);
   CHECK(r.boundary_loops_before == r.holes_filled + r.holes_too_large + r.holes_refused);
   CHECK(r.points_after_voxel - r.points_duplicate - r.points_without_normal == r.points_used);

@@ -56,6 +56,7 @@ nlohmann::ordered_json report_json(const TriangulateOptions& o, const Triangulat
           {"faces_duplicate", r.faces_duplicate},
           {"components", r.components},
           {"faces_folded", r.faces_folded},
+          {"folds_kept", r.folds_kept},
           {"boundary_loops_before", r.boundary_loops_before},
           {"holes_filled", r.holes_filled},
           {"hole_faces", r.hole_faces},

@@ -62,7 +62,8 @@ std::vector<char> find_folded_faces(const std::vector<Vec3>& positions, const st
   };
   std::vector<char> folded(face_count, 0);
   for (std::size_t f = 0; f < face_count; ++f)
-    folded[f] = beyond(area_normal[f], around[f]) || beyond(area_normal[f], corner_mean[f]);
+    folded[f] = (beyond(area_normal[f], around[f]) ? kFoldedAgainstNeighbours : 0) |
+                (beyond(area_normal[f], corner_mean[f]) ? kFoldedAgainstPoints : 0);
   // The partner of a fold goes too: the face a folded face lies turned over
   // against. Without it, the hole left would be the folded face's own outline
   // around its partner, which no face can close without folding again.
@@ -74,7 +75,8 @@ std::vector<char> find_folded_faces(const std::vector<Vec3>& positions, const st
         if (f != g && folded[f] && beyond(area_normal[f], area_normal[g])) partner[g] = 1;
       }
   });
-  for (std::size_t f = 0; f < face_count; ++f) folded[f] |= partner[f];
+  for (std::size_t f = 0; f < face_count; ++f)
+    if (partner[f]) folded[f] |= kFoldPartner;
   return folded;
 }
 

@@ -9,6 +9,8 @@
 #include <limits>
 #include <numeric>
 
+#include <OpenMesh/Core/System/omstream.hh>
+
 #include "gmnf/core/error.hpp"
 #include "gmnf/neighbors/point_index.hpp"
 #include "normal_steps.hpp"
@@ -313,13 +315,26 @@ TriangulateResult triangulate(const PointCloud& cloud, const TriangulateParams& 
   }
   clock.lap("orientation_repair");
 
-  // 8b. Folded faces out (their holes are closed below with the others).
+  // 8b. Folded faces out (their holes are closed below with the others); fold
+  // partners ride at the end of the list through the renumbering, to be put
+  // back where their hole could not be closed.
+  std::size_t kept_faces = soup.triangles.size();
   if (params.fold_angle < 180.0) {
     const std::vector<char> folded =
         find_folded_faces(soup.positions, soup.triangles, normals, component_of_face, params.fold_angle);
+    // A folded face stays out; a fold partner (the face a folded one lies
+    // turned over against, itself in line with its surroundings) may go back
+    // in below.
+    std::vector<Triangle> folded_faces;
     std::vector<char> keep(folded.size());
-    for (std::size_t f = 0; f < folded.size(); ++f) keep[f] = !folded[f], r.faces_folded += folded[f];
-    if (r.faces_folded > 0) compact(soup.triangles, keep);
+    for (std::size_t f = 0; f < folded.size(); ++f) {
+      keep[f] = !folded[f];
+      if (folded[f] == kFoldPartner) folded_faces.push_back(soup.triangles[f]);
+      else if (folded[f]) ++r.faces_folded;
+    }
+    compact(soup.triangles, keep);
+    kept_faces = soup.triangles.size();
+    soup.triangles.insert(soup.triangles.end(), folded_faces.begin(), folded_faces.end());
   }
   clock.lap("fold_removal");
 
@@ -327,6 +342,9 @@ TriangulateResult triangulate(const PointCloud& cloud, const TriangulateParams& 
   // counted. (Breadth-first insertion order was tried: 215 refusals instead of
   // 200 on the mug scan, so it was dropped.)
   drop_unreferenced_vertices(soup, source);
+  const std::vector<Triangle> folded_faces(soup.triangles.begin() + static_cast<std::ptrdiff_t>(kept_faces),
+                                           soup.triangles.end());
+  soup.triangles.resize(kept_faces);
   FaceInsertionReport insertion;
   Mesh mesh = make_mesh(soup, &insertion);
   r.faces_refused = insertion.faces_refused;
@@ -334,13 +352,22 @@ TriangulateResult triangulate(const PointCloud& cloud, const TriangulateParams& 
   r.faces_duplicate = insertion.faces_duplicate;
   clock.lap("mesh_insertion");
 
-  // 9b. Small holes closed.
+  // 9b. Small holes closed; then the fold partners whose hole stayed open go
+  // back in (they lie in line with their surroundings).
   const HoleFillReport holes = fill_holes(mesh, params.max_hole_edges);
   r.boundary_loops_before = holes.boundary_loops;
   r.holes_filled = holes.holes_filled;
   r.hole_faces = holes.faces_added;
   r.holes_too_large = holes.holes_too_large;
   r.holes_refused = holes.holes_refused;
+  if (!folded_faces.empty()) {
+    omerr().disable();  // a face that no longer fits is left out, not printed
+    for (const Triangle& t : folded_faces)  // make_mesh keeps the vertex order: handle i is vertex i
+      if (mesh.add_face(Mesh::VertexHandle(t[0]), Mesh::VertexHandle(t[1]), Mesh::VertexHandle(t[2])).is_valid())
+        ++r.folds_kept;
+    omerr().enable();
+    r.faces_folded += folded_faces.size() - r.folds_kept;
+  }
   clock.lap("hole_filling");
 
   // 10. Components (faces sharing a vertex); small ones removed, vertices left

@@ -7,7 +7,8 @@
 
 namespace gmnf {
 
-/// Faces of `triangles` that fold over their surroundings. A face is folded
+/// Faces of `triangles` that fold over their surroundings, one set of the
+/// bits below per face (0: not folded). A face is folded
 /// when its normal makes more than `fold_angle_deg` with
 ///  - the area-weighted mean normal of its edge neighbours (faces sharing an
 ///    edge with it), i.e. it lies turned over against the faces around it, or
@@ -23,6 +24,11 @@ namespace gmnf {
 /// the same angle) are marked too: removing both leaves a hole whose outline
 /// is not twisted, so that fill_holes() can close it.
 /// `point_normals` may be empty (then only the neighbour test applies).
+/// Why find_folded_faces() marked a face (bits; 0: not folded).
+constexpr char kFoldedAgainstNeighbours = 1;  ///< beyond the angle from its edge neighbours
+constexpr char kFoldedAgainstPoints = 2;      ///< beyond the angle from its corners' point normals
+constexpr char kFoldPartner = 4;              ///< a folded face lies turned over against it
+
 std::vector<char> find_folded_faces(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
                                     const std::vector<Vec3>& point_normals,
                                     const std::vector<int>& component_of_face, double fold_angle_deg = 90.0);

@@ -81,7 +81,8 @@ struct TriangulateReport {
   std::size_t faces_refused = 0;        ///< would make an edge or vertex non-manifold
   std::size_t faces_degenerate = 0;     ///< a vertex repeated within the triangle
   std::size_t faces_duplicate = 0;      ///< same three vertices as an earlier triangle
-  std::size_t faces_folded = 0;         ///< folded faces found and removed (fold_angle)
+  std::size_t faces_folded = 0;         ///< folded faces and fold partners removed (fold_angle), not put back
+  std::size_t folds_kept = 0;           ///< fold partners put back: their hole could not be closed
   std::size_t boundary_loops_before = 0;  ///< boundary loops of the mesh before the holes were filled
   std::size_t holes_filled = 0;         ///< loops of at most max_hole_edges edges closed
   std::size_t hole_faces = 0;           ///< faces added to close them
