@@ -9,6 +9,7 @@
 
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/geometry.hpp"
+#include "gmnf/triangulate/triangulate.hpp"
 #include "edge_uses.hpp"
 
 namespace gmnf {
@@ -139,19 +140,7 @@ std::vector<std::array<int, 3>> ear_clip(const std::vector<Vec3>& loop, const Ve
 HoleFillReport fill_holes(Mesh& mesh, std::size_t max_hole_edges) {
   HoleFillReport report;
   // The loops first: filling changes the boundary.
-  std::vector<std::vector<Mesh::HalfedgeHandle>> loops;
-  std::vector<char> seen(mesh.n_halfedges(), 0);
-  for (const auto start : mesh.halfedges()) {
-    if (seen[start.idx()] || !mesh.is_boundary(start)) continue;
-    std::vector<Mesh::HalfedgeHandle> loop;
-    auto h = start;
-    do {
-      seen[h.idx()] = 1;
-      loop.push_back(h);
-      h = mesh.next_halfedge_handle(h);
-    } while (h != start && !seen[h.idx()]);
-    loops.push_back(std::move(loop));
-  }
+  const std::vector<std::vector<Mesh::HalfedgeHandle>> loops = boundary_loops(mesh);
   report.boundary_loops = loops.size();
 
   for (const auto& loop : loops) {

@@ -249,19 +249,23 @@ OrientationRepairReport repair_triangle_orientation(const std::vector<Vec3>& pos
   return report;
 }
 
-std::size_t count_boundary_loops(const Mesh& mesh) {
+std::vector<std::vector<Mesh::HalfedgeHandle>> boundary_loops(const Mesh& mesh) {
+  std::vector<std::vector<Mesh::HalfedgeHandle>> loops;
   std::vector<char> seen(mesh.n_halfedges(), 0);
-  std::size_t loops = 0;
   for (const auto start : mesh.halfedges()) {
     if (seen[start.idx()] || !mesh.is_boundary(start)) continue;
-    ++loops;
+    std::vector<Mesh::HalfedgeHandle> loop;
     auto h = start;
     do {
       seen[h.idx()] = 1;
+      loop.push_back(h);
       h = mesh.next_halfedge_handle(h);
     } while (h != start && !seen[h.idx()]);
+    loops.push_back(std::move(loop));
   }
   return loops;
 }
+
+std::size_t count_boundary_loops(const Mesh& mesh) { return boundary_loops(mesh).size(); }
 
 }  // namespace gmnf

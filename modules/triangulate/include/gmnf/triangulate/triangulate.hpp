@@ -165,7 +165,9 @@ OrientationRepairReport repair_triangle_orientation(const std::vector<Vec3>& pos
                                                     const std::vector<Vec3>* normals = nullptr,
                                                     std::vector<int>* component_of_face = nullptr);
 
-/// Closed loops of boundary halfedges in `mesh`.
+/// The closed loops of boundary halfedges of `mesh`, each in traversal order
+/// (next_halfedge_handle), and their number.
+std::vector<std::vector<Mesh::HalfedgeHandle>> boundary_loops(const Mesh& mesh);
 std::size_t count_boundary_loops(const Mesh& mesh);
 
 }  // namespace gmnf
