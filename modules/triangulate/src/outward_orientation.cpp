@@ -134,7 +134,7 @@ OutwardOrientationReport orient_components_outward(const std::vector<Vec3>& posi
   for (std::size_t c = 0; c < count; ++c)
     if (decision[c] != 0) (decision[c] < 0 ? reversed_area : kept_area)[group_of(c)] += area[c];
   for (std::size_t c = 0; c < count; ++c) {
-    if (decision[c] != 0) continue;
+    if (decision[c] != 0 || faces_of[c].empty()) continue;  // labels need not be contiguous
     const int g = group_of(c);
     if (reversed_area[g] + kept_area[g] > 0.0) {
       decision[c] = reversed_area[g] > kept_area[g] ? -1 : 1;
