@@ -283,6 +283,7 @@ TEST_CASE("every flag of gmnf denoise reaches the guided filter: the output equa
          p.radius_scale = 1.5;
        }},
       {"--method bilateral-normal", [](GuidedFilterParams& p) { p.guidance = Guidance::Self; }},
+      {"--stop-when-converged --stop-change 0.8", [](GuidedFilterParams& p) { p.stop_change_deg = 0.8; }},
   };
   for (const Flag& flag : flags) {
     INFO(flag.text);

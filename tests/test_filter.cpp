@@ -883,3 +883,57 @@ TEST_CASE("flip-safe update on the shared meshes: no more flipped faces than the
     CHECK(report.faces_folded_by_update == 0);
   }
 }
+
+TEST_CASE("stop_change_deg: the convergence measure, and stopping on it", "[filter]") {
+  TriangleSoup noisy = test::cube(10);
+  test::jitter(noisy, 0.01, 5);
+  GuidedFilterParams params;
+  params.normal_iterations = 30;
+  // The measure, recomputed from the observer's filtered normals: the
+  // area-weighted mean angle to the previous iteration's (the input's face
+  // normals first), areas of the mesh the iteration started from.
+  std::vector<double> expected;
+  {
+    TriangleSoup run = noisy;
+    std::vector<Vec3> before = face_normals(run.positions, run.triangles);
+    std::vector<double> areas = face_areas(run.positions, run.triangles);
+    guided_filter(run.positions, run.triangles, params, {}, [&](const IterationState& s) {
+      double sum = 0, area = 0;
+      for (std::size_t f = 0; f < before.size(); ++f) {
+        const double cosine = std::clamp(before[f].dot((*s.filtered_normals)[f]), -1.0, 1.0);
+        sum += areas[f] * std::acos(cosine) * 180.0 / 3.14159265358979323846;
+        area += areas[f];
+      }
+      expected.push_back(sum / area);
+      before = *s.filtered_normals;
+      areas = face_areas(*s.positions, *s.triangles);
+    });
+  }
+  TriangleSoup full = noisy;
+  const FilterReport all = guided_filter(full.positions, full.triangles, params);
+  REQUIRE(all.normal_change_deg.size() == 30);
+  CHECK_FALSE(all.converged);
+  for (std::size_t i = 0; i < expected.size(); ++i) CHECK(all.normal_change_deg[i] == Approx(expected[i]).epsilon(1e-6));
+  CHECK(all.normal_change_deg.front() > 10 * all.normal_change_deg.back());  // it does converge
+
+  // Stopping at a tolerance between two iterations' changes: the first
+  // iteration whose change is below it is the last one run, and the result
+  // equals running exactly that many iterations.
+  const double tolerance = 0.5 * (all.normal_change_deg[7] + all.normal_change_deg[8]);
+  int first_below = 0;
+  while (!(all.normal_change_deg[static_cast<std::size_t>(first_below)] < tolerance)) ++first_below;
+  TriangleSoup stopped = noisy;
+  params.stop_change_deg = tolerance;
+  const FilterReport early = guided_filter(stopped.positions, stopped.triangles, params);
+  CHECK(early.converged);
+  CHECK(early.normal_iterations_run == first_below + 1);
+  TriangleSoup fixed = noisy;
+  GuidedFilterParams exact;
+  exact.normal_iterations = first_below + 1;
+  guided_filter(fixed.positions, fixed.triangles, exact);
+  CHECK(max_displacement(stopped.positions, fixed.positions) == 0.0);
+
+  params.stop_change_deg = -1.0;
+  CHECK_THROWS_WITH(guided_filter(stopped.positions, stopped.triangles, params),
+                    Catch::Matchers::Contains("stop_change_deg"));
+}

@@ -782,6 +782,7 @@ std::map<std::string, DirectCall> direct_calls() {
     p.smoothness = o.number("smoothness");
     p.solver = o.text("solver") == "cholesky" ? GlobalSolver::Cholesky : GlobalSolver::ConjugateGradient;
     p.vertex_update = o.text("vertex_update") == "flip-safe" ? VertexUpdate::FlipSafe : VertexUpdate::Paper;
+    if (o.flag("stop_when_converged")) p.stop_change_deg = o.number("stop_change");
     const long long k = o.integer("normal_iterations");  // -1: 20 for the local scheme, 1 for the global one
     p.normal_iterations = k >= 0 ? static_cast<int>(k) : p.scheme == Scheme::Global ? 1 : 20;
     TriangleSoup s = to_soup(make_mesh(options_noisy()));
@@ -883,6 +884,7 @@ TEST_CASE("every stage option reaches its algorithm: non-default values change t
   const std::map<std::string, std::string> values = {
       // numbers whose generic neighbour (default x 1.25, or + 1) is invalid or does nothing here
       {"filters.guided.normal_iterations", "3"},
+      {"filters.guided.stop_change", "1.5"},
       {"filters.noise.fraction", "0.5"},  // read only with kind impulsive: see `together`
       {"filters.scan.points", "300"},
       {"readers.generate.faces", "300"},
@@ -907,6 +909,7 @@ TEST_CASE("every stage option reaches its algorithm: non-default values change t
   const std::map<std::string, std::string> together = {{"filters.noise.fraction", "kind: impulsive"},
                                                        {"filters.guided.smoothness", "scheme: global"},
                                                        {"filters.guided.solver", "scheme: global"},
+                                                       {"filters.guided.stop_change", "stop_when_converged: true"},
                                                        {"filters.bilateral_normal.smoothness", "scheme: global"},
                                                        {"filters.bilateral_normal.solver", "scheme: global"}};
   // Options (or "option=value") that cannot change the output here, and why.
@@ -1012,7 +1015,9 @@ TEST_CASE("every stage option reaches its algorithm: non-default values change t
             const std::string other = together.at(key);
             const std::string other_name = other.substr(0, other.find(':'));
             std::map<std::string, OptionValue> all = options.options();
-            all[other_name] = other.substr(other.find(": ") + 2);
+            const std::string other_value = other.substr(other.find(": ") + 2);
+            if (spec.find_option(other_name)->type == OptionType::Bool) all[other_name] = other_value == "true";
+            else all[other_name] = other_value;
             options = StageContext(all);
           }
           CHECK(changed == calls.at(type)(options));

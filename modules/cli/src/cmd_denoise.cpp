@@ -27,6 +27,8 @@ struct DenoiseOptions {
   std::string vertex_update = "paper";
   std::string solver = "cg";
   std::vector<std::string> settings;  ///< --set NAME=VALUE for the comparison methods
+  bool stop_when_converged = false;
+  double stop_change_deg = kConvergedChangeDeg;
   bool json = false;
   bool quiet = false;
 };
@@ -35,7 +37,7 @@ struct DenoiseOptions {
 const char* const kGuidedOptions[] = {"--normal-iterations", "--vertex-iterations", "--sigma-r",  "--sigma-s",
                                       "--radius",            "--neighborhood",      "--guidance", "--fix-boundary",
                                       "--limit-boundary-drift", "--scheme",         "--smoothness", "--solver",
-                                      "--vertex-update"};
+                                      "--vertex-update", "--stop-when-converged", "--stop-change"};
 
 bool is_guided(const std::string& method) { return method == "guided" || method == "bilateral-normal"; }
 
@@ -156,6 +158,10 @@ nlohmann::json report_json(const FilterReport& r, const std::string& method) {
           {"sigma_s_first", r.sigma_s_first},
           {"sigma_s_last", r.sigma_s_last},
           {"mean_neighborhood_size", r.mean_neighborhood_size},
+          {"normal_iterations_run", r.normal_iterations_run},
+          {"stop_change_deg", r.params.stop_change_deg},
+          {"converged", r.converged},
+          {"normal_change_deg", r.normal_change_deg},
           {"seconds",
            {{"total", r.total_seconds},
             {"setup", r.setup_seconds},
@@ -212,6 +218,13 @@ const RegisterCommand registration(30, "denoise", [](CLI::App& app) {
                   "paper (Eq. 6) or flip-safe (moves shortened where they would fold a face)")
       ->check(CLI::IsMember({"paper", "flip-safe"}))
       ->capture_default_str();
+  sub->add_flag("--stop-when-converged", o->stop_when_converged,
+                "stop before --normal-iterations once an iteration changes the normals by less than "
+                "--stop-change degrees (area-weighted mean)");
+  sub->add_option("--stop-change", o->stop_change_deg,
+                  "the convergence tolerance of --stop-when-converged, degrees")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   sub->add_option("--threads", o->params.threads, "OpenMP threads (0: all cores)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
@@ -231,6 +244,9 @@ const RegisterCommand registration(30, "denoise", [](CLI::App& app) {
     o->params.vertex_update = parse_vertex_update(o->vertex_update);
     if (sub->count("--normal-iterations") == 0)
       o->params.normal_iterations = default_normal_iterations(o->params.scheme);
+    if (sub->count("--stop-change") > 0 && !o->stop_when_converged)
+      throw Error("--stop-change is the tolerance of --stop-when-converged; give both");
+    if (o->stop_when_converged) o->params.stop_change_deg = o->stop_change_deg;
     validate(o->params);  // before reading anything
     MeshReadResult read = read_mesh(o->input);
     if (read.faces.faces_lost() > 0)

@@ -52,6 +52,10 @@ inline void require_positive(const char* name, double value) {
 inline void require_non_negative(const char* name, int value) {
   if (value < 0) throw Error(std::string(name) + " must be >= 0, got " + std::to_string(value));
 }
+inline void require_non_negative(const char* name, double value) {
+  if (!(value >= 0.0) || !std::isfinite(value))
+    throw Error(std::string(name) + " must be a number >= 0, got " + std::to_string(value));
+}
 
 /// The common start of every comparison denoiser: checks the mesh, starts the
 /// clock, sets the thread count for the call's scope and fills the report's

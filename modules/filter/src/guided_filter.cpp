@@ -40,6 +40,7 @@ void validate(const GuidedFilterParams& p) {
   detail::require_positive("sigma_s", p.sigma_s_scale);
   detail::require_positive("radius", p.radius_scale);
   detail::require_non_negative("threads", p.threads);
+  detail::require_non_negative("stop_change_deg", p.stop_change_deg);
   if (!(p.smoothness > 0.0 && p.smoothness <= 1.0))
     throw Error("smoothness must lie in (0, 1], got " + std::to_string(p.smoothness));
 }
@@ -114,7 +115,7 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
   global_params.solver = params.solver;
   std::vector<double> global_weights;  // w_ij of the global scheme, one per entry of N_i
   if (params.scheme == Scheme::Global) resize_huge(global_weights, neighborhoods.indices.size());
-  std::vector<Vec3> filtered;
+  std::vector<Vec3> filtered, previous_filtered;
   resize_huge(filtered, face_count);
   struct KernelPoint {
     Vec3 centroid, range_normal;  // c_j and g_j of Eq. 4 (g_j = 0 without guidance)
@@ -236,6 +237,20 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
       }
     }
     timing.filtering = seconds_since(phase);
+    // The convergence measure: the area-weighted mean angle between this
+    // iteration's filtered normals and the previous iteration's (the input's
+    // face normals for the first).
+    const std::vector<Vec3>& before = iteration == 1 ? normals : previous_filtered;
+    double weighted_angle = 0.0, area_sum = 0.0;
+#pragma omp parallel for schedule(static) reduction(+ : weighted_angle, area_sum)
+    for (long long f = 0; f < faces; ++f) {
+      const std::size_t i = static_cast<std::size_t>(f);
+      weighted_angle += areas[i] * angle_between(before[i], filtered[i]);
+      area_sum += areas[i];
+    }
+    const double change_deg = area_sum > 0.0 ? weighted_angle / area_sum * (180.0 / 3.14159265358979323846) : 0.0;
+    report.normal_change_deg.push_back(change_deg);
+    previous_filtered = filtered;
 
     phase = Clock::now();
     const VertexUpdateReport moved =
@@ -248,6 +263,10 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
     report.normal_iterations_run = iteration;
     if (observer) observer(IterationState{iteration, &positions, &triangles, &filtered});
     progress(static_cast<double>(iteration) / params.normal_iterations, "guided filter");
+    if (params.stop_change_deg > 0.0 && change_deg < params.stop_change_deg) {
+      report.converged = true;
+      break;
+    }
   }
   // The folds of the last update (the others were counted with the next iteration's normals).
   if (params.normal_iterations > 0)

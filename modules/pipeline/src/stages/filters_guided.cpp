@@ -26,6 +26,7 @@ GuidedFilterParams guided_params(const StageContext& ctx) {
   // -1: the scheme's own default (20 local, 1 global, as the reference implementation).
   const long long iterations = ctx.integer("normal_iterations");
   p.normal_iterations = iterations < 0 ? default_normal_iterations(p.scheme) : static_cast<int>(iterations);
+  if (ctx.flag("stop_when_converged")) p.stop_change_deg = ctx.number("stop_change");
   return p;
 }
 
@@ -59,6 +60,11 @@ void register_filters_guided(StageRegistry& registry) {
                     "global scheme: preconditioned conjugate gradient or sparse Cholesky (LDLT)"),
       choice_option("vertex_update", to_string(d.vertex_update), {"paper", "flip-safe"},
                     "paper (Eq. 6) or flip-safe (moves shortened where they would fold a face)"),
+      bool_option("stop_when_converged", false,
+                  "stop before normal_iterations once an iteration changes the normals by less than stop_change"),
+      double_option("stop_change", kConvergedChangeDeg, 0.0, 180.0,
+                    "with stop_when_converged: area-weighted mean change of the normals per iteration, degrees",
+                    true),
       int_option("threads", d.threads, 0, 4096, "OpenMP threads; 0: the default")};
   s.inputs = {{"mesh", kMesh}};
   s.produces = kMesh;
@@ -72,6 +78,8 @@ void register_filters_guided(StageRegistry& registry) {
     ctx.parameter("mean_centroid_distance", r.mean_centroid_distance);
     ctx.parameter("mean_neighborhood_size", r.mean_neighborhood_size);
     ctx.parameter("normal_iterations_run", r.normal_iterations_run);
+    if (r.params.stop_change_deg > 0.0) ctx.parameter("converged", r.converged);
+    if (!r.normal_change_deg.empty()) ctx.parameter("last_normal_change_deg", r.normal_change_deg.back());
     ctx.parameter("boundary_vertices_limited", r.boundary_vertices_limited);
     ctx.parameter("faces_folded_by_update", r.faces_folded_by_update);
     ctx.parameter("vertex_moves_shortened", r.vertex_moves_shortened);

@@ -58,7 +58,15 @@ struct GuidedFilterParams {
   double smoothness = 0.01;                               ///< global scheme: lambda of the system, in (0, 1]
   GlobalSolver solver = GlobalSolver::ConjugateGradient;  ///< global scheme: how the system is solved
   VertexUpdate vertex_update = VertexUpdate::Paper;       ///< Eq. 6 as published, or flip-safe
+  /// Stop before normal_iterations when an iteration changes the filtered
+  /// normals by less than this area-weighted mean angle, in degrees
+  /// (FilterReport::normal_change_deg); 0: always run normal_iterations.
+  /// kConvergedChangeDeg is the tolerance of `--stop-when-converged`.
+  double stop_change_deg = 0.0;
 };
+
+/// The tolerance of `--stop-when-converged`, degrees of mean normal change per iteration.
+inline constexpr double kConvergedChangeDeg = 0.05;
 
 /// The reference implementation's normal iterations for a scheme: 20 local, 1 global.
 int default_normal_iterations(Scheme scheme);
@@ -98,6 +106,11 @@ struct FilterReport {
   double patch_seconds = 0;           ///<   guidance patches and their interior edges
   double total_seconds = 0;
   std::vector<IterationTiming> iterations;
+  /// Per iteration: area-weighted mean angle in degrees between the filtered
+  /// normals and those of the iteration before (the input's face normals for
+  /// the first), the convergence measure of stop_change_deg.
+  std::vector<double> normal_change_deg;
+  bool converged = false;  ///< stopped by stop_change_deg before normal_iterations
   IterationTiming sum() const;
 };
 
