@@ -46,3 +46,16 @@ endforeach()
 string(REPLACE ";" "|" GMNF_TEST_EXECUTABLES "${GMNF_TEST_EXECUTABLES}")
 add_test(NAME test_names_are_ctest_safe
   COMMAND ${CMAKE_COMMAND} "-DEXECUTABLES=${GMNF_TEST_EXECUTABLES}" -P ${CMAKE_CURRENT_SOURCE_DIR}/support/check_test_names.cmake)
+
+# The batch workflow (pipelines/batch/Snakefile) run by Snakemake on generated
+# inputs, one of them broken; skipped (77) when snakemake is not installed.
+find_program(GMNF_PYTHON3 NAMES python3)
+if(GMNF_PYTHON3)
+  add_test(NAME batch_workflow
+    COMMAND ${GMNF_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/batch/test_batch_workflow.py
+            --gmnf $<TARGET_FILE:gmnf> --source ${PROJECT_SOURCE_DIR})
+  set_tests_properties(batch_workflow PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
+    ENVIRONMENT "OMP_WAIT_POLICY=passive")
+else()
+  message(STATUS "python3 not found: the batch_workflow test is not registered")
+endif()
