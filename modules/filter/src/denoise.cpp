@@ -191,7 +191,12 @@ std::vector<DenoiseMethod> build_methods() {
   methods.push_back(make_method<GuidedFilterParams>(
       "guided", "Zhang, Deng, Zhang, Bouaziz, Liu 2015", "guided mesh normal filtering, patch guidance",
       GuidedFilterParams{}, guided_fields(true),
-      {{"normal_iterations", {"10", "20", "40"}}, {"sigma_r", {"0.25", "0.35", "0.5"}}},
+      // The paper's own choices lie at both ends (Bunny: 4 iterations; CAD
+      // models: 40 and more), so the grid spans 2 to 75 iterations, sigma_r
+      // 0.2 to 0.6, and both schemes (48 runs).
+      {{"normal_iterations", {"2", "5", "10", "20", "40", "75"}},
+       {"sigma_r", {"0.2", "0.35", "0.5", "0.6"}},
+       {"scheme", {"local", "global"}}},
       static_cast<void (*)(const GuidedFilterParams&)>(&validate), run_guided));
 
   GuidedFilterParams bilateral;
