@@ -1056,3 +1056,10 @@ TEST_CASE("filters.guided: scheme, smoothness, solver and vertex_update options 
   require_one(problems_of(head + "    vertex_update: safe\n"), 5, "vertex_update");
   require_one(problems_of(head + "    scheme: globl\n"), 5, "scheme");
 }
+
+TEST_CASE("option ranges print their bounds, the largest long long included", "[pipeline]") {
+  CHECK(int_option("seed", 0, 0, std::numeric_limits<long long>::max(), "").range_text() ==
+        "[0, 9223372036854775807]");
+  CHECK(int_option("n", 1, -5, 7, "").range_text() == "[-5, 7]");
+  CHECK(double_option("x", 1.0, 0.0, std::numeric_limits<double>::infinity(), "", true).range_text() == "> 0");
+}

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 
 #include "gmnf/core/error.hpp"
@@ -52,7 +53,12 @@ std::string OptionSpec::range_text() const {
   }
   if (type != OptionType::Int && type != OptionType::Double) return "";
   auto num = [this](double v) {
-    return type == OptionType::Int ? std::to_string(static_cast<long long>(v)) : format_option_value(v);
+    if (type != OptionType::Int) return format_option_value(v);
+    // The bounds are held as doubles: the largest long long rounds up to 2^63,
+    // which a cast back would overflow.
+    if (v >= 0x1p63) return std::to_string(std::numeric_limits<long long>::max());
+    if (v <= -0x1p63) return std::to_string(std::numeric_limits<long long>::min());
+    return std::to_string(static_cast<long long>(v));
   };
   const bool low = std::isfinite(min), high = std::isfinite(max);
   if (low && high) return (min_exclusive ? "(" : "[") + num(min) + ", " + num(max) + "]";
