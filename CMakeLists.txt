@@ -19,7 +19,7 @@ include(GmnfDependencies)
 include(GmnfModule)
 
 # Modules, in dependency order (each folder owns one concern, see ../shared/GUIDE.md).
-set(GMNF_MODULES core io neighbors noise generate metrics filter triangulate pipeline)
+set(GMNF_MODULES core io neighbors noise generate metrics filter triangulate render pipeline)
 set(GMNF_SKIP_MODULES "" CACHE STRING "Modules to leave out of this build (development aid)")
 list(REMOVE_ITEM GMNF_MODULES ${GMNF_SKIP_MODULES})
 foreach(module IN LISTS GMNF_MODULES)

@@ -35,10 +35,7 @@ nlohmann::ordered_json summary_json(const EvaluationReport& report) {
 void write_colored(const TriangleSoup& soup, const EvaluationReport& report, const EvaluateOptions& o) {
   if (extension_of(o.colored) != "ply") throw Error("an error-coloured mesh is written as .ply", o.colored);
   const std::vector<double>& values = o.color_by == "angle" ? report.vertex_angle_deg : report.vertex_distance;
-  double max_value = o.color_max;
-  if (!(max_value > 0.0))
-    for (double v : values)
-      if (!std::isnan(v)) max_value = std::max(max_value, v);
+  const double max_value = o.color_max > 0.0 ? o.color_max : largest_value(values);
   const std::vector<Color> colors = error_colors(values, max_value);
   MeshAttributes attributes;
   attributes.vertex_colors = &colors;

@@ -191,4 +191,29 @@ std::vector<std::array<std::uint8_t, 3>> error_colors(const std::vector<double>&
   return colors;
 }
 
+std::vector<std::array<std::uint8_t, 3>> error_color_ramp(int count) {
+  count = std::max(2, count);
+  std::vector<std::array<std::uint8_t, 3>> ramp(count);
+  for (int i = 0; i < count; ++i) ramp[i] = error_color(static_cast<double>(i) / (count - 1), 1.0);
+  return ramp;
+}
+
+std::vector<double> face_distance(const EvaluationReport& report, const std::vector<Triangle>& triangles) {
+  std::vector<double> values(triangles.size(), std::numeric_limits<double>::quiet_NaN());
+  const std::size_t n = report.vertex_distance.size();
+  for (std::size_t f = 0; f < triangles.size(); ++f) {
+    const Triangle& t = triangles[f];
+    if (static_cast<std::size_t>(t[0]) < n && static_cast<std::size_t>(t[1]) < n && static_cast<std::size_t>(t[2]) < n)
+      values[f] = (report.vertex_distance[t[0]] + report.vertex_distance[t[1]] + report.vertex_distance[t[2]]) / 3.0;
+  }
+  return values;
+}
+
+double largest_value(const std::vector<double>& values) {
+  double largest = 0.0;
+  for (double v : values)
+    if (!std::isnan(v)) largest = std::max(largest, v);
+  return largest;
+}
+
 }  // namespace gmnf

@@ -87,5 +87,14 @@ std::vector<std::pair<std::string, SummaryValue>> summary_fields(const Evaluatio
 /// max_value are red, NaN is grey. max_value <= 0 maps everything to blue.
 std::array<std::uint8_t, 3> error_color(double value, double max_value);
 std::vector<std::array<std::uint8_t, 3>> error_colors(const std::vector<double>& values, double max_value);
+/// `count` (>= 2) colours of error_color from 0 to max, evenly spaced: the ramp of a colour bar.
+std::vector<std::array<std::uint8_t, 3>> error_color_ramp(int count = 65);
+
+/// Per result face: the mean of its corners' vertex_distance (NaN when the
+/// report has no distances), the distance counterpart of face_angle_deg.
+std::vector<double> face_distance(const EvaluationReport& report, const std::vector<Triangle>& triangles);
+/// The largest value that is not NaN (0 when there is none): the default
+/// colour scale of `gmnf evaluate --colored` and `gmnf render --truth`.
+double largest_value(const std::vector<double>& values);
 
 }  // namespace gmnf
