@@ -5,7 +5,9 @@
 # that mesh is the ground truth. Gaussian noise is added, the guided filter
 # denoises it, and the noisy and the denoised mesh are compared with the truth. Written to ${OUT}
 # (default: the current folder): the denoised mesh, the mesh coloured by its
-# normal error, and the metrics. Demo outputs are replaced on every run.
+# normal error, the metrics, and demo_report.html (one self-contained page:
+# renders, error histograms, the filter's convergence, timings, provenance).
+# Demo outputs are replaced on every run.
 description: scan -> triangulate -> noise -> guided filter -> evaluate
 pipeline:
   - type: readers.cloud
@@ -36,4 +38,7 @@ pipeline:
   - type: writers.report
     inputs: [noisy_error, denoised_error]
     filename: ${OUT:-.}/demo_metrics.json
+    overwrite: true
+  - type: writers.html            # reports on every stage before it
+    filename: ${OUT:-.}/demo_report.html
     overwrite: true

@@ -25,6 +25,9 @@ gmnf_pipeline_adapter(filter GMNF_PIPELINE_HAVE_FILTER src/stages/filters_guided
 if(EXISTS ${PROJECT_SOURCE_DIR}/modules/filter/include/gmnf/filter/denoise.hpp)
   gmnf_pipeline_adapter(filter GMNF_PIPELINE_HAVE_COMPARISON src/stages/comparison.cpp)
 endif()
+if(TARGET gmnf_metrics)  # the HTML report colours errors as filters.evaluate does
+  gmnf_pipeline_adapter(render GMNF_PIPELINE_HAVE_HTML src/html_report.cpp src/stages/writers_html.cpp)
+endif()
 list(REMOVE_DUPLICATES GMNF_PIPELINE_DEPENDS)
 
 gmnf_module(NAME pipeline

@@ -1,5 +1,5 @@
 // gmnf run PIPELINE [--set TAG_OR_TYPE.option=value | NAME=value ...] [--report FILE]
-//                   [--overwrite] [--quiet] [--validate]
+//                   [--html FILE] [--overwrite] [--quiet] [--validate]
 #include <unistd.h>
 
 #include <chrono>
@@ -14,6 +14,7 @@
 #include "gmnf/core/log.hpp"
 #include "gmnf/io/atomic_file.hpp"
 #include "gmnf/io/report_check.hpp"
+#include "gmnf/pipeline/html_report.hpp"
 #include "gmnf/pipeline/pipeline.hpp"
 
 namespace gmnf::cli {
@@ -23,6 +24,7 @@ struct RunCommandOptions {
   std::string pipeline;
   std::vector<std::string> settings;
   std::string report;
+  std::string html;
   bool overwrite = false;
   bool quiet = false;
   bool validate_only = false;
@@ -154,14 +156,22 @@ void run_command(const RunCommandOptions& o) {
   }
   const Pipeline pipeline = Pipeline::from_file(o.pipeline, options);
   std::vector<Diagnostic> problems = pipeline.validate();
-  if (!o.report.empty()) {
+  for (const auto& [flag, file] : {std::pair<const char*, const std::string&>{"--report", o.report}, {"--html", o.html}}) {
+    if (file.empty()) continue;
     std::error_code ec;
-    if (std::filesystem::exists(o.report, ec) && !o.overwrite) {
+    if (std::filesystem::exists(file, ec) && !o.overwrite) {
       Diagnostic d;
-      d.file = "--report";
-      d.message = "report file exists: '" + o.report + "' (use --overwrite to replace it)";
+      d.file = flag;
+      d.message = std::string(flag == std::string("--html") ? "page" : "report") + " file exists: '" + file +
+                  "' (use --overwrite to replace it)";
       problems.push_back(d);
     }
+  }
+  if (!o.html.empty() && extension_of(o.html) != "html") {
+    Diagnostic d;
+    d.file = "--html";
+    d.message = "the page is written as .html, not '" + o.html + "'";
+    problems.push_back(d);
   }
   if (!problems.empty()) fail_validation(problems);
   const Plan plan = pipeline.plan();
@@ -191,8 +201,14 @@ void run_command(const RunCommandOptions& o) {
     w.overwrite = o.overwrite;
     write_json_file(result.report, o.report, w);  // checked: no NaN or infinity
   }
+  if (!o.html.empty()) {
+    WriteOptions w;
+    w.overwrite = o.overwrite;
+    write_html_report(result.report, result.artifacts, o.html, {}, w);
+  }
   print_summary(result.report);
   if (!o.report.empty()) std::printf("run report: %s\n", o.report.c_str());
+  if (!o.html.empty()) std::printf("HTML report: %s\n", o.html.c_str());
 }
 
 const RegisterCommand registration(50, "run", [](CLI::App& app) {
@@ -205,6 +221,9 @@ const RegisterCommand registration(50, "run", [](CLI::App& app) {
       ->type_name("KEY=VALUE")
       ->allow_extra_args(false);  // one value per --set, so `--set A=1 PIPELINE` works
   sub->add_option("--report", options->report, "write the run report (JSON) to FILE")->type_name("FILE");
+  sub->add_option("--html", options->html,
+                  "write one self-contained HTML page on the run (renders, histograms, convergence) to FILE")
+      ->type_name("FILE");
   sub->add_flag("--overwrite", options->overwrite, "replace existing output files (never an input)");
   sub->add_flag("--quiet,-q", options->quiet, "no progress on stderr");
   sub->add_flag("--validate", options->validate_only,

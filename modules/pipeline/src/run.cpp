@@ -79,6 +79,12 @@ class PipelineRunner {
       }
       for (std::size_t i : p.inputs) ctx.inputs_.push_back(&store.at(i));
       ctx.label_ = p.label;
+      ctx.run_so_far_ = {&result.report, &report, &result.artifacts};
+      for (std::size_t later = k + 1; later < plan.stages.size() && !ctx.known_truth_; ++later) {
+        const PlannedStage& q = plan.stages[later];
+        if (q.type == "filters.evaluate" && q.inputs.size() == 2 && q.inputs[0] == p.index && store.count(q.inputs[1]))
+          ctx.known_truth_ = store.at(q.inputs[1]).mesh.get();
+      }
       ctx.overwrite_ = impl_.options.overwrite;
       ctx.progress_.callback = [this, &p](double fraction, std::string_view phase) {
         if (options_.on_progress) options_.on_progress(p, fraction, phase);

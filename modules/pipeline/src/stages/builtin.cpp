@@ -24,6 +24,9 @@ void register_builtin_stages(StageRegistry& registry) {
 #ifdef GMNF_PIPELINE_HAVE_FILTER
   register_filters_guided(registry);
 #endif
+#ifdef GMNF_PIPELINE_HAVE_HTML
+  register_writers_html(registry);
+#endif
 #ifdef GMNF_PIPELINE_HAVE_COMPARISON
   register_comparison_filters(registry);
 #endif

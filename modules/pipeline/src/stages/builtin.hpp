@@ -21,5 +21,6 @@ void register_filters_normals(StageRegistry& registry);
 void register_filters_triangulate(StageRegistry& registry);
 void register_filters_guided(StageRegistry& registry);
 void register_comparison_filters(StageRegistry& registry);
+void register_writers_html(StageRegistry& registry);
 
 }  // namespace gmnf::stages

@@ -50,6 +50,7 @@ void register_filters_evaluate(StageRegistry& registry) {
     out.mesh = std::make_shared<const Mesh>(result);
     out.vertex_colors = std::make_shared<const std::vector<Color>>(std::move(colors));
     out.metrics = std::make_shared<const nlohmann::json>(std::move(metrics));
+    out.face_angle_deg = std::make_shared<const std::vector<double>>(r.face_angle_deg);
     return out;
   };
   registry.add(std::move(s));

@@ -1,4 +1,7 @@
 // filters.guided: mesh -> denoised mesh (gmnf::guided_filter, Zhang et al. 2015, Algorithm 1).
+#include <cmath>
+
+#include "gmnf/core/geometry.hpp"
 #include "gmnf/filter/guided_filter.hpp"
 #include "stages/builtin.hpp"
 
@@ -27,6 +30,19 @@ GuidedFilterParams guided_params(const StageContext& ctx) {
   const long long iterations = ctx.integer("normal_iterations");
   p.normal_iterations = iterations < 0 ? default_normal_iterations(p.scheme) : static_cast<int>(iterations);
   return p;
+}
+
+/// Mean angle in degrees between normals a[i] and b[i], over the pairs where both are non-zero.
+double mean_angle_deg(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const double la = a[i].norm(), lb = b[i].norm();
+    if (!(la > 0) || !(lb > 0)) continue;
+    sum += std::atan2(a[i].cross(b[i]).norm(), a[i].dot(b[i])) * 180.0 / M_PI;
+    ++n;
+  }
+  return n ? sum / n : 0.0;
 }
 
 }  // namespace
@@ -65,7 +81,24 @@ void register_filters_guided(StageRegistry& registry) {
   s.check = [](const StageContext& ctx) { validate(guided_params(ctx)); };
   s.run = [](StageContext& ctx) {
     auto mesh = std::make_shared<Mesh>(ctx.input_mesh());
-    const FilterReport r = guided_filter(*mesh, guided_params(ctx), ctx.progress());
+    // Convergence curves from the iteration observer: the mean change of the
+    // face normals, and delta against the truth when the pipeline knows one
+    // with the same triangles (face i against face i, as filters.evaluate).
+    auto curve = std::make_shared<Convergence>();
+    const TriangleSoup input = to_soup(*mesh);
+    std::vector<Vec3> previous = face_normals(input.positions, input.triangles), truth_normals;
+    if (const Mesh* truth = ctx.known_truth()) {
+      const TriangleSoup t = to_soup(*truth);
+      if (t.triangles == input.triangles && t.positions.size() == input.positions.size())
+        truth_normals = face_normals(t.positions, t.triangles);
+    }
+    const IterationObserver observer = [&](const IterationState& state) {
+      std::vector<Vec3> normals = face_normals(*state.positions, *state.triangles);
+      curve->mean_normal_change_deg.push_back(mean_angle_deg(normals, previous));
+      if (!truth_normals.empty()) curve->delta_deg.push_back(mean_angle_deg(normals, truth_normals));
+      previous.swap(normals);
+    };
+    const FilterReport r = guided_filter(*mesh, guided_params(ctx), ctx.progress(), observer);
     ctx.parameter("radius", r.radius);
     ctx.parameter("sigma_s_first", r.sigma_s_first);
     ctx.parameter("sigma_s_last", r.sigma_s_last);
@@ -83,6 +116,7 @@ void register_filters_guided(StageRegistry& registry) {
     ctx.parameter("setup_seconds", r.setup_seconds);
     Artifact out;
     out.mesh = std::move(mesh);
+    out.convergence = std::move(curve);
     return out;
   };
   registry.add(std::move(s));

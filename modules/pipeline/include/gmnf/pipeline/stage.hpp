@@ -28,6 +28,13 @@ enum ArtifactKind : unsigned { kNoArtifact = 0, kCloud = 1, kMesh = 2, kMetrics 
 /// "point cloud", "mesh", "metrics", or "mesh or point cloud" for several bits.
 std::string describe_kinds(unsigned kinds);
 
+/// Curves of an iterative filter, one value per normal iteration (from the
+/// filter's iteration observer).
+struct Convergence {
+  std::vector<double> mean_normal_change_deg;  ///< mean angle between each face's normal before and after
+  std::vector<double> delta_deg;  ///< mean face-normal angle against the ground truth; empty when none is known
+};
+
 /// What one stage hands to the next. Only the members the stage produced are
 /// set; they are shared, never modified after the stage returns.
 struct Artifact {
@@ -35,6 +42,8 @@ struct Artifact {
   std::shared_ptr<const Mesh> mesh;
   std::shared_ptr<const std::vector<Color>> vertex_colors;  ///< one per mesh vertex (e.g. error colours)
   std::shared_ptr<const nlohmann::json> metrics;            ///< object: metric name -> number
+  std::shared_ptr<const std::vector<double>> face_angle_deg;  ///< filters.evaluate: per result face; NaN: not compared
+  std::shared_ptr<const Convergence> convergence;           ///< iterative filters
   std::string label;  ///< tag (or "type#index") of the stage that produced it; set by the runner
 
   unsigned kinds() const {
@@ -81,6 +90,14 @@ struct InputSpec {
 };
 
 class StageContext;
+
+/// The run up to the running stage, for writers that report on all of it
+/// (writers.html). Set by the runner; empty in contexts made by hand.
+struct RunSoFar {
+  const nlohmann::json* provenance = nullptr;  ///< versions, pipeline, variables, overrides
+  const nlohmann::json* report = nullptr;      ///< stages done so far, inputs, warnings, metrics, seeds
+  const std::map<std::string, Artifact>* artifacts = nullptr;  ///< by stage label
+};
 
 /// A registered stage type: a thin adapter from options to one library call.
 struct StageSpec {
@@ -136,6 +153,11 @@ class StageContext {
   const PointCloud& input_cloud(std::size_t i = 0) const;
 
   const std::string& label() const { return label_; }
+  const RunSoFar& run_so_far() const { return run_so_far_; }
+  /// The ground truth of this stage's output, when the pipeline names one that
+  /// exists already: the truth input of a later filters.evaluate whose result
+  /// input is this stage, made before this stage runs. nullptr otherwise.
+  const Mesh* known_truth() const { return known_truth_; }
   const Progress& progress() const { return progress_; }
   /// Overwrite permission for writers: --overwrite, or `overwrite: true` on the stage.
   WriteOptions write_options() const;
@@ -153,6 +175,8 @@ class StageContext {
   std::map<std::string, OptionValue> options_;
   std::vector<const Artifact*> inputs_;
   std::string label_;
+  RunSoFar run_so_far_;
+  const Mesh* known_truth_ = nullptr;
   Progress progress_;
   bool overwrite_ = false;
   nlohmann::json parameters_ = nlohmann::json::object();
