@@ -677,6 +677,17 @@ std::string digest(const Artifact& a) {
   return text;
 }
 
+/// An HTML report without its timings (<span class="time...">...</span>), which differ from run to run.
+std::string without_times(std::string text) {
+  for (std::size_t at = text.find("<span class=\"time"); at != std::string::npos;
+       at = text.find("<span class=\"time", at)) {
+    const std::size_t end = text.find("</span>", at);
+    if (end == std::string::npos) break;
+    text.erase(at, end + 7 - at);
+  }
+  return text;
+}
+
 /// The inputs every stage under test reads: a noisy open box (the cube
 /// without its top, 160 faces, so that fix_boundary matters), its clean
 /// truth, and a noisy scan of a fandisk with a viewpoint.
@@ -938,7 +949,7 @@ TEST_CASE("every stage option reaches its algorithm: non-default values change t
         "pipeline:\n  - type: test.noisy\n    tag: noisy\n  - type: test.truth\n    tag: truth\n"
         "  - type: test.cloud\n    tag: cloud\n";
     std::string inputs;
-    if (type == "writers.report") {
+    if (type == "writers.report" || type == "writers.html") {  // writers.html: so that it has a histogram to draw
       head += "  - type: filters.evaluate\n    tag: metrics\n    inputs: [noisy, truth]\n";
       inputs = "metrics";
     } else if (spec.inputs.size() == 2) {
@@ -953,7 +964,10 @@ TEST_CASE("every stage option reaches its algorithm: non-default values change t
       if (o.type == OptionType::InputFile)
         stage += "    " + o.name + ": " + (type == "readers.cloud" ? "in.pcd" : "in.ply") + "\n";
       if (o.type == OptionType::OutputFile) {
-        output_file = type == "writers.report" ? "out.json" : type == "writers.cloud" ? "out.pcd" : "out.ply";
+        output_file = type == "writers.report" ? "out.json"
+                      : type == "writers.cloud"  ? "out.pcd"
+                      : type == "writers.html"   ? "out.html"
+                                                 : "out.ply";
         stage += "    " + o.name + ": " + output_file + "\n    overwrite: true\n";
       }
     }
@@ -974,7 +988,7 @@ TEST_CASE("every stage option reaches its algorithm: non-default values change t
       REQUIRE(problems.empty());
       const RunResult r = p.run();
       std::string text = digest(r.artifacts.at("under_test"));
-      if (!output_file.empty()) text += " file " + read_text(output_file);
+      if (!output_file.empty()) text += " file " + without_times(read_text(output_file));
       return text;
     };
     const std::string at_defaults = run("");
