@@ -175,6 +175,31 @@ TEST_CASE("gmnf run --html writes the page; an existing page needs --overwrite",
   CHECK_THAT(output, Catch::Contains("the page is written as .html"));
 }
 
+TEST_CASE("gmnf compare --html: a thumbnail per model and method, each a decodable PNG", "[report][cli]") {
+  test::TempDir dir;
+  const std::string gmnf = test::gmnf_binary();
+  for (const char* model : {"A", "B"}) {
+    fs::create_directories(dir / model);
+    REQUIRE(test::run_command(gmnf + " generate fandisk " + quoted(dir / model / "Original.obj") + " --faces 1500") == 0);
+    REQUIRE(test::run_command(gmnf + " noise " + quoted(dir / model / "Original.obj") + " " +
+                              quoted(dir / model / "Noisy.obj") + " --level 0.3 --seed " + (model[0] == 'A' ? "1" : "2")) == 0);
+  }
+  std::string output;
+  REQUIRE(test::run_command(gmnf + " compare --quiet --data " + quoted(dir.path()) +
+                                " --methods guided,bilateral-normal --html " + quoted(dir / "cmp.html"),
+                            &output) == 0);
+  const std::string page = read_text(dir / "cmp.html");
+  const std::vector<std::string> uris = data_uris(page);
+  CHECK(uris.size() == 2 * 3);  // two models x (noisy input + two methods)
+  for (const std::string& uri : uris) CHECK(decode_png(base64_decode(uri)).width == 240);
+  CHECK_THAT(page, Catch::Contains("<th>guided</th>") && Catch::Contains("<th>bilateral-normal</th>"));
+  CHECK(page.find("<script") == std::string::npos);
+  CHECK(test::run_command(gmnf + " compare --quiet --data " + quoted(dir.path()) + " --methods guided --html " +
+                              quoted(dir / "cmp.htm"),
+                          &output) != 0);
+  CHECK_THAT(output, Catch::Contains("cmp.htm: the page is written as .html"));
+}
+
 TEST_CASE("the HTML report in headless Chromium: not blank, every image decoded, every plot drawn",
           "[report][browser]") {
   const std::string browser = chromium();

@@ -1,6 +1,6 @@
 // gmnf compare: every denoising method over (noisy, truth) pairs, at default
 // parameters and optionally best-of-sweep (Zhang et al. 2015, Table 1 protocol),
-// into a Markdown and a CSV table.
+// into a Markdown and a CSV table, and an HTML page with a thumbnail per result.
 #include <omp.h>
 
 #include <algorithm>
@@ -22,6 +22,8 @@
 #if __has_include("gmnf/metrics/evaluate.hpp")
 #include "gmnf/metrics/evaluate.hpp"
 #define GMNF_COMPARE_HAS_METRICS 1
+#include "gmnf/pipeline/html_report.hpp"
+#include "gmnf/render/rasterizer.hpp"
 #else
 #define GMNF_COMPARE_HAS_METRICS 0
 #endif
@@ -40,7 +42,9 @@ struct CompareOptions {
   std::vector<std::string> sweep_methods;  ///< methods whose sweep runs (empty: all)
   std::string correspondence = "auto";
   bool sweep = false;
-  std::string markdown, csv;
+  std::string markdown, csv, html;
+  double color_max = 30.0;  ///< --html: error shown red in every thumbnail, degrees
+  std::string view = "30,20";
   int threads = 0;
   bool quiet = false;
 };
@@ -61,6 +65,14 @@ struct Result {
   std::size_t flipped = 0;
   double seconds = 0.0;
   int runs = 1;            ///< parameter sets tried (best-of-sweep)
+  std::string thumbnail;   ///< --html: PNG data URI of the result coloured by its face errors
+};
+
+/// --html: how thumbnails are drawn (none when html is off).
+struct Thumbnails {
+  bool enabled = false;
+  double color_max = 30.0;
+  ViewDirection view;
 };
 
 /// The folder name for ".../Fandisk0.3/Noisy.obj", else the file's stem.
@@ -165,11 +177,21 @@ std::string describe(const ParameterValues& values) {
   return text;
 }
 
-void measure(const TriangleSoup& result, const Model& model, Result& r) {
+void measure(const TriangleSoup& result, const Model& model, Result& r, const Thumbnails& thumbnails) {
 #if GMNF_COMPARE_HAS_METRICS
   EvaluationParams params;
   params.correspondence = model.correspondence;
   const EvaluationReport e = evaluate(result, model.truth, params);
+  if (thumbnails.enabled) {  // one camera per model (the truth's box), one colour scale for all
+    RenderParams rp;
+    rp.width = 240;
+    rp.height = 180;
+    rp.view = thumbnails.view;
+    rp.bounds = bounds_of(model.truth.positions);
+    rp.margin = 0.05;
+    const std::vector<Rgb> colors = error_colors(e.face_angle_deg, thumbnails.color_max);
+    r.thumbnail = png_data_uri(render_mesh(result.positions, result.triangles, rp, &colors));
+  }
   r.delta = e.mean_angle_deg;
   r.d_mean = e.d_mean;
   r.d_max = e.d_max;
@@ -177,6 +199,7 @@ void measure(const TriangleSoup& result, const Model& model, Result& r) {
   r.d_max_rel = e.d_max_rel;
   r.flipped = e.flipped_faces;
 #else
+  (void)thumbnails;
   // Without the metrics module: delta and flips, face i against face i.
   const std::vector<Vec3> a = face_normals(result.positions, result.triangles);
   const std::vector<Vec3> b = face_normals(model.truth.positions, model.truth.triangles);
@@ -194,7 +217,7 @@ void measure(const TriangleSoup& result, const Model& model, Result& r) {
 #endif
 }
 
-Result run_once(const Model& model, const MethodPlan& p, const ParameterValues& extra) {
+Result run_once(const Model& model, const MethodPlan& p, const ParameterValues& extra, const Thumbnails& thumbnails) {
   ParameterValues values = p.fixed;
   values.insert(values.end(), extra.begin(), extra.end());
   TriangleSoup work = model.noisy;
@@ -209,7 +232,7 @@ Result run_once(const Model& model, const MethodPlan& p, const ParameterValues& 
     throw Error(p.method->name + ": " + e.reason(), model.noisy_path, e.element());
   }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  measure(work, model, r);
+  measure(work, model, r, thumbnails);
   return r;
 }
 
@@ -275,6 +298,51 @@ std::string csv_table(const std::vector<Result>& defaults, const std::vector<Res
   return out.str();
 }
 
+#if GMNF_COMPARE_HAS_METRICS
+/// The comparison as one HTML page: per table, a row per model, a cell per method with its thumbnail and delta.
+std::string html_page(const std::vector<Result>& noisy, const std::vector<Result>& defaults,
+                      const std::vector<Result>& best, const std::vector<std::string>& models,
+                      const std::vector<std::string>& methods, const CompareOptions& o) {
+  std::ostringstream h;
+  h << html_page_start("gmnf compare") << "<h1>gmnf compare</h1>\n<p class=\"sub\">Each thumbnail: the result "
+    << "coloured by its per-face normal error against the truth, blue 0 to red " << number(o.color_max, "%.3g")
+    << " degrees and above (the colour map of gmnf evaluate --colored), view " << html_escape(o.view)
+    << ". delta: mean face-normal angle in degrees; the best of each row is bold.</p>\n";
+  auto table = [&](const std::string& title, const std::vector<Result>& results, bool with_parameters) {
+    h << "<h2>" << html_escape(title) << "</h2>\n<table><tr><th>model</th><th>noisy input</th>";
+    for (const std::string& m : methods) h << "<th>" << html_escape(m) << "</th>";
+    h << "</tr>\n";
+    for (const std::string& model : models) {
+      double lowest = INFINITY;
+      for (const Result& r : results)
+        if (r.model == model && !std::isnan(r.delta)) lowest = std::min(lowest, r.delta);
+      h << "<tr><td>" << html_escape(model) << "</td>";
+      auto cell = [&](const Result& r, bool bold, bool parameters) {
+        h << "<td><img width=\"240\" height=\"180\" alt=\"" << html_escape(r.model + " " + r.method) << "\" src=\""
+          << r.thumbnail << "\"><br>delta " << (bold ? "<b>" : "") << number(r.delta, "%.3f") << (bold ? "</b>" : "")
+          << (r.method == "noisy" ? std::string() : ", " + number(r.seconds, "%.2f") + " s");
+        if (parameters) h << "<br><code>" << html_escape(r.parameters.empty() ? "defaults" : r.parameters) << "</code>";
+        h << "</td>";
+      };
+      for (const Result& r : noisy)
+        if (r.model == model) cell(r, false, false);
+      for (const std::string& m : methods) {
+        auto it = std::find_if(results.begin(), results.end(),
+                               [&](const Result& r) { return r.model == model && r.method == m; });
+        if (it == results.end()) h << "<td></td>";
+        else cell(*it, it->delta == lowest, with_parameters);
+      }
+      h << "</tr>\n";
+    }
+    h << "</table>\n";
+  };
+  table("Default parameters", defaults, false);
+  if (!best.empty()) table("Best of sweep (lowest delta per model and method)", best, true);
+  h << "</body></html>\n";
+  return h.str();
+}
+#endif
+
 void write_text(const std::string& path, const std::string& text) {
   AtomicFile file(path, WriteOptions{}, false);
   file.stream() << text;
@@ -302,8 +370,26 @@ void run_compare(const CompareOptions& o) {
     m.correspondence = o.correspondence == "closest" || !same_faces ? Correspondence::Closest : Correspondence::Index;
     models.push_back(std::move(m));
   }
-  for (const std::string& path : {o.markdown, o.csv})
+  for (const std::string& path : {o.markdown, o.csv, o.html})
     if (!path.empty() && is_registered_input(path)) throw Error("refusing to overwrite an input file", path);
+  Thumbnails thumbnails;
+  if (!o.html.empty()) {
+    if (!GMNF_COMPARE_HAS_METRICS) throw Error("--html needs the metrics and render modules, which this build lacks");
+    if (extension_of(o.html) != "html") throw Error("the page is written as .html", o.html);
+    thumbnails.enabled = true;
+    thumbnails.color_max = o.color_max;
+    thumbnails.view = parse_view(o.view);
+  }
+  // The noisy inputs measured as they are, for the page's first column.
+  std::vector<Result> noisy;
+  if (thumbnails.enabled)
+    for (const Model& m : models) {
+      Result r;
+      r.model = m.name;
+      r.method = "noisy";
+      measure(m.noisy, m, r, thumbnails);
+      noisy.push_back(r);
+    }
   if (o.threads > 0) omp_set_num_threads(o.threads);  // the metrics too
 
   std::vector<Result> defaults, best;
@@ -312,7 +398,7 @@ void run_compare(const CompareOptions& o) {
   for (const MethodPlan& p : plans) method_names.push_back(p.method->name);
   for (const Model& model : models)
     for (const MethodPlan& p : plans) {
-      Result r = run_once(model, p, {});
+      Result r = run_once(model, p, {}, thumbnails);
       if (!o.quiet)
         std::fprintf(stderr, "%s %s defaults: delta %.3f deg, %.2f s\n", model.name.c_str(), p.method->name.c_str(),
                      r.delta, r.seconds);
@@ -321,7 +407,7 @@ void run_compare(const CompareOptions& o) {
       Result winner = r;
       winner.runs = 1;
       for (const ParameterValues& set : p.sweep) {
-        const Result candidate = run_once(model, p, set);
+        const Result candidate = run_once(model, p, set, thumbnails);
         if (!o.quiet)
           std::fprintf(stderr, "%s %s %s: delta %.3f deg, %.2f s\n", model.name.c_str(), p.method->name.c_str(),
                        candidate.parameters.c_str(), candidate.delta, candidate.seconds);
@@ -346,6 +432,9 @@ void run_compare(const CompareOptions& o) {
   std::cout << text;
   if (!o.markdown.empty()) write_text(o.markdown, text);
   if (!o.csv.empty()) write_text(o.csv, csv);
+#if GMNF_COMPARE_HAS_METRICS
+  if (!o.html.empty()) write_text(o.html, html_page(noisy, defaults, best, model_names, method_names, o));
+#endif
 }
 
 const RegisterCommand registration(60, "compare", [](CLI::App& app) {
@@ -374,6 +463,13 @@ const RegisterCommand registration(60, "compare", [](CLI::App& app) {
                   "METHOD:NAME=V1,V2,...: replace or add a sweep axis (repeatable; implies --sweep)");
   sub->add_option("--markdown", o->markdown, "write the Markdown tables here");
   sub->add_option("--csv", o->csv, "write the CSV table here");
+  sub->add_option("--html", o->html,
+                  "write the tables as one HTML page with a thumbnail per model and method (coloured by error)");
+  sub->add_option("--color-max", o->color_max, "--html: face error shown red in every thumbnail, degrees")
+      ->default_val(o->color_max)
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--view", o->view, "--html: camera of the thumbnails (front, ..., or AZIMUTH,ELEVATION)")
+      ->default_val(o->view);
   sub->add_option("--threads", o->threads, "OpenMP threads for every method (0: all cores)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
