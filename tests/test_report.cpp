@@ -100,8 +100,8 @@ TEST_CASE("writers.html: one self-contained page with renders, histograms, conve
   CHECK(count(page, "<img ") == uris.size());
   for (const std::string& uri : uris) {
     const Image image = decode_png(base64_decode(uri));
-    CHECK(image.width == 480);
-    CHECK(image.height == 360);
+    CHECK(image.width == 384);
+    CHECK(image.height == 288);
     std::size_t drawn = 0;
     for (std::size_t i = 0; i < image.rgb.size(); i += 3) drawn += image.rgb[i] != 255 || image.rgb[i + 2] != 255;
     CHECK(drawn > image.rgb.size() / 3 / 20);  // the mesh covers more than 5 % of it

@@ -14,12 +14,12 @@ namespace gmnf {
 namespace {
 
 const char* kStyle = R"(
-body{font-family:-apple-system,"Segoe UI",Helvetica,Arial,sans-serif;margin:24px auto;max-width:1200px;color:#222;padding:0 16px;line-height:1.4}
+body{font-family:-apple-system,"Segoe UI",Helvetica,Arial,sans-serif;margin:24px auto;max-width:1280px;color:#222;padding:0 16px;line-height:1.4}
 h1{font-size:24px;margin-bottom:4px} h2{font-size:19px;border-bottom:1px solid #ccd;padding-bottom:3px;margin-top:30px}
 .sub{color:#667;margin-top:0}
 table{border-collapse:collapse;margin:8px 0;font-size:14px}
 th,td{border:1px solid #d4d7de;padding:3px 8px;text-align:left;vertical-align:top}
-th{background:#eef0f4} td.num{text-align:right;font-variant-numeric:tabular-nums}
+th{background:#eef0f4;overflow-wrap:anywhere} td.num{text-align:right;font-variant-numeric:tabular-nums}
 .opt{white-space:nowrap} .src{color:#889;font-size:12px} .set{color:#a04000;font-size:12px;font-weight:bold}
 .figs{display:flex;flex-wrap:wrap;gap:14px} figure{margin:0;border:1px solid #d4d7de;padding:6px;background:#fff}
 figure img{display:block} figcaption{font-size:13px;color:#333;max-width:560px;margin-top:4px}
@@ -158,7 +158,7 @@ std::string histogram_svg(const std::vector<double>& errors, double range, int b
   }
   s << "<text x=\"" << left + pw / 2 << "\" y=\"" << H - 6
     << "\" text-anchor=\"middle\">face normal error (degrees)</text>";
-  s << "<text transform=\"translate(12," << upper + ph / 2 << ") rotate(-90)\" text-anchor=\"middle\">faces</text>";
+  s << "<text transform=\"translate(12," << upper + ph / 2 << ") rotate(-90)\" text-anchor=\"middle\">share of faces</text>";
   s << "</svg>";
   return s.str();
 }

@@ -19,8 +19,8 @@
 namespace gmnf {
 
 struct HtmlReportParams {
-  int image_width = 480;    ///< pixels of each render
-  int image_height = 360;
+  int image_width = 384;    ///< pixels of each render (three side by side in the page)
+  int image_height = 288;
   ViewDirection view = {30.0, 20.0};  ///< one camera for every render
   Shading shading = Shading::Flat;
   bool wireframe = false;
