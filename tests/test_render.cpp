@@ -123,7 +123,7 @@ TEST_CASE("render: the z-buffer shows the nearest face whatever the face order",
   CHECK(a.rgb == b.rgb);
 }
 
-TEST_CASE("render: flat shading gives each side of a box its own uniform brightness; smooth shading differs",
+TEST_CASE("render: flat shading gives each side of a box its own uniform brightness, smooth shading differs",
           "[render]") {
   const TriangleSoup s = box(1, 1, 1, 4);
   RenderParams p;
@@ -262,7 +262,7 @@ TEST_CASE("render: views and shadings parse, bad ones are errors naming the text
   CHECK_THROWS_WITH(render_mesh(s.positions, s.triangles, {}, &two), Catch::Contains("2 face colours for 4 faces"));
 }
 
-TEST_CASE("gmnf render: a PNG of the requested size, error colours and a colour bar; bad input is a clear error",
+TEST_CASE("gmnf render: a PNG of the requested size, error colours and a colour bar, bad input a clear error",
           "[render][cli]") {
   test::TempDir dir;
   const TriangleSoup truth = test::cube(4);

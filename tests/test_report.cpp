@@ -132,7 +132,7 @@ TEST_CASE("writers.html: one self-contained page with renders, histograms, conve
   CHECK(c.mean_normal_change_deg.back() < c.mean_normal_change_deg.front());
 }
 
-TEST_CASE("writers.html: no truth known, no delta curve; a bad view or extension is a validation error",
+TEST_CASE("writers.html: no truth known, no delta curve, and a bad view or extension is a validation error",
           "[report][pipeline]") {
   test::TempDir dir;
   PipelineOptions o;
@@ -154,7 +154,7 @@ TEST_CASE("writers.html: no truth known, no delta curve; a bad view or extension
   CHECK_THAT(problems, Catch::Contains("written as .html"));
 }
 
-TEST_CASE("gmnf run --html writes the page; an existing page needs --overwrite", "[report][cli]") {
+TEST_CASE("gmnf run --html writes the page, an existing page needs --overwrite", "[report][cli]") {
   test::TempDir dir;
   const std::string yaml = "pipeline:\n  - type: readers.generate\n    faces: 2000\n    tag: truth\n"
                            "  - type: filters.noise\n  - type: filters.evaluate\n    inputs: [noisy, truth]\n";
