@@ -19,7 +19,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string quoted(const fs::path& path) { return "'" + path.string() + "'"; }
+std::string quoted(const fs::path& path) {
+  return "'" + path.string() + "'";
+}
 
 /// The cube [0, 1]^3 stretched to [0, sx] x [0, sy] x [0, sz].
 TriangleSoup box(double sx, double sy, double sz, int n = 2) {
@@ -182,8 +184,8 @@ TEST_CASE("render: error colours are evaluate's per-face values through the eval
     distinct.insert(colors[f]);
     ++checked;
   }
-  CHECK(checked == 32);          // the front side: 4 x 4 squares, two triangles each
-  CHECK(distinct.size() > 10);   // the errors differ, so the check is not trivially one colour
+  CHECK(checked == 32);         // the front side: 4 x 4 squares, two triangles each
+  CHECK(distinct.size() > 10);  // the errors differ, so the check is not trivially one colour
 }
 
 TEST_CASE("render: points are drawn as squares within the projected bounds", "[render]") {
@@ -210,9 +212,9 @@ TEST_CASE("render: the colour bar shows the ramp, max at the top, and its labels
   const int x0 = 400 - color_bar_width(400, 384);
   draw_color_bar(image, x0, bar);
   const int bar_x = x0 + 6 + 7;
-  CHECK(image.at(bar_x, 384 / 8) == error_color(1.0, 1.0));  // red in the top row
+  CHECK(image.at(bar_x, 384 / 8) == error_color(1.0, 1.0));            // red in the top row
   CHECK(image.at(bar_x, 384 - 384 / 8 - 1) == error_color(0.0, 1.0));  // blue in the bottom row
-  CHECK(image.at(bar_x, 384 / 2)[1] > 200);  // green half way
+  CHECK(image.at(bar_x, 384 / 2)[1] > 200);                            // green half way
   std::size_t ink = 0;
   for (int y = 0; y < 384 / 8; ++y)
     for (int x = x0; x < 400; ++x) ink += image.at(x, y) == Rgb{30, 30, 30};
@@ -278,8 +280,8 @@ TEST_CASE("gmnf render: a PNG of the requested size, error colours and a colour 
   CHECK(plain.width == 320);
   CHECK(plain.height == 200);
   INFO(output);
-  REQUIRE(test::run_command(gmnf + quoted(dir / "noisy.ply") + " " + quoted(dir / "error.png") +
-                                " --truth " + quoted(dir / "truth.ply") + " --shading none --view 30,20",
+  REQUIRE(test::run_command(gmnf + quoted(dir / "noisy.ply") + " " + quoted(dir / "error.png") + " --truth " +
+                                quoted(dir / "truth.ply") + " --shading none --view 30,20",
                             &output) == 0);
   const Image error = read_png(dir / "error.png");
   CHECK(error.width == 1024);

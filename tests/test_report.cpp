@@ -22,8 +22,12 @@ std::string read_text(const fs::path& path) {
   s << in.rdbuf();
   return s.str();
 }
-void write_text(const fs::path& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
-std::string quoted(const fs::path& path) { return "'" + path.string() + "'"; }
+void write_text(const fs::path& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+std::string quoted(const fs::path& path) {
+  return "'" + path.string() + "'";
+}
 
 /// generate -> noise -> guided (4 iterations) -> evaluate noisy and denoised -> writers.html.
 std::string report_pipeline(const fs::path& out) {
@@ -33,7 +37,8 @@ std::string report_pipeline(const fs::path& out) {
          "  - type: filters.guided\n    normal_iterations: 4\n    tag: denoised\n"
          "  - type: filters.evaluate\n    inputs: [noisy, truth]\n    tag: noisy_error\n"
          "  - type: filters.evaluate\n    inputs: [denoised, truth]\n    tag: denoised_error\n"
-         "  - type: writers.html\n    filename: " + (out / "report.html").string() + "\n";
+         "  - type: writers.html\n    filename: " +
+         (out / "report.html").string() + "\n";
 }
 
 /// The base64 payloads of the page's <img> data URIs (std::regex overflows its stack on them).
@@ -54,8 +59,12 @@ std::vector<std::uint8_t> base64_decode(const std::string& text) {
   unsigned buffer = 0;
   int bits = 0;
   for (char c : text) {
-    int v = c >= 'A' && c <= 'Z' ? c - 'A' : c >= 'a' && c <= 'z' ? c - 'a' + 26 : c >= '0' && c <= '9' ? c - '0' + 52
-            : c == '+' ? 62 : c == '/' ? 63 : -1;
+    int v = c >= 'A' && c <= 'Z'   ? c - 'A'
+            : c >= 'a' && c <= 'z' ? c - 'a' + 26
+            : c >= '0' && c <= '9' ? c - '0' + 52
+            : c == '+'             ? 62
+            : c == '/'             ? 63
+                                   : -1;
     if (v < 0) break;
     buffer = (buffer << 6) | v;
     bits += 6;
@@ -137,9 +146,11 @@ TEST_CASE("writers.html: no truth known, no delta curve, and a bad view or exten
   test::TempDir dir;
   PipelineOptions o;
   o.use_environment = false;
-  const std::string yaml = "pipeline:\n  - type: readers.generate\n    faces: 2000\n  - type: filters.noise\n"
-                           "  - type: filters.guided\n    normal_iterations: 2\n    tag: denoised\n"
-                           "  - type: writers.html\n    filename: " + (dir / "r.html").string() + "\n";
+  const std::string yaml =
+      "pipeline:\n  - type: readers.generate\n    faces: 2000\n  - type: filters.noise\n"
+      "  - type: filters.guided\n    normal_iterations: 2\n    tag: denoised\n"
+      "  - type: writers.html\n    filename: " +
+      (dir / "r.html").string() + "\n";
   const RunResult r = Pipeline::from_string(yaml, o).run();
   CHECK(r.artifacts.at("denoised").convergence->delta_deg.empty());
   CHECK_THAT(read_text(dir / "r.html"), Catch::Contains("no ground truth with the same faces"));
@@ -156,8 +167,9 @@ TEST_CASE("writers.html: no truth known, no delta curve, and a bad view or exten
 
 TEST_CASE("gmnf run --html writes the page, an existing page needs --overwrite", "[report][cli]") {
   test::TempDir dir;
-  const std::string yaml = "pipeline:\n  - type: readers.generate\n    faces: 2000\n    tag: truth\n"
-                           "  - type: filters.noise\n  - type: filters.evaluate\n    inputs: [noisy, truth]\n";
+  const std::string yaml =
+      "pipeline:\n  - type: readers.generate\n    faces: 2000\n    tag: truth\n"
+      "  - type: filters.noise\n  - type: filters.evaluate\n    inputs: [noisy, truth]\n";
   std::string y = yaml;
   y.replace(y.find("  - type: filters.noise\n"), 24, "  - type: filters.noise\n    tag: noisy\n");
   write_text(dir / "p.yaml", y);
@@ -180,9 +192,11 @@ TEST_CASE("gmnf compare --html: a thumbnail per model and method, each a decodab
   const std::string gmnf = test::gmnf_binary();
   for (const char* model : {"A", "B"}) {
     fs::create_directories(dir / model);
-    REQUIRE(test::run_command(gmnf + " generate fandisk " + quoted(dir / model / "Original.obj") + " --faces 1500") == 0);
+    REQUIRE(test::run_command(gmnf + " generate fandisk " + quoted(dir / model / "Original.obj") + " --faces 1500") ==
+            0);
     REQUIRE(test::run_command(gmnf + " noise " + quoted(dir / model / "Original.obj") + " " +
-                              quoted(dir / model / "Noisy.obj") + " --level 0.3 --seed " + (model[0] == 'A' ? "1" : "2")) == 0);
+                              quoted(dir / model / "Noisy.obj") + " --level 0.3 --seed " +
+                              (model[0] == 'A' ? "1" : "2")) == 0);
   }
   std::string output;
   REQUIRE(test::run_command(gmnf + " compare --quiet --data " + quoted(dir.path()) +
@@ -204,7 +218,8 @@ TEST_CASE("the HTML report in headless Chromium: not blank, every image decoded,
           "[report][browser]") {
   const std::string browser = chromium();
   if (browser.empty()) {
-    test::request_skip("Chromium not found (GMNF_BROWSER_TESTS=1 scripts/setup installs it); the report was not opened");
+    test::request_skip(
+        "Chromium not found (GMNF_BROWSER_TESTS=1 scripts/setup installs it); the report was not opened");
     return;
   }
   test::TempDir dir;
@@ -224,8 +239,10 @@ TEST_CASE("the HTML report in headless Chromium: not blank, every image decoded,
                 "var b=x.getBoundingClientRect();return b.width>0&&b.height>0;}).length;"
                 "document.body.setAttribute('data-probe','images '+ok+'/'+i.length+' plots '+s);});</script>");
   write_text(dir / "probed.html", probed);
-  const std::string flags = " --headless --no-sandbox --disable-gpu --hide-scrollbars --no-first-run "
-                            "--user-data-dir=" + quoted(dir / "profile") + " ";
+  const std::string flags =
+      " --headless --no-sandbox --disable-gpu --hide-scrollbars --no-first-run "
+      "--user-data-dir=" +
+      quoted(dir / "profile") + " ";
   std::string dom;
   REQUIRE(test::run_command(browser + flags + "--virtual-time-budget=5000 --dump-dom " +
                                 quoted(fs::path("file://" + (dir / "probed.html").string())) + " 2>/dev/null",
@@ -234,8 +251,8 @@ TEST_CASE("the HTML report in headless Chromium: not blank, every image decoded,
                                   " plots " + std::to_string(plots) + "\""));
   // The page as it is: a screenshot that is not blank.
   std::string output;
-  REQUIRE(test::run_command(browser + flags + "--window-size=1280,1600 --screenshot=" + quoted(dir / "shot.png") +
-                                " " + quoted(fs::path("file://" + (dir / "report.html").string())) + " 2>&1",
+  REQUIRE(test::run_command(browser + flags + "--window-size=1280,1600 --screenshot=" + quoted(dir / "shot.png") + " " +
+                                quoted(fs::path("file://" + (dir / "report.html").string())) + " 2>&1",
                             &output) == 0);
   INFO(output);
   const Image shot = read_png(dir / "shot.png");

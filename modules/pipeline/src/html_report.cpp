@@ -75,8 +75,8 @@ std::string color_bar_svg(double max_value, const std::string& label, int height
   for (int k = 0; k <= 4; ++k) {
     const double y = bottom - k * (bottom - top) / 4;
     s << "<line x1=\"" << x + w << "\" y1=\"" << y << "\" x2=\"" << x + w + 4 << "\" y2=\"" << y
-      << "\" stroke=\"#333\"/><text x=\"" << x + w + 7 << "\" y=\"" << y + 4 << "\">"
-      << fmt(max_value * k / 4, "%.3g") << (k == 4 ? "+" : "") << "</text>";
+      << "\" stroke=\"#333\"/><text x=\"" << x + w + 7 << "\" y=\"" << y + 4 << "\">" << fmt(max_value * k / 4, "%.3g")
+      << (k == 4 ? "+" : "") << "</text>";
   }
   s << "</svg>";
   return s.str();
@@ -117,11 +117,12 @@ std::string render_picture(const Picture& p, const HtmlReportParams& params, con
   }
   return "<figure><div style=\"display:flex\"><img alt=\"render of " + html_escape(p.label) + "\" width=\"" +
          std::to_string(image.width) + "\" height=\"" + std::to_string(image.height) + "\" src=\"" +
-         png_data_uri(image) + "\">" + legend + "</div><figcaption><b>" +
-         html_escape(p.label) + "</b> (" + html_escape(p.type) + "): " + html_escape(note) + "</figcaption></figure>\n";
+         png_data_uri(image) + "\">" + legend + "</div><figcaption><b>" + html_escape(p.label) + "</b> (" +
+         html_escape(p.type) + "): " + html_escape(note) + "</figcaption></figure>\n";
 }
 
-/// Bars of the fraction of compared faces per error bin (as the paper's Fig. 3), values above the range in the last bin.
+/// Bars of the fraction of compared faces per error bin (as the paper's Fig. 3), values above the range in the last
+/// bin.
 std::string histogram_svg(const std::vector<double>& errors, double range, int bins, std::size_t* compared) {
   std::vector<std::size_t> count(bins, 0);
   std::size_t n = 0;
@@ -158,7 +159,8 @@ std::string histogram_svg(const std::vector<double>& errors, double range, int b
   }
   s << "<text x=\"" << left + pw / 2 << "\" y=\"" << H - 6
     << "\" text-anchor=\"middle\">face normal error (degrees)</text>";
-  s << "<text transform=\"translate(12," << upper + ph / 2 << ") rotate(-90)\" text-anchor=\"middle\">share of faces</text>";
+  s << "<text transform=\"translate(12," << upper + ph / 2
+    << ") rotate(-90)\" text-anchor=\"middle\">share of faces</text>";
   s << "</svg>";
   return s.str();
 }
@@ -212,8 +214,9 @@ std::string options_cell(const nlohmann::json& stage) {
   const nlohmann::json& sources = stage["option_sources"];
   for (const auto& [name, value] : stage["options"].items()) {
     const std::string source = sources.value(name, "");
-    out += "<span class=\"opt\"><code>" + html_escape(name) + " = " + html_escape(text_of(value)) + "</code> <span class=\"" +
-           (source == "default" ? "src" : "set") + "\">(" + html_escape(source) + ")</span></span><br>";
+    out += "<span class=\"opt\"><code>" + html_escape(name) + " = " + html_escape(text_of(value)) +
+           "</code> <span class=\"" + (source == "default" ? "src" : "set") + "\">(" + html_escape(source) +
+           ")</span></span><br>";
   }
   return out;
 }
@@ -322,11 +325,20 @@ std::string html_escape(const std::string& text) {
   out.reserve(text.size());
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -366,9 +378,9 @@ std::string html_report(const nlohmann::json& report, const std::map<std::string
   const bool sweep = report.contains("sweep") && !report["sweep"]["runs"].empty();
   const nlohmann::json& run = sweep ? report["sweep"]["runs"].back() : report;
   const nlohmann::json stages = member(run, "stages", true);
-  const std::string title =
-      params.title.empty() ? "gmnf run: " + std::filesystem::path(report.value("pipeline", "")).filename().string()
-                           : params.title;
+  const std::string title = params.title.empty()
+                                ? "gmnf run: " + std::filesystem::path(report.value("pipeline", "")).filename().string()
+                                : params.title;
   std::ostringstream h;
   h << html_page_start(title) << "<h1>" << html_escape(title) << "</h1>\n<p class=\"sub\">" << stages.size()
     << " stages; gmnf " << html_escape(member(report, "versions").value("gmnf", "")) << "</p>\n";
@@ -410,11 +422,13 @@ std::string html_report(const nlohmann::json& report, const std::map<std::string
     h << "<h2>Error histograms</h2>\n<div class=\"figs\">\n";
     for (const Picture* p : evaluations) {
       std::size_t compared = 0;
-      const std::string svg = histogram_svg(*p->artifact->face_angle_deg, range, std::max(1, params.histogram_bins), &compared);
+      const std::string svg =
+          histogram_svg(*p->artifact->face_angle_deg, range, std::max(1, params.histogram_bins), &compared);
       const nlohmann::json& m = p->artifact->metrics ? *p->artifact->metrics : nlohmann::json::object();
       h << "<figure>" << svg << "<figcaption>Histogram of the per-face normal errors of <b>" << html_escape(p->label)
-        << "</b>: " << compared << " faces compared, delta " << html_escape(html_number(m.value("mean_angle_deg", nlohmann::json())))
-        << " degrees; " << std::max(1, params.histogram_bins) << " bins over 0 to " << fmt(range)
+        << "</b>: " << compared << " faces compared, delta "
+        << html_escape(html_number(m.value("mean_angle_deg", nlohmann::json()))) << " degrees; "
+        << std::max(1, params.histogram_bins) << " bins over 0 to " << fmt(range)
         << " degrees, the last one holds everything above.</figcaption></figure>\n";
     }
     h << "</div>\n";
@@ -445,7 +459,8 @@ std::string html_report(const nlohmann::json& report, const std::map<std::string
       for (const auto& [k, v] : member(r, "values").items())
         values += "<code>" + html_escape(k) + "=" + html_escape(text_of(v)) + "</code> ";
       for (const auto& [label, m] : member(r, "metrics").items())
-        metrics += html_escape(label) + ": delta " + html_escape(html_number(m.value("mean_angle_deg", nlohmann::json()))) + "; ";
+        metrics += html_escape(label) + ": delta " +
+                   html_escape(html_number(m.value("mean_angle_deg", nlohmann::json()))) + "; ";
       h << "<tr><td>" << r.value("combination", 0) << "</td><td>" << values << "</td><td>" << metrics << "</td></tr>\n";
     }
     h << "</table>\n<p class=\"sub\">Renders, histograms and curves above are of the last run.</p>\n";
@@ -454,7 +469,8 @@ std::string html_report(const nlohmann::json& report, const std::map<std::string
   section_timings(h, stages);
   h << "<h2>Warnings</h2>\n";
   const auto& warnings = member(run, "warnings", true);
-  if (warnings.empty()) h << "<p>none</p>\n";
+  if (warnings.empty())
+    h << "<p>none</p>\n";
   else {
     h << "<ul>";
     for (const auto& w : warnings) h << "<li class=\"warn\">" << html_escape(text_of(w)) << "</li>";

@@ -13,7 +13,8 @@
 
 namespace gmnf {
 
-Image::Image(int w, int h, Rgb fill) : width(w), height(h), rgb(3 * static_cast<std::size_t>(std::max(0, w)) * std::max(0, h)) {
+Image::Image(int w, int h, Rgb fill)
+    : width(w), height(h), rgb(3 * static_cast<std::size_t>(std::max(0, w)) * std::max(0, h)) {
   for (std::size_t i = 0; i < rgb.size(); i += 3) std::copy(fill.begin(), fill.end(), rgb.begin() + i);
 }
 

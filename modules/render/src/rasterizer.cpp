@@ -35,7 +35,9 @@ struct LightRig {
   static constexpr double specular = 0.18, shininess = 36.0;
 
   explicit LightRig(const Camera& c) {
-    auto world = [&c](double x, double y, double z) { return Vec3(x * c.right + y * c.up + z * c.towards).normalized(); };
+    auto world = [&c](double x, double y, double z) {
+      return Vec3(x * c.right + y * c.up + z * c.towards).normalized();
+    };
     key = world(-0.45, 0.55, 0.70);
     fill = world(0.60, -0.25, 0.75);
     rim = world(0.10, 0.70, -0.70);
@@ -51,7 +53,9 @@ struct LightRig {
   }
 };
 
-std::uint8_t clamp_byte(double v) { return static_cast<std::uint8_t>(std::lround(std::min(255.0, std::max(0.0, v)))); }
+std::uint8_t clamp_byte(double v) {
+  return static_cast<std::uint8_t>(std::lround(std::min(255.0, std::max(0.0, v))));
+}
 
 Rgb shade(const Rgb& base, std::pair<double, double> light, bool colored) {
   // Error colours keep more of their own brightness so that the colour map stays readable.
@@ -75,7 +79,9 @@ void finish(Image& image, const RenderParams& p) {
   if (p.color_bar) draw_color_bar(image, p.width - color_bar_width(p.width, p.height), *p.color_bar);
 }
 
-int thread_count(int requested) { return requested > 0 ? requested : omp_get_max_threads(); }
+int thread_count(int requested) {
+  return requested > 0 ? requested : omp_get_max_threads();
+}
 
 }  // namespace
 
@@ -119,7 +125,9 @@ Bounds bounds_of(const std::vector<Vec3>& points) {
   return b;
 }
 
-Bounds merge(const Bounds& a, const Bounds& b) { return {a.min.cwiseMin(b.min), a.max.cwiseMax(b.max)}; }
+Bounds merge(const Bounds& a, const Bounds& b) {
+  return {a.min.cwiseMin(b.min), a.max.cwiseMax(b.max)};
+}
 
 int color_bar_width(int width, int height) {
   const int scale = std::max(1, height / 384);
@@ -282,7 +290,8 @@ Image render_mesh(const std::vector<Vec3>& positions, const std::vector<Triangle
       if (params.wireframe) {
         // Distance in pixels from the centre to the nearest edge line: w_k times the height over edge k.
         const float twice_area = std::abs(1.0f / inv);
-        const float e0 = std::hypot(x2 - x1, y2 - y1), e1 = std::hypot(x0 - x2, y0 - y2), e2 = std::hypot(x1 - x0, y1 - y0);
+        const float e0 = std::hypot(x2 - x1, y2 - y1), e1 = std::hypot(x0 - x2, y0 - y2),
+                    e2 = std::hypot(x1 - x0, y1 - y0);
         const float d = std::min({w0 * twice_area / std::max(e0, 1e-6f), w1 * twice_area / std::max(e1, 1e-6f),
                                   w2 * twice_area / std::max(e2, 1e-6f)});
         if (d < 0.6f) {
@@ -310,7 +319,8 @@ Image render_points(const std::vector<Vec3>& points, const RenderParams& params,
   const Bounds drawn = bounds_of(points);
   const Camera cam = camera_for(params, drawn);
   const double size = params.point_size > 0 ? params.point_size : std::max(2.0, H / 256.0);
-  const int half_lo = static_cast<int>(std::floor((size - 1) / 2)), half_hi = static_cast<int>(std::ceil((size - 1) / 2));
+  const int half_lo = static_cast<int>(std::floor((size - 1) / 2)),
+            half_hi = static_cast<int>(std::ceil((size - 1) / 2));
   std::vector<float> depth(static_cast<std::size_t>(W) * H, -std::numeric_limits<float>::infinity());
   std::vector<int> point_at(static_cast<std::size_t>(W) * H, -1);
   for (std::size_t k = 0; k < points.size(); ++k) {

@@ -85,7 +85,9 @@ void fill_rect(Image& image, int x0, int y0, int w, int h, Rgb color) {
 int text_width(const std::string& text, int scale) {
   return text.empty() ? 0 : static_cast<int>(text.size()) * 6 * scale - scale;
 }
-int text_height(int scale) { return 7 * scale; }
+int text_height(int scale) {
+  return 7 * scale;
+}
 
 void draw_text(Image& image, int x, int y, const std::string& text, int scale, Rgb color) {
   for (std::size_t n = 0; n < text.size(); ++n) {
@@ -127,8 +129,10 @@ void draw_color_bar(Image& image, int x0, const ColorBar& bar) {
     word.clear();
   };
   for (char c : bar.label + " ") {
-    if (c == ' ') flush_word();
-    else word += c;
+    if (c == ' ')
+      flush_word();
+    else
+      word += c;
   }
   if (!line.empty()) lines.push_back(line);
   const int line_h = text_height(scale) + 3 * scale;

@@ -30,7 +30,8 @@ void register_writers_html(StageRegistry& registry) {
                bool_option("overwrite", false, "replace an existing file (never an input)"),
                int_option("width", d.image_width, 16, 4096, "pixels of each render"),
                int_option("height", d.image_height, 16, 4096, "pixels of each render"),
-               string_option("view", "30,20", "camera of every render: front, back, left, right, top, bottom or AZIMUTH,ELEVATION"),
+               string_option("view", "30,20",
+                             "camera of every render: front, back, left, right, top, bottom or AZIMUTH,ELEVATION"),
                choice_option("shading", "flat", {"flat", "smooth"}, "flat (facets and sharp edges show) or smooth"),
                bool_option("wireframe", d.wireframe, "draw the triangle edges"),
                int_option("histogram_bins", d.histogram_bins, 1, 1000, "bins of each error histogram")};

@@ -6,10 +6,9 @@
 /// Images are PNG data URIs, plots inline SVG; no JavaScript, no network.
 #include <filesystem>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "gmnf/io/atomic_file.hpp"
 #include "gmnf/pipeline/stage.hpp"
@@ -19,7 +18,7 @@
 namespace gmnf {
 
 struct HtmlReportParams {
-  int image_width = 384;    ///< pixels of each render (three side by side in the page)
+  int image_width = 384;  ///< pixels of each render (three side by side in the page)
   int image_height = 288;
   ViewDirection view = {30.0, 20.0};  ///< one camera for every render
   Shading shading = Shading::Flat;

@@ -46,23 +46,23 @@ Shading parse_shading(const std::string& text);
 
 /// A colour ramp drawn at the right edge of the image with its scale and unit.
 struct ColorBar {
-  std::vector<Rgb> ramp;     ///< colours from min_value (first) to max_value (last), at least 2
+  std::vector<Rgb> ramp;  ///< colours from min_value (first) to max_value (last), at least 2
   double min_value = 0.0;
   double max_value = 1.0;
-  std::string label;         ///< e.g. "normal error (degrees)"; drawn above the bar
+  std::string label;  ///< e.g. "normal error (degrees)"; drawn above the bar
 };
 
 struct RenderParams {
-  int width = 1024;   ///< pixels
-  int height = 768;   ///< pixels
+  int width = 1024;    ///< pixels
+  int height = 768;    ///< pixels
   ViewDirection view;  ///< front
   Shading shading = Shading::Flat;
-  bool wireframe = false;        ///< draw the visible triangle edges
+  bool wireframe = false;  ///< draw the visible triangle edges
   Rgb background = {255, 255, 255};
   Rgb surface = {190, 196, 204};  ///< colour of faces without colours of their own
   Rgb wire = {40, 40, 48};
-  double margin = 0.04;          ///< free fraction of the drawing area on each side
-  double point_size = 0.0;       ///< points: square side in pixels; 0: height / 256, at least 2
+  double margin = 0.04;     ///< free fraction of the drawing area on each side
+  double point_size = 0.0;  ///< points: square side in pixels; 0: height / 256, at least 2
   /// Box the camera is fitted to; none: the bounds of what is drawn. Pass the
   /// same box to render several meshes from the same camera.
   std::optional<Bounds> bounds;
