@@ -7,6 +7,7 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <memory>
 #include <string>
 
 #include "gmnf/core/error.hpp"
@@ -81,9 +82,15 @@ Image decode_png(const std::vector<std::uint8_t>& bytes, const std::string& name
   if (!png) throw Error("libpng: out of memory", name);
   png_infop info = png_create_info_struct(png);
   ReadCursor cursor{&bytes, 0};
-  Image image;
-  std::vector<png_bytep> rows;
-  std::vector<std::uint8_t> rgba;
+  // Buffers live behind a pointer set before setjmp: objects of this frame
+  // changed between setjmp and longjmp would have indeterminate values.
+  struct Buffers {
+    std::vector<png_bytep> rows;
+    std::vector<std::uint8_t> rgba;
+  };
+  const auto buffers = std::make_unique<Buffers>();
+  std::vector<png_bytep>& rows = buffers->rows;
+  std::vector<std::uint8_t>& rgba = buffers->rgba;
   if (!info || setjmp(png_jmpbuf(png))) {
     png_destroy_read_struct(&png, &info, nullptr);
     throw Error("invalid PNG: " + error.message, name);
@@ -103,7 +110,7 @@ Image decode_png(const std::vector<std::uint8_t>& bytes, const std::string& name
   png_read_image(png, rows.data());
   png_read_end(png, nullptr);
   png_destroy_read_struct(&png, &info, nullptr);
-  image = Image(w, h);
+  Image image(w, h);
   for (std::size_t i = 0, n = static_cast<std::size_t>(w) * h; i < n; ++i) {
     const unsigned a = rgba[4 * i + 3];
     for (int k = 0; k < 3; ++k)  // over white
