@@ -52,15 +52,25 @@ pipeline:
     correspondence: closest
     tag: guided
 
-  - type: filters.guided            # as pipelines/scan_denoise.yaml runs it: config/scan.yaml's
-    inputs: scan_mesh               # boundary limit and flip-safe update, the paper's iterations
-    tag: guided_scan_mesh
+  - type: filters.guided            # auto: parameters from the mesh alone, as config/scan.yaml runs it
+    inputs: scan_mesh
+    tag: guided_auto_mesh
+    auto: true
+  - type: filters.evaluate
+    inputs: [guided_auto_mesh, truth]
+    correspondence: closest
+    tag: guided_auto
+
+  - type: filters.guided            # auto with the boundary limit (opt-in where D_max matters)
+    inputs: scan_mesh
+    tag: guided_auto_limited_mesh
+    auto: true
     limit_boundary_drift: true
     vertex_update: flip-safe
   - type: filters.evaluate
-    inputs: [guided_scan_mesh, truth]
+    inputs: [guided_auto_limited_mesh, truth]
     correspondence: closest
-    tag: guided_scan
+    tag: guided_auto_limited
 
   - type: filters.bilateral_normal
     inputs: scan_mesh
@@ -111,6 +121,6 @@ pipeline:
     tag: l0
 
   - type: writers.report
-    inputs: [floor, unfiltered, guided, guided_scan, bilateral_normal, bilateral_normal_global, sun07, fleishman03, jones03, l0]
+    inputs: [floor, unfiltered, guided, guided_auto, guided_auto_limited, bilateral_normal, bilateral_normal_global, sun07, fleishman03, jones03, l0]
     filename: ${OUT:-.}/${NAME:-scan_benchmark}.csv
     overwrite: true

@@ -9,7 +9,10 @@
 #include <random>
 #include <string>
 
+#include "gmnf/core/geometry.hpp"
+#include "gmnf/filter/auto_parameters.hpp"
 #include "gmnf/filter/guided_filter.hpp"
+#include "gmnf/generate/shapes.hpp"
 #include "gmnf/io/cloud_io.hpp"
 #include "gmnf/io/mesh_io.hpp"
 #include "test_meshes.hpp"
@@ -340,4 +343,38 @@ TEST_CASE("gmnf denoise: --scheme, --smoothness and --vertex-update reach the fi
   CHECK(output.find("--vertex-update") != std::string::npos);
   CHECK(test::run_command(base + " --method sun07 --scheme global", &output) != 0);
   CHECK(output.find("--scheme is an option of the guided filter") != std::string::npos);
+}
+
+TEST_CASE("gmnf denoise --auto: the chooser's parameters, its measurements and the count run in --json", "[cli]") {
+  test::TempDir dir;
+  TriangleSoup noisy = make_shape(Shape::Fandisk, 3000);
+  test::jitter(noisy, 0.3 * mean_edge_length(noisy.positions, noisy.triangles), 9);
+  write_mesh(noisy, dir / "in.ply");
+  std::string output;
+  REQUIRE(test::run_command(test::gmnf_binary() + " denoise --auto --json " + quoted(dir / "in.ply") + " " +
+                                quoted(dir / "out.ply"),
+                            &output) == 0);
+  const nlohmann::json j = nlohmann::json::parse(output.substr(output.find('{')));
+  REQUIRE(j.contains("auto"));
+  CHECK(j["auto"]["noise_estimate"].get<double>() > 0.0);
+  CHECK(j["auto"]["max_normal_iterations"] == 75);
+  CHECK(j["sigma_r"] == 0.2);
+  CHECK(j["vertex_update"] == "flip-safe");
+  CHECK(j["normal_iterations_run"].get<int>() <= 75);
+  CHECK(j["residual_correlation"].size() == j["normal_iterations_run"].get<std::size_t>());
+  // The same as the C++ call.
+  const TriangleSoup input = read_mesh_file(dir / "in.ply").soup;
+  std::vector<Vec3> expected = input.positions;
+  guided_filter(expected, input.triangles, choose_parameters(input.positions, input.triangles).params);
+  const TriangleSoup written = read_mesh_file(dir / "out.ply").soup;
+  double worst = 0;
+  for (std::size_t i = 0; i < expected.size(); ++i) worst = std::max(worst, (written.positions[i] - expected[i]).norm());
+  CHECK(worst < 1e-9);
+  // Options given with --auto override its choice.
+  REQUIRE(test::run_command(test::gmnf_binary() + " denoise --auto --json --normal-iterations 3 --sigma-r 0.5 " +
+                                quoted(dir / "in.ply") + " " + quoted(dir / "out2.ply"),
+                            &output) == 0);
+  const nlohmann::json k = nlohmann::json::parse(output.substr(output.find('{')));
+  CHECK(k["sigma_r"] == 0.5);
+  CHECK(k["normal_iterations_run"].get<int>() <= 3);
 }

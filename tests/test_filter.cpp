@@ -6,11 +6,14 @@
 
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/geometry.hpp"
+#include "gmnf/filter/auto_parameters.hpp"
 #include "gmnf/filter/guidance.hpp"
+#include "gmnf/filter/residual_whiteness.hpp"
 #include "gmnf/filter/guided_filter.hpp"
 #include "gmnf/filter/vertex_update.hpp"
 #include "gmnf/generate/shapes.hpp"
 #include "gmnf/io/mesh_io.hpp"
+#include "gmnf/neighbors/mesh_adjacency.hpp"
 #include "reference_guided_filter.hpp"
 #include "test_meshes.hpp"
 #include "test_support.hpp"
@@ -936,4 +939,67 @@ TEST_CASE("stop_change_deg: the convergence measure, and stopping on it", "[filt
   params.stop_change_deg = -1.0;
   CHECK_THROWS_WITH(guided_filter(stopped.positions, stopped.triangles, params),
                     Catch::Matchers::Contains("stop_change_deg"));
+}
+
+TEST_CASE("residual_sign_correlation: 0 for no residual, +1 for a coherent shift, negative for a checkerboard",
+          "[filter]") {
+  const TriangleSoup grid = test::grid(12, 0.1);  // flat, normals along +z
+  const CsrLists rings = vertex_neighbors(mesh_adjacency(grid.triangles, grid.positions.size()));
+  CHECK(residual_sign_correlation(grid.positions, grid.positions, grid.triangles, rings) == 0.0);
+  // Every vertex lowered: every residual has the same sign (shape removed, not noise).
+  std::vector<Vec3> lowered = grid.positions;
+  for (Vec3& p : lowered) p.z() -= 0.01;
+  CHECK(residual_sign_correlation(grid.positions, lowered, grid.triangles, rings) == 1.0);
+  // Independent random residuals: about 0 (12 x 12 vertices, a few hundred edges).
+  std::vector<Vec3> noisy = grid.positions;
+  std::mt19937 random(7);
+  std::normal_distribution<double> gauss(0.0, 0.01);
+  for (Vec3& p : noisy) p.z() += gauss(random);
+  const double white = residual_sign_correlation(noisy, grid.positions, grid.triangles, rings);
+  CHECK(std::abs(white) < 0.15);
+  // Alternating rows: most edges join opposite signs.
+  std::vector<Vec3> rows = grid.positions;
+  for (Vec3& p : rows) p.z() += (static_cast<int>(std::lround(p.y() / 0.1)) % 2 ? 0.01 : -0.01);
+  CHECK(residual_sign_correlation(rows, grid.positions, grid.triangles, rings) < -0.3);
+  CHECK_THROWS(residual_sign_correlation(rows, std::vector<Vec3>(3), grid.triangles, rings));
+}
+
+TEST_CASE("auto: choose_parameters measures the input and the filter stops when the residual is white",
+          "[filter]") {
+  TriangleSoup truth = make_shape(Shape::Fandisk, 4000);
+  TriangleSoup noisy = truth;
+  test::jitter(noisy, 0.3 * mean_edge_length(truth.positions, truth.triangles), 11);
+  const AutoParameters chosen = choose_parameters(noisy.positions, noisy.triangles);
+  CHECK(chosen.params.stop_when_residual_white);
+  CHECK(chosen.params.normal_iterations == AutoRules{}.max_normal_iterations);
+  CHECK(chosen.params.sigma_r == AutoRules{}.sigma_r);
+  CHECK(chosen.boundary_vertex_fraction == 0.0);  // closed
+  CHECK(chosen.noise_estimate > 0.0);
+  CHECK_FALSE(chosen.reason.empty());
+  // More noise, a larger estimate.
+  TriangleSoup noisier = truth;
+  test::jitter(noisier, 0.6 * mean_edge_length(truth.positions, truth.triangles), 11);
+  CHECK(choose_parameters(noisier.positions, noisier.triangles).noise_estimate > 1.2 * chosen.noise_estimate);
+
+  TriangleSoup result = noisy;
+  const FilterReport r = guided_filter(result.positions, result.triangles, chosen.params);
+  REQUIRE(r.residual_correlation.size() == static_cast<std::size_t>(r.normal_iterations_run));
+  if (r.residual_white) {
+    CHECK(r.normal_iterations_run < chosen.params.normal_iterations);
+    CHECK(r.residual_correlation.back() >= chosen.params.residual_white_threshold);
+    for (std::size_t i = 0; i + 1 < r.residual_correlation.size(); ++i)
+      CHECK(r.residual_correlation[i] < chosen.params.residual_white_threshold);
+  }
+  CHECK(r.residual_correlation.front() < 0.0);  // the first iteration removes part of the noise only
+  // Better than the input against the truth (the chooser itself never saw it).
+  auto delta = [&](const TriangleSoup& mesh) {
+    const std::vector<Vec3> a = face_normals(mesh.positions, mesh.triangles);
+    const std::vector<Vec3> b = face_normals(truth.positions, truth.triangles);
+    double sum = 0;
+    for (std::size_t f = 0; f < a.size(); ++f) sum += angle_between(a[f], b[f]);
+    return sum / static_cast<double>(a.size());
+  };
+  CHECK(delta(result) < 0.5 * delta(noisy));
+
+  CHECK_THROWS_WITH(choose_parameters({}, {}), Catch::Matchers::Contains("no faces"));
 }

@@ -8,7 +8,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "gmnf/core/geometry.hpp"
 #include "gmnf/filter/denoise.hpp"
+#include "gmnf/filter/auto_parameters.hpp"
 #include "gmnf/filter/guided_filter.hpp"
 #include "gmnf/generate/scan.hpp"
 #include "gmnf/generate/shapes.hpp"
@@ -797,6 +799,10 @@ std::map<std::string, DirectCall> direct_calls() {
     const long long k = o.integer("normal_iterations");  // -1: 20 for the local scheme, 1 for the global one
     p.normal_iterations = k >= 0 ? static_cast<int>(k) : p.scheme == Scheme::Global ? 1 : 20;
     TriangleSoup s = to_soup(make_mesh(options_noisy()));
+    if (o.flag("auto")) {  // the chooser's choice, an explicit iteration count kept as the bound
+      p = choose_parameters(s.positions, s.triangles, p).params;
+      if (k >= 0) p.normal_iterations = static_cast<int>(k);
+    }
     guided_filter(s.positions, s.triangles, p);
     return digest(s);
   };
@@ -1076,4 +1082,36 @@ TEST_CASE("option ranges print their bounds, the largest long long included", "[
         "[0, 9223372036854775807]");
   CHECK(int_option("n", 1, -5, 7, "").range_text() == "[-5, 7]");
   CHECK(double_option("x", 1.0, 0.0, std::numeric_limits<double>::infinity(), "", true).range_text() == "> 0");
+}
+
+TEST_CASE("filters.guided auto: true never reads the truth: other truths, the same denoised mesh", "[pipeline]") {
+  // The stage knows the pipeline's truth (for its convergence curve); the
+  // parameters it chooses must not depend on it.
+  test::TempDir dir;
+  CurrentDir cd(dir.path());
+  TriangleSoup truth = make_shape(Shape::Fandisk, 3000);
+  TriangleSoup noisy = truth;
+  test::jitter(noisy, 0.3 * mean_edge_length(truth.positions, truth.triangles), 3);
+  TriangleSoup other = truth;
+  for (Vec3& p : other.positions) p *= 1.5;  // another truth, same triangles
+  write_mesh(noisy, "noisy.ply");
+  write_mesh(truth, "truth.ply");
+  write_mesh(other, "other.ply");
+  auto run = [](const std::string& truth_file, const std::string& out) {
+    const std::string yaml = "pipeline:\n  - type: readers.mesh\n    filename: " + truth_file +
+                             "\n    tag: truth\n  - type: readers.mesh\n    filename: noisy.ply\n    tag: noisy\n"
+                             "  - type: filters.guided\n    inputs: noisy\n    auto: true\n    tag: denoised\n"
+                             "  - type: filters.evaluate\n    inputs: [denoised, truth]\n"
+                             "  - type: writers.mesh\n    inputs: denoised\n    filename: " + out + "\n";
+    const RunResult r = Pipeline::from_string(yaml).run();
+    (void)r;
+    return read_text(out);
+  };
+  const std::string with_truth = run("truth.ply", "a.ply");
+  CHECK(with_truth == run("other.ply", "b.ply"));
+  // And it is the chooser's own result on the noisy mesh alone.
+  TriangleSoup alone = to_soup(make_mesh(read_mesh_file("noisy.ply").soup));
+  guided_filter(alone.positions, alone.triangles, choose_parameters(alone.positions, alone.triangles).params);
+  write_mesh(alone, "c.ply");
+  CHECK(with_truth == read_text("c.ply"));
 }

@@ -9,6 +9,7 @@
 #include "gmnf/core/error.hpp"
 #include "gmnf/io/report_check.hpp"
 #include "gmnf/core/log.hpp"
+#include "gmnf/filter/auto_parameters.hpp"
 #include "gmnf/filter/denoise.hpp"
 #include "gmnf/filter/guided_filter.hpp"
 #include "gmnf/io/mesh_io.hpp"
@@ -27,6 +28,7 @@ struct DenoiseOptions {
   std::string vertex_update = "paper";
   std::string solver = "cg";
   std::vector<std::string> settings;  ///< --set NAME=VALUE for the comparison methods
+  bool auto_parameters = false;
   bool stop_when_converged = false;
   double stop_change_deg = kConvergedChangeDeg;
   bool json = false;
@@ -37,7 +39,7 @@ struct DenoiseOptions {
 const char* const kGuidedOptions[] = {"--normal-iterations", "--vertex-iterations", "--sigma-r",  "--sigma-s",
                                       "--radius",            "--neighborhood",      "--guidance", "--fix-boundary",
                                       "--limit-boundary-drift", "--scheme",         "--smoothness", "--solver",
-                                      "--vertex-update", "--stop-when-converged", "--stop-change"};
+                                      "--vertex-update", "--stop-when-converged", "--stop-change", "--auto", "--white-threshold"};
 
 bool is_guided(const std::string& method) { return method == "guided" || method == "bilateral-normal"; }
 
@@ -162,6 +164,8 @@ nlohmann::json report_json(const FilterReport& r, const std::string& method) {
           {"stop_change_deg", r.params.stop_change_deg},
           {"converged", r.converged},
           {"normal_change_deg", r.normal_change_deg},
+          {"stop_when_residual_white", r.params.stop_when_residual_white},
+          {"residual_correlation", r.residual_correlation},
           {"seconds",
            {{"total", r.total_seconds},
             {"setup", r.setup_seconds},
@@ -169,6 +173,16 @@ nlohmann::json report_json(const FilterReport& r, const std::string& method) {
             {"guidance", t.guidance},
             {"filtering", t.filtering},
             {"vertex_update", t.vertex_update}}}};
+}
+
+nlohmann::json auto_report_json(const AutoParameters& chosen, const GuidedFilterParams& used) {
+  return {{"noise_estimate", chosen.noise_estimate},
+          {"mean_edge_length", chosen.mean_edge_length},
+          {"boundary_vertex_fraction", chosen.boundary_vertex_fraction},
+          {"max_normal_iterations", used.normal_iterations},
+          {"sigma_r", used.sigma_r},
+          {"limit_boundary_drift", used.limit_boundary_drift},
+          {"reason", chosen.reason}};
 }
 
 const RegisterCommand registration(30, "denoise", [](CLI::App& app) {
@@ -218,6 +232,13 @@ const RegisterCommand registration(30, "denoise", [](CLI::App& app) {
                   "paper (Eq. 6) or flip-safe (moves shortened where they would fold a face)")
       ->check(CLI::IsMember({"paper", "flip-safe"}))
       ->capture_default_str();
+  sub->add_flag("--auto", o->auto_parameters,
+                "choose the parameters from the mesh (no ground truth): normal iterations until the residual is "
+                "white, at most 75 (docs/auto_parameters.md); options given as well override the choice");
+  sub->add_option("--white-threshold", o->params.residual_white_threshold,
+                  "with --auto: stop once the residual's sign correlation between edge neighbours reaches this")
+      ->check(CLI::Range(-1.0, 1.0))
+      ->capture_default_str();
   sub->add_flag("--stop-when-converged", o->stop_when_converged,
                 "stop before --normal-iterations once an iteration changes the normals by less than "
                 "--stop-change degrees (area-weighted mean)");
@@ -253,12 +274,31 @@ const RegisterCommand registration(30, "denoise", [](CLI::App& app) {
       log::warning(o->input + ": " + std::to_string(read.faces.faces_lost()) +
                    " faces could not be used (refused, degenerate or duplicate)");
     FilterReport report;
+    nlohmann::json auto_json;
     try {
+      if (o->auto_parameters) {
+        const TriangleSoup soup = to_soup(read.mesh);
+        const AutoParameters chosen = choose_parameters(soup.positions, soup.triangles, o->params);
+        GuidedFilterParams p = chosen.params;
+        // What the user gave explicitly stays as given.
+        if (sub->count("--normal-iterations") > 0) p.normal_iterations = o->params.normal_iterations;
+        if (sub->count("--sigma-r") > 0) p.sigma_r = o->params.sigma_r;
+        if (sub->count("--vertex-update") > 0) p.vertex_update = o->params.vertex_update;
+        if (sub->count("--limit-boundary-drift") > 0) p.limit_boundary_drift = true;
+        if (sub->count("--white-threshold") > 0) p.residual_white_threshold = o->params.residual_white_threshold;
+        o->params = p;
+        auto_json = auto_report_json(chosen, p);
+      }
       report = guided_filter(read.mesh, o->params);
     } catch (const Error& e) {
       throw Error(e.reason(), o->input, e.element());
     }
-    const nlohmann::json summary = report_json(report, o->method);
+    nlohmann::json summary = report_json(report, o->method);
+    if (o->auto_parameters) {
+      auto_json["normal_iterations_run"] = report.normal_iterations_run;
+      auto_json["residual_white"] = report.residual_white;
+      summary["auto"] = auto_json;
+    }
     check_finite_json(summary, "denoise report");  // before the mesh is written
     write_mesh(read.mesh, o->output);
     if (o->json) std::cout << summary.dump(2) << "\n";

@@ -2,7 +2,8 @@
 // pairs, runs the filter at the given parameters, prints time per phase and the
 // mean face-normal angle error against the original (face i against face i).
 //   gmnf_bench_filter [--threads N] [--repeat R] [--normal-iterations K] [--fix-boundary]
-//                     [--subdivide S] NOISY.obj ORIGINAL.obj [NOISY ORIGINAL ...]
+//                     [--subdivide S] [--auto] NOISY.obj ORIGINAL.obj [NOISY ORIGINAL ...]
+// --auto measures what choose_parameters and the whiteness test cost (bench_auto).
 // --subdivide S applies S steps of Loop subdivision (OpenMesh's tool) to both
 // meshes first (a 4^S times larger mesh). Peak RSS is that of the filter call
 // alone (VmHWM reset through /proc/self/clear_refs before it). "first run" is
@@ -11,6 +12,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <cstdio>
@@ -25,6 +27,7 @@
 #include <OpenMesh/Tools/Subdivider/Uniform/LoopT.hh>
 
 #include "gmnf/core/geometry.hpp"
+#include "gmnf/filter/auto_parameters.hpp"
 #include "gmnf/filter/guided_filter.hpp"
 #include "gmnf/io/mesh_io.hpp"
 
@@ -82,10 +85,58 @@ double median(std::vector<double> v) {
 }
 }  // namespace
 
+// --auto: what choosing costs. For each mesh: choose_parameters, the filter
+// with the chosen parameters (the whiteness test each iteration), then the
+// same parameters without the test for the iteration count that ran. The
+// cost is the choice plus the difference of the two runs, also in units of
+// the fixed run's time per iteration.
+int bench_auto(const std::vector<std::string>& files, const GuidedFilterParams& base, int repeat, int subdivide) {
+  if (files.empty() || files.size() % 2 != 0) {
+    std::fprintf(stderr, "usage: gmnf_bench_filter --auto [options] NOISY ORIGINAL [NOISY ORIGINAL ...]\n");
+    return 2;
+  }
+  std::printf("| mesh | faces | threads | iterations run | choose (s) | auto filter (s) | fixed filter (s) | cost (s) | cost (iterations) | delta auto (deg) |\n");
+  std::printf("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
+  for (std::size_t k = 0; k < files.size(); k += 2) {
+    const TriangleSoup noisy = subdivided(read_mesh_file(files[k]).soup, subdivide);
+    const TriangleSoup original = subdivided(read_mesh_file(files[k + 1]).soup, subdivide);
+    std::vector<double> choose_s, auto_s, fixed_s;
+    int run_iterations = 0;
+    double delta = 0.0;
+    for (int r = 0; r < repeat; ++r) {
+      const auto start = std::chrono::steady_clock::now();
+      const AutoParameters chosen = choose_parameters(noisy.positions, noisy.triangles, base);
+      choose_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+      TriangleSoup work = noisy;
+      const FilterReport a = guided_filter(work.positions, work.triangles, chosen.params);
+      auto_s.push_back(a.total_seconds);
+      delta = mean_angle_degrees(work, original);
+      run_iterations = a.normal_iterations_run;
+      GuidedFilterParams fixed = chosen.params;
+      fixed.stop_when_residual_white = false;
+      fixed.normal_iterations = a.normal_iterations_run;
+      TriangleSoup again = noisy;
+      fixed_s.push_back(guided_filter(again.positions, again.triangles, fixed).total_seconds);
+    }
+    const double cost = median(choose_s) + median(auto_s) - median(fixed_s);
+    const double per_iteration = run_iterations > 0 ? median(fixed_s) / run_iterations : 0.0;
+    const std::filesystem::path path(files[k]);
+    const std::string name = path.has_parent_path() && path.parent_path().has_filename()
+                                 ? path.parent_path().filename().string()
+                                 : path.filename().string();
+    std::printf("| %s | %zu | %d | %d | %.3f | %.3f | %.3f | %.3f | %.2f | %.3f |\n", name.c_str(), noisy.triangles.size(),
+                base.threads > 0 ? base.threads : omp_get_max_threads(), run_iterations, median(choose_s),
+                median(auto_s), median(fixed_s), cost, per_iteration > 0 ? cost / per_iteration : 0.0, delta);
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
 int main(int argc, char** argv) {
   GuidedFilterParams params;
   int repeat = 3;
   int subdivide = 0;
+  bool choose = false;
   std::vector<std::string> files;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -98,8 +149,10 @@ int main(int argc, char** argv) {
     else if (arg == "--guidance") params.guidance = parse_guidance(value());
     else if (arg == "--fix-boundary") params.fix_boundary = true;
     else if (arg == "--subdivide") subdivide = std::atoi(value().c_str());
+    else if (arg == "--auto") choose = true;
     else files.push_back(arg);
   }
+  if (choose) return bench_auto(files, params, repeat, subdivide);
   if (files.empty() || files.size() % 2 != 0) {
     std::fprintf(stderr, "usage: gmnf_bench_filter [options] NOISY ORIGINAL [NOISY ORIGINAL ...]\n");
     return 2;

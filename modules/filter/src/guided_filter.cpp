@@ -12,6 +12,7 @@
 #include "gmnf/core/geometry.hpp"
 #include "gmnf/core/huge_pages.hpp"
 #include "gmnf/filter/guidance.hpp"
+#include "gmnf/filter/residual_whiteness.hpp"
 #include "gmnf/filter/vertex_update.hpp"
 #include "gmnf/neighbors/face_neighborhoods.hpp"
 #include "gmnf/neighbors/mesh_adjacency.hpp"
@@ -41,6 +42,8 @@ void validate(const GuidedFilterParams& p) {
   detail::require_positive("radius", p.radius_scale);
   detail::require_non_negative("threads", p.threads);
   detail::require_non_negative("stop_change_deg", p.stop_change_deg);
+  if (!(p.residual_white_threshold >= -1.0 && p.residual_white_threshold <= 1.0))
+    throw Error("residual_white_threshold must lie in [-1, 1], got " + std::to_string(p.residual_white_threshold));
   if (!(p.smoothness > 0.0 && p.smoothness <= 1.0))
     throw Error("smoothness must lie in (0, 1], got " + std::to_string(p.smoothness));
 }
@@ -132,6 +135,10 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
       std::any_of(adjacency.boundary_vertex.begin(), adjacency.boundary_vertex.end(), [](std::uint8_t b) { return b; });
   const std::vector<Vec3> input_positions = limit_drift ? positions : std::vector<Vec3>();
   if (limit_drift) vertex_params.drift_origin = &input_positions;
+
+  // The whiteness test compares with the input positions.
+  const std::vector<Vec3> white_origin = params.stop_when_residual_white ? positions : std::vector<Vec3>();
+  const CsrLists white_neighbors = params.stop_when_residual_white ? vertex_neighbors(adjacency) : CsrLists();
 
   const long long faces = static_cast<long long>(face_count);
   for (int iteration = 1; iteration <= params.normal_iterations; ++iteration) {
@@ -266,6 +273,14 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
     if (params.stop_change_deg > 0.0 && change_deg < params.stop_change_deg) {
       report.converged = true;
       break;
+    }
+    if (params.stop_when_residual_white) {
+      const double correlation = residual_sign_correlation(white_origin, positions, triangles, white_neighbors);
+      report.residual_correlation.push_back(correlation);
+      if (correlation >= params.residual_white_threshold && iteration < params.normal_iterations) {
+        report.residual_white = true;
+        break;
+      }
     }
   }
   // The folds of the last update (the others were counted with the next iteration's normals).

@@ -2,6 +2,7 @@
 #include <cmath>
 
 #include "gmnf/core/geometry.hpp"
+#include "gmnf/filter/auto_parameters.hpp"
 #include "gmnf/filter/guided_filter.hpp"
 #include "stages/builtin.hpp"
 
@@ -81,6 +82,9 @@ void register_filters_guided(StageRegistry& registry) {
       double_option("stop_change", kConvergedChangeDeg, 0.0, 180.0,
                     "with stop_when_converged: area-weighted mean change of the normals per iteration, degrees",
                     true),
+      bool_option("auto", false,
+                  "choose sigma_r and the iteration count from the mesh (no ground truth): iterate until the "
+                  "residual is white, at most normal_iterations if given, else 75 (docs/auto_parameters.md)"),
       int_option("threads", d.threads, 0, 4096, "OpenMP threads; 0: the default")};
   s.inputs = {{"mesh", kMesh}};
   s.produces = kMesh;
@@ -104,7 +108,24 @@ void register_filters_guided(StageRegistry& registry) {
       if (!truth_normals.empty()) curve->delta_deg.push_back(mean_angle_deg(normals, truth_normals));
       previous.swap(normals);
     };
-    const FilterReport r = guided_filter(*mesh, guided_params(ctx), ctx.progress(), observer);
+    GuidedFilterParams params = guided_params(ctx);
+    if (ctx.flag("auto")) {
+      // The choice sees the input mesh only (never the truth the curve above uses).
+      const AutoParameters chosen = choose_parameters(input.positions, input.triangles, params);
+      const long long given_iterations = ctx.integer("normal_iterations");
+      params = chosen.params;
+      if (given_iterations >= 0) params.normal_iterations = static_cast<int>(given_iterations);
+      ctx.parameter("auto_noise_estimate", chosen.noise_estimate);
+      ctx.parameter("auto_boundary_vertex_fraction", chosen.boundary_vertex_fraction);
+      ctx.parameter("auto_sigma_r", params.sigma_r);
+      ctx.parameter("auto_max_normal_iterations", params.normal_iterations);
+      ctx.parameter("auto_reason", chosen.reason);
+    }
+    const FilterReport r = guided_filter(*mesh, params, ctx.progress(), observer);
+    if (params.stop_when_residual_white) {
+      ctx.parameter("residual_white", r.residual_white);
+      if (!r.residual_correlation.empty()) ctx.parameter("last_residual_correlation", r.residual_correlation.back());
+    }
     ctx.parameter("radius", r.radius);
     ctx.parameter("sigma_s_first", r.sigma_s_first);
     ctx.parameter("sigma_s_last", r.sigma_s_last);

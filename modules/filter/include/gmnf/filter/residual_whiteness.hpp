@@ -1,0 +1,33 @@
+#pragma once
+/// The stopping test of the guided filter's `auto` mode: is what the filter
+/// removed from the input still noise?
+///
+/// The residual of vertex v is r_v = m_v . (x0_v - x_v), the input position
+/// x0_v minus the current one x_v along the current area-weighted vertex
+/// normal m_v. Scan noise is independent from point to point, so once the
+/// filter has removed the noise and nothing else, the residuals of the two
+/// ends of an edge are uncorrelated. Before that they are anti-correlated:
+/// an unfinished smoothing is a high-pass residual, each vertex pulled towards
+/// its neighbours. After it they are positively correlated: shape that is
+/// smoothed away shows up as patches of residual of one sign. The iteration
+/// at which the correlation crosses zero is the whiteness (discrepancy)
+/// principle of regularisation theory applied to the iteration count.
+///
+/// The correlation is measured by signs, the mean over edges of
+/// sign(r_u) sign(r_v), so that the few vertices that slide by an edge length
+/// onto a sharp crease (large residuals, not noise) do not dominate it.
+#include <vector>
+
+#include "gmnf/core/mesh.hpp"
+#include "gmnf/neighbors/csr.hpp"
+
+namespace gmnf {
+
+/// Mean over the edges (u, v) in `vertex_neighbors` (each edge listed at both
+/// ends, counted once) of sign(r_u) sign(r_v), in [-1, 1]; a residual of
+/// exactly 0 counts 0. `input` and `current` hold one position per vertex.
+/// Returns 0 for a mesh without edges. Throws gmnf::Error when the sizes differ.
+double residual_sign_correlation(const std::vector<Vec3>& input, const std::vector<Vec3>& current,
+                                 const std::vector<Triangle>& triangles, const CsrLists& vertex_neighbors);
+
+}  // namespace gmnf
