@@ -85,6 +85,15 @@ double median(std::vector<double> v) {
 }
 }  // namespace
 
+// The model's name is its folder in the reference data (.../Bunny0.2/Noisy.obj); otherwise the file.
+std::string model_name(const std::string& file, int subdivide) {
+  const std::filesystem::path path(file);
+  std::string name = path.has_parent_path() && path.parent_path().has_filename() ? path.parent_path().filename().string()
+                                                                                  : path.filename().string();
+  if (subdivide > 0) name += " Loop x" + std::to_string(subdivide);
+  return name;
+}
+
 // --auto: what choosing costs. For each mesh: choose_parameters, the filter
 // with the chosen parameters (the whiteness test each iteration), then the
 // same parameters without the test for the iteration count that ran. The
@@ -120,10 +129,7 @@ int bench_auto(const std::vector<std::string>& files, const GuidedFilterParams& 
     }
     const double cost = median(choose_s) + median(auto_s) - median(fixed_s);
     const double per_iteration = run_iterations > 0 ? median(fixed_s) / run_iterations : 0.0;
-    const std::filesystem::path path(files[k]);
-    const std::string name = path.has_parent_path() && path.parent_path().has_filename()
-                                 ? path.parent_path().filename().string()
-                                 : path.filename().string();
+    const std::string name = model_name(files[k], subdivide);
     std::printf("| %s | %zu | %d | %d | %.3f | %.3f | %.3f | %.3f | %.2f | %.3f |\n", name.c_str(), noisy.triangles.size(),
                 base.threads > 0 ? base.threads : omp_get_max_threads(), run_iterations, median(choose_s),
                 median(auto_s), median(fixed_s), cost, per_iteration > 0 ? cost / per_iteration : 0.0, delta);
@@ -189,11 +195,7 @@ int main(int argc, char** argv) {
     const double rate = noisy.triangles.size() * params.normal_iterations / median(total) / 1e6;
     // Per iteration: the median of each phase's sum over the iterations, divided by their number.
     const double per_iteration = params.normal_iterations > 0 ? 1e3 / params.normal_iterations : 0.0;
-    // The model's name is its folder in the reference data (.../Bunny0.2/Noisy.obj); otherwise the file.
-    const std::filesystem::path path(files[k]);
-    std::string name = path.has_parent_path() && path.parent_path().has_filename() ? path.parent_path().filename().string()
-                                                                                    : path.filename().string();
-    if (subdivide > 0) name += " Loop x" + std::to_string(subdivide);
+    const std::string name = model_name(files[k], subdivide);
     std::printf("| %s | %zu | %d | %.3f | %.3f | %.3f | %.1f | %.2f | %.2f | %.2f | %.2f | %.2f | %.0f | %.3f |\n", name.c_str(),
                 noisy.triangles.size(), threads, median(total), total.front(), median(setup),
                 (median(total) - median(setup)) * per_iteration, median(normals) * per_iteration,

@@ -31,11 +31,7 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
   out.mean_edge_length = mean_edge_length(positions, triangles);
   const MeshAdjacency adjacency = mesh_adjacency(triangles, positions.size());
   const CsrLists rings = vertex_neighbors(adjacency);
-  std::vector<Vec3> normal(positions.size(), Vec3::Zero());
-  for (const Triangle& t : triangles) {
-    const Vec3 area = triangle_area_vector(positions[t[0]], positions[t[1]], positions[t[2]]);
-    for (int v : t) normal[static_cast<std::size_t>(v)] += area;
-  }
+  const std::vector<Vec3> normal = vertex_normals(positions, triangles);  // area-weighted, unit
   std::vector<double> distances;
   std::size_t boundary = 0, used = 0;
   for (std::size_t v = 0; v < positions.size(); ++v) {
@@ -45,12 +41,11 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
       ++boundary;
       continue;
     }
-    const double length = normal[v].norm();
-    if (!(length > 0.0)) continue;
+    if (normal[v].squaredNorm() == 0.0) continue;
     Vec3 centroid = Vec3::Zero();
     for (const int* w = rings.begin(v); w != rings.end(v); ++w) centroid += positions[static_cast<std::size_t>(*w)];
     centroid /= static_cast<double>(rings.count(v));
-    distances.push_back(std::abs(normal[v].dot(positions[v] - centroid)) / length);
+    distances.push_back(std::abs(normal[v].dot(positions[v] - centroid)));
   }
   if (!distances.empty() && out.mean_edge_length > 0.0) {
     auto middle = distances.begin() + static_cast<std::ptrdiff_t>(distances.size() / 2);

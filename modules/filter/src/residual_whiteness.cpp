@@ -12,12 +12,7 @@ double residual_sign_correlation(const std::vector<Vec3>& input, const std::vect
   const std::size_t n = current.size();
   if (input.size() != n || vertex_neighbors.lists() != n)
     throw Error("residual_sign_correlation: input positions, current positions and neighbour lists differ in size");
-  // Area-weighted vertex normals (not normalised: only the sign of r_v is used).
-  std::vector<Vec3> normal(n, Vec3::Zero());
-  for (const Triangle& t : triangles) {
-    const Vec3 area = triangle_area_vector(current[t[0]], current[t[1]], current[t[2]]);
-    for (int v : t) normal[static_cast<std::size_t>(v)] += area;
-  }
+  const std::vector<Vec3> normal = vertex_normals(current, triangles);  // area-weighted
   std::vector<signed char> sign(n);
   const long long count = static_cast<long long>(n);
 #pragma omp parallel for schedule(static)
