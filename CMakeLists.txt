@@ -13,8 +13,10 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 option(GMNF_WERROR "Treat warnings in the project's own code as errors" OFF)
 option(GMNF_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(GMNF_BUILD_TESTS "Build the Catch2 test suite" ON)
+option(GMNF_PYTHON "Build the Python module gmnf (pybind11, numpy; modules/python)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
 include(GmnfDependencies)
 include(GmnfModule)
 
@@ -27,7 +29,20 @@ foreach(module IN LISTS GMNF_MODULES)
     add_subdirectory(modules/${module})
   endif()
 endforeach()
+# The embedding layers: PCL types in and out (modules/pcl) and the Python
+# module (modules/python). Unlike the modules above they are linked only into
+# what uses them, not into the CLI and every test executable.
+set(GMNF_EMBEDDING_MODULES pcl)
+if(GMNF_PYTHON AND NOT GMNF_SANITIZE AND NOT GMNF_FUZZ)  # a sanitized module would need the runtime preloaded
+  list(APPEND GMNF_EMBEDDING_MODULES python)
+endif()
+foreach(module IN LISTS GMNF_EMBEDDING_MODULES)
+  if(NOT module IN_LIST GMNF_SKIP_MODULES AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/modules/${module}/CMakeLists.txt)
+    add_subdirectory(modules/${module})
+  endif()
+endforeach()
 add_subdirectory(modules/cli)
+include(GmnfPackage)  # install rules, the CMake package, cpack
 
 if(GMNF_BUILD_TESTS)
   enable_testing()

@@ -60,7 +60,16 @@ endif()
 # PCL last: its config is slow and pulls in many packages of its own.
 find_package(PCL 1.13 QUIET COMPONENTS common io search kdtree features surface)
 gmnf_require(PCL_FOUND "PCL 1.13 (common io search kdtree features surface)" libpcl-dev)
-add_library(gmnf_pcl INTERFACE)
-target_include_directories(gmnf_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
-target_link_libraries(gmnf_pcl INTERFACE ${PCL_LIBRARIES})
-target_compile_definitions(gmnf_pcl INTERFACE ${PCL_DEFINITIONS})
+# gmnf_pcl_libraries: PCL's headers and libraries, for the modules that use
+# PCL (gmnf_pcl is the adapter module modules/pcl).
+add_library(gmnf_pcl_libraries INTERFACE)
+target_include_directories(gmnf_pcl_libraries SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
+target_link_libraries(gmnf_pcl_libraries INTERFACE ${PCL_LIBRARIES})
+target_compile_definitions(gmnf_pcl_libraries INTERFACE ${PCL_DEFINITIONS})
+
+# The two interface targets above are exported with the modules (static
+# libraries need their private dependencies at link time): gmnf::pcl_libraries
+# and gmnf::flann. The package's config finds PCL, LZ4 and the others again.
+set_target_properties(gmnf_pcl_libraries PROPERTIES EXPORT_NAME pcl_libraries)
+set_target_properties(gmnf_flann PROPERTIES EXPORT_NAME flann)
+install(TARGETS gmnf_pcl_libraries gmnf_flann EXPORT gmnfTargets)

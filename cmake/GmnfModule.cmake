@@ -36,10 +36,19 @@ endfunction()
 function(gmnf_module)
   cmake_parse_arguments(M "" "NAME" "SOURCES;DEPENDS;PRIVATE_DEPENDS" ${ARGN})
   add_library(gmnf_${M_NAME} STATIC ${M_SOURCES})
+  # Position-independent: the Python module (a shared object) links these libraries.
+  set_target_properties(gmnf_${M_NAME} PROPERTIES POSITION_INDEPENDENT_CODE ON)
   add_library(gmnf::${M_NAME} ALIAS gmnf_${M_NAME})
-  target_include_directories(gmnf_${M_NAME} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_include_directories(gmnf_${M_NAME} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(gmnf_${M_NAME} PUBLIC ${M_DEPENDS} PRIVATE ${M_PRIVATE_DEPENDS})
   gmnf_apply_options(gmnf_${M_NAME})
+  # Installed as gmnf::<name> of the CMake package (cmake/gmnfConfig.cmake.in).
+  set_target_properties(gmnf_${M_NAME} PROPERTIES EXPORT_NAME ${M_NAME})
+  install(TARGETS gmnf_${M_NAME} EXPORT gmnfTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT development
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT development)
+  install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT development)
 endfunction()
 
 # gmnf_use_huge_page_new(target): an executable's large operator-new blocks on

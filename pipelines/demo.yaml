@@ -9,7 +9,7 @@
 description: scan -> triangulate -> noise -> guided filter -> evaluate
 pipeline:
   - type: readers.cloud
-    filename: samples/fandisk_like_scan.pcd
+    filename: ${GMNF_DATA:-.}/samples/fandisk_like_scan.pcd   # GMNF_DATA: set by an installed gmnf run
   - type: filters.triangulate
     tag: truth
   - type: filters.noise

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 
@@ -141,9 +142,37 @@ void print_summary(const nlohmann::json& report) {
   }
 }
 
+/// The data folder of an installed gmnf (PREFIX/share/gmnf beside PREFIX/bin/gmnf,
+/// with pipelines/ and config/), or empty for a build tree. $GMNF_DATA_DIR wins.
+std::filesystem::path installed_data_dir() {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (const char* env = std::getenv("GMNF_DATA_DIR"); env && *env) return fs::path(env);
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) return {};
+  const fs::path data = exe.parent_path().parent_path() / "share" / "gmnf";
+  return fs::is_directory(data / "pipelines", ec) ? data : fs::path();
+}
+
+/// PIPELINE as given when it exists; otherwise, when installed, the shipped
+/// pipeline it names: `demo`, `demo.yaml` or `pipelines/demo.yaml`.
+std::filesystem::path resolve_pipeline(const std::string& name, const std::filesystem::path& data) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (data.empty() || fs::exists(name, ec) || fs::path(name).is_absolute()) return name;
+  for (const fs::path& candidate : {data / "pipelines" / name, data / "pipelines" / (name + ".yaml"), data / name})
+    if (fs::is_regular_file(candidate, ec)) return candidate;
+  return name;
+}
+
 void run_command(const RunCommandOptions& o) {
   PipelineOptions options;
   options.overwrite = o.overwrite;
+  const std::filesystem::path data = installed_data_dir();
+  if (!data.empty()) {
+    options.preset_directories.push_back(data);  // `include: scan` finds share/gmnf/config/scan.yaml
+    if (!std::getenv("GMNF_DATA")) options.variables["GMNF_DATA"] = data.string();  // ${GMNF_DATA:-.}/samples
+  }
   for (const std::string& setting : o.settings) {
     const std::size_t eq = setting.find('=');
     if (eq == std::string::npos || eq == 0)
@@ -152,7 +181,7 @@ void run_command(const RunCommandOptions& o) {
     if (key.find('.') != std::string::npos) options.overrides.emplace_back(key, value);
     else options.variables[key] = value;  // ${NAME}
   }
-  const Pipeline pipeline = Pipeline::from_file(o.pipeline, options);
+  const Pipeline pipeline = Pipeline::from_file(resolve_pipeline(o.pipeline, data), options);
   std::vector<Diagnostic> problems = pipeline.validate();
   if (!o.report.empty()) {
     std::error_code ec;
@@ -198,7 +227,9 @@ void run_command(const RunCommandOptions& o) {
 const RegisterCommand registration(50, "run", [](CLI::App& app) {
   auto options = std::make_shared<RunCommandOptions>();
   CLI::App* sub = app.add_subcommand("run", "Validate and run a YAML pipeline (see `gmnf stages`)");
-  sub->add_option("PIPELINE", options->pipeline, "pipeline file (.yaml)")->required();
+  sub->add_option("PIPELINE", options->pipeline,
+                  "pipeline file (.yaml); an installed gmnf also finds its shipped pipelines by name (demo)")
+      ->required();
   sub->add_option("--set", options->settings,
                   "TAG_OR_TYPE.option=value overrides an option (by tag, or for every stage of a type); "
                   "NAME=value sets ${NAME}")

@@ -248,9 +248,11 @@ struct Reader {
     const fs::path p(name);
     if (p.is_absolute()) return {p};
     if (name.find('/') == std::string::npos && !p.has_extension()) {
-      // A preset name: config/NAME.yaml beside the pipeline, one folder up, or in the current folder.
+      // A preset name: config/NAME.yaml beside the pipeline, one folder up, in the current
+      // folder, then in PipelineOptions::preset_directories (an installation's share/gmnf).
       for (const fs::path& base : {directory, directory / "..", fs::path(".")})
         candidates.push_back(base / "config" / (name + ".yaml"));
+      for (const fs::path& base : options.preset_directories) candidates.push_back(base / "config" / (name + ".yaml"));
       return candidates;
     }
     candidates.push_back(directory / p);

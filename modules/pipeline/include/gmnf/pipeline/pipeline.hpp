@@ -49,6 +49,9 @@ struct PipelineOptions {
   /// Option overrides "TAG_OR_TYPE.option" -> value (from `--set`), applied in order.
   std::vector<std::pair<std::string, std::string>> overrides;
   bool overwrite = false;  ///< writers may replace existing files (never inputs)
+  /// Folders searched last for a preset name's config/NAME.yaml (`include: scan`);
+  /// `gmnf run` adds its installation's share/gmnf.
+  std::vector<std::filesystem::path> preset_directories;
   const StageRegistry* registry = nullptr;  ///< default: StageRegistry::global()
 };
 
