@@ -737,3 +737,54 @@ nlohmann::json Plan::to_json() const {
 }
 
 }  // namespace gmnf
+
+namespace gmnf {
+
+StageRunResult run_stage(const std::string& type, const std::vector<std::pair<std::string, std::string>>& options,
+                         const std::vector<Artifact>& inputs, const Progress& progress,
+                         const StageRegistry* registry) {
+  const StageRegistry& stages = registry ? *registry : StageRegistry::global();
+  const StageSpec* spec = stages.find(type);
+  if (!spec) throw Error("unknown stage type '" + type + "'" + detail::did_you_mean(type, stages.types()));
+  std::map<std::string, OptionValue> values;
+  for (const auto& [name, text] : options) {
+    const OptionSpec* option = spec->find_option(name);
+    if (!option) {
+      std::vector<std::string> names;
+      for (const OptionSpec& o : spec->options) names.push_back(o.name);
+      throw Error(type + ": unknown option '" + name + "'" + detail::did_you_mean(name, names));
+    }
+    std::string problem;
+    OptionValue value = detail::convert(*option, text, problem);
+    if (problem.empty()) problem = detail::check_range(*option, value);
+    if (!problem.empty()) throw Error(type + ": option '" + name + "': " + problem);
+    values[name] = std::move(value);
+  }
+  for (const OptionSpec& option : spec->options)
+    if (!values.count(option.name)) {
+      if (!option.default_value) throw Error(type + ": option '" + option.name + "' is required");
+      values[option.name] = *option.default_value;
+    }
+  const std::size_t slots = spec->inputs.size();
+  if (spec->variadic_inputs ? inputs.size() < slots : inputs.size() != slots)
+    throw Error(type + ": takes " + std::to_string(slots) + (spec->variadic_inputs ? " or more" : "") +
+                " inputs, got " + std::to_string(inputs.size()));
+  StageContext ctx(std::move(values));
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    const unsigned wanted = spec->inputs[std::min(i, slots - 1)].kinds;
+    if ((inputs[i].kinds() & wanted) == 0)
+      throw Error(type + ": input " + std::to_string(i + 1) + " (" + spec->inputs[std::min(i, slots - 1)].name +
+                  ") is of the wrong kind");
+    ctx.inputs_.push_back(&inputs[i]);
+  }
+  ctx.label_ = type;
+  ctx.progress_ = progress;
+  if (spec->check) spec->check(ctx);
+  StageRunResult result;
+  result.output = spec->run(ctx);
+  result.parameters = std::move(ctx.parameters_);
+  result.warnings = std::move(ctx.warnings_);
+  return result;
+}
+
+}  // namespace gmnf

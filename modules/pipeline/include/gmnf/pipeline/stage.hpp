@@ -116,6 +116,11 @@ class StageRegistry {
 
 /// What a running stage sees: its options (validated), its inputs, progress
 /// and the run record (computed parameters, warnings, files).
+struct StageRunResult;
+StageRunResult run_stage(const std::string& type, const std::vector<std::pair<std::string, std::string>>& options,
+                         const std::vector<Artifact>& inputs, const Progress& progress,
+                         const StageRegistry* registry);
+
 class StageContext {
  public:
   /// A context holding only options (for StageSpec::check and tests).
@@ -149,6 +154,8 @@ class StageContext {
 
  private:
   friend class PipelineRunner;
+  friend StageRunResult run_stage(const std::string&, const std::vector<std::pair<std::string, std::string>>&,
+                                  const std::vector<Artifact>&, const Progress&, const StageRegistry*);
   const OptionValue& value(const std::string& name) const;
   std::map<std::string, OptionValue> options_;
   std::vector<const Artifact*> inputs_;
@@ -160,5 +167,23 @@ class StageContext {
   std::vector<std::filesystem::path> files_read_;
   std::vector<std::filesystem::path> files_written_;
 };
+
+/// What run_stage() returns: the stage's output and its run record.
+struct StageRunResult {
+  Artifact output;
+  nlohmann::json parameters = nlohmann::json::object();  ///< computed by the stage, as in the run report
+  std::vector<std::string> warnings;
+};
+
+/// Runs one registered stage outside a pipeline, on artifacts in memory (for
+/// embedding: the Python module's triangulate, add_noise and evaluate). The
+/// options are text, converted and range-checked against the stage's
+/// declarations as a pipeline's are (defaults for the rest), then the stage's
+/// own check runs. Throws gmnf::Error naming the stage and the option (an
+/// unknown stage or option, a bad value, a missing required option, the
+/// wrong number of inputs), or the stage's error.
+StageRunResult run_stage(const std::string& type, const std::vector<std::pair<std::string, std::string>>& options,
+                         const std::vector<Artifact>& inputs, const Progress& progress = {},
+                         const StageRegistry* registry = nullptr);
 
 }  // namespace gmnf
