@@ -77,14 +77,16 @@ if(NOT GMNF_SANITIZE AND NOT GMNF_FUZZ)
 # configured, built and run against it (tests/install/consumer).
 add_test(NAME install_package
   COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DWORK=${PROJECT_BINARY_DIR}/install-test
-          -DSOURCE=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.cmake)
+          -DSOURCE=${PROJECT_SOURCE_DIR} "-DPYTHON=$<$<TARGET_EXISTS:gmnf_python>:${GMNF_PYTHON_INTERPRETER}>"
+          -DPYTHON_DIR=${GMNF_PYTHON_INSTALL_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.cmake)
 set_tests_properties(install_package PROPERTIES TIMEOUT 600 ENVIRONMENT "OMP_WAIT_POLICY=passive"
   RESOURCE_LOCK cmake_install)
 # The Debian package: cpack -G DEB, its contents list and Depends.
 find_program(GMNF_DPKG_DEB dpkg-deb)
 if(GMNF_DPKG_DEB)
   add_test(NAME debian_package
-    COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_deb.cmake)
+    COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DPYTHON_MODULE=$<TARGET_EXISTS:gmnf_python>
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_deb.cmake)
   set_tests_properties(debian_package PROPERTIES TIMEOUT 600 RESOURCE_LOCK cmake_install)
 endif()
 endif()

@@ -12,15 +12,19 @@ if(NOT deb)
   message(FATAL_ERROR "cpack wrote no gmnf_*.deb:\n${out}")
 endif()
 execute_process(COMMAND dpkg-deb -c ${deb} OUTPUT_VARIABLE contents COMMAND_ERROR_IS_FATAL ANY)
-foreach(path ./usr/bin/gmnf ./usr/include/gmnf/filter/guided_filter.hpp ./usr/include/gmnf/pcl/pcl.hpp
-             ./usr/lib/x86_64-linux-gnu/libgmnf_filter.a ./usr/lib/x86_64-linux-gnu/cmake/gmnf/gmnfConfig.cmake
-             ./usr/lib/x86_64-linux-gnu/cmake/gmnf/gmnfTargets.cmake ./usr/share/gmnf/pipelines/demo.yaml
-             ./usr/share/gmnf/config/scan.yaml)
-  string(FIND "${contents}" " ${path}\n" at)
-  if(at EQUAL -1)
+# Library folders: lib/ or Debian's multiarch lib/<triplet>/ (GNUInstallDirs, by prefix).
+set(lib "\\./usr/lib/([a-z0-9_-]+/)?")
+foreach(path "\\./usr/bin/gmnf" "\\./usr/include/gmnf/filter/guided_filter\\.hpp" "\\./usr/include/gmnf/pcl/pcl\\.hpp"
+             "${lib}libgmnf_filter\\.a" "${lib}libgmnf_pcl\\.a" "${lib}cmake/gmnf/gmnfConfig\\.cmake"
+             "${lib}cmake/gmnf/gmnfTargets\\.cmake" "\\./usr/share/gmnf/pipelines/demo\\.yaml"
+             "\\./usr/share/gmnf/config/scan\\.yaml")
+  if(NOT contents MATCHES " ${path}\n")
     message(FATAL_ERROR "${deb} lacks ${path}:\n${contents}")
   endif()
 endforeach()
+if(PYTHON_MODULE AND NOT contents MATCHES " \\./usr/lib/python3/dist-packages/gmnf[.a-z0-9_-]*\\.so\n")
+  message(FATAL_ERROR "${deb} lacks the Python module under /usr/lib/python3/dist-packages:\n${contents}")
+endif()
 if(contents MATCHES "/build/|CMakeFiles")
   message(FATAL_ERROR "${deb} contains build files:\n${contents}")
 endif()

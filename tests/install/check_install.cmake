@@ -49,4 +49,13 @@ execute_process(COMMAND ${prefix}/bin/gmnf run ${WORK}/run/mine.yaml --validate
 if(NOT out MATCHES "preset [^\n]*config/scan.yaml")
   message(FATAL_ERROR "an own pipeline's `include: scan` did not use the installed preset:\n${out}")
 endif()
+# The Python module, when built, imports from the prefix's Python path.
+if(PYTHON)
+  execute_process(COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${prefix}/${PYTHON_DIR}
+                          ${PYTHON} -c "import gmnf; print(gmnf.__file__, gmnf.__version__)"
+    WORKING_DIRECTORY ${WORK} OUTPUT_VARIABLE out COMMAND_ERROR_IS_FATAL ANY)
+  if(NOT out MATCHES "^${prefix}/${PYTHON_DIR}/gmnf")
+    message(FATAL_ERROR "the installed Python module was not the one imported: ${out}")
+  endif()
+endif()
 message(STATUS "install_package: ok")
