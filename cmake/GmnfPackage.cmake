@@ -33,7 +33,7 @@ set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(GMNF_DEBIAN_DEVELOPMENT_DEPENDS
-  libpcl-dev libopenmesh-dev libeigen3-dev libflann-dev liblz4-dev libyaml-cpp-dev nlohmann-json3-dev)
+  libpcl-dev libopenmesh-dev libeigen3-dev libflann-dev liblz4-dev libyaml-cpp-dev nlohmann-json3-dev libpng-dev)
 if(GMNF_PYTHON)
   list(APPEND GMNF_DEBIAN_DEVELOPMENT_DEPENDS python3 python3-numpy)
 endif()
