@@ -1,9 +1,9 @@
 // modules/pcl: PCL types in and out, the guided filter on a pcl::PolygonMesh,
 // and the tutorial-style example (greedy projection, then gmnf) on a generated scan.
-#include <catch2/catch.hpp>
-
 #include <pcl/conversions.h>
 #include <pcl/io/ply_io.h>
+
+#include <catch2/catch.hpp>
 
 #include "gmnf/core/error.hpp"
 #include "gmnf/io/mesh_io.hpp"

@@ -2,10 +2,6 @@
 // "greedy_projection", followed by gmnf's guided normal filter on the result.
 //   gmnf_pcl_example INPUT.pcd OUTPUT.ply [search_radius]
 // Without a search radius, 5 x the mean distance to the nearest neighbour is used.
-#include <algorithm>
-#include <cmath>
-#include <iostream>
-
 #include <pcl/common/io.h>
 #include <pcl/common/point_tests.h>
 #include <pcl/features/normal_3d.h>
@@ -14,6 +10,10 @@
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/search/kdtree.h>
 #include <pcl/surface/gp3.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
 
 #include "gmnf/core/error.hpp"
 #include "gmnf/pcl/pcl.hpp"

@@ -1,11 +1,11 @@
 #include "gmnf/pcl/pcl.hpp"
 
+#include <pcl/PCLPointField.h>
+#include <pcl/conversions.h>
+
 #include <array>
 #include <cstring>
 #include <string>
-
-#include <pcl/PCLPointField.h>
-#include <pcl/conversions.h>
 
 #include "gmnf/core/error.hpp"
 
@@ -74,7 +74,8 @@ std::vector<Vec3> read_positions(const pcl::PCLPointCloud2& cloud, const Coordin
   std::vector<Vec3> positions(layout.points);
   for (std::size_t i = 0; i < layout.points; ++i) {
     const std::uint8_t* point = cloud.data.data() + point_offset(cloud, i);
-    for (int axis = 0; axis < 3; ++axis) positions[i][axis] = read_coordinate(point + layout.offset[axis], layout.is_double);
+    for (int axis = 0; axis < 3; ++axis)
+      positions[i][axis] = read_coordinate(point + layout.offset[axis], layout.is_double);
   }
   return positions;
 }
@@ -90,8 +91,8 @@ std::vector<Triangle> read_triangles(const std::vector<pcl::Vertices>& polygons,
     Triangle t;
     for (int k = 0; k < 3; ++k) {
       if (v[k] < 0 || static_cast<std::size_t>(v[k]) >= vertices)
-        throw Error("PCL mesh: polygon " + std::to_string(f) + " refers to vertex " + std::to_string(v[k]) +
-                    " of " + std::to_string(vertices));
+        throw Error("PCL mesh: polygon " + std::to_string(f) + " refers to vertex " + std::to_string(v[k]) + " of " +
+                    std::to_string(vertices));
       t[k] = static_cast<int>(v[k]);
     }
     triangles.push_back(t);
@@ -109,9 +110,9 @@ void copy_header(const PointCloud& from, pcl::PointCloud<PointT>& to) {
   }
   to.is_dense = count_non_finite(from.points) == 0;
   if (from.has_viewpoint) {
-    to.sensor_origin_ = Eigen::Vector4f(static_cast<float>(from.viewpoint.origin.x()),
-                                        static_cast<float>(from.viewpoint.origin.y()),
-                                        static_cast<float>(from.viewpoint.origin.z()), 0.0f);
+    to.sensor_origin_ =
+        Eigen::Vector4f(static_cast<float>(from.viewpoint.origin.x()), static_cast<float>(from.viewpoint.origin.y()),
+                        static_cast<float>(from.viewpoint.origin.z()), 0.0f);
     to.sensor_orientation_ = from.viewpoint.orientation.cast<float>();
   }
 }
@@ -164,9 +165,13 @@ pcl::PolygonMesh to_polygon_mesh(const TriangleSoup& soup) {
   return out;
 }
 
-pcl::PolygonMesh to_polygon_mesh(const Mesh& mesh) { return to_polygon_mesh(to_soup(mesh)); }
+pcl::PolygonMesh to_polygon_mesh(const Mesh& mesh) {
+  return to_polygon_mesh(to_soup(mesh));
+}
 
-PointCloud to_point_cloud(const pcl::PointCloud<pcl::PointXYZ>& cloud) { return cloud_points(cloud); }
+PointCloud to_point_cloud(const pcl::PointCloud<pcl::PointXYZ>& cloud) {
+  return cloud_points(cloud);
+}
 
 PointCloud to_point_cloud(const pcl::PointCloud<pcl::PointNormal>& cloud) {
   PointCloud out = cloud_points(cloud);
@@ -212,7 +217,8 @@ FilterReport guided_filter(pcl::PolygonMesh& mesh, const GuidedFilterParams& par
   const FilterReport report = guided_filter(positions, triangles, params, progress);  // throws before any change
   for (std::size_t i = 0; i < positions.size(); ++i) {
     std::uint8_t* point = mesh.cloud.data.data() + point_offset(mesh.cloud, i);
-    for (int axis = 0; axis < 3; ++axis) write_coordinate(point + layout.offset[axis], layout.is_double, positions[i][axis]);
+    for (int axis = 0; axis < 3; ++axis)
+      write_coordinate(point + layout.offset[axis], layout.is_double, positions[i][axis]);
   }
   return report;
 }

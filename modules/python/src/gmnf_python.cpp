@@ -2,15 +2,15 @@
 // Every input is checked here (shape, dtype, finite values, index range) and
 // raises ValueError; gmnf::Error becomes gmnf.Error, a subclass of ValueError.
 // Filtering, triangulation and pipelines run with the GIL released.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <string>
 #include <vector>
-
-#include <pybind11/numpy.h>
-#include <pybind11/pybind11.h>
-#include <pybind11/stl.h>
 
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/mesh.hpp"
@@ -46,8 +46,8 @@ std::vector<Vec3> positions_from(const py::handle& object, const char* name, boo
                           py::str(py::type::of(object)).cast<std::string>());
   const auto a = py::reinterpret_borrow<py::array>(object);
   if (!py::isinstance<py::array_t<double>>(object))
-    throw py::value_error(std::string(name) + " must have dtype float64, got " + py::str(a.dtype()).cast<std::string>() +
-                          " (use " + name + ".astype(numpy.float64))");
+    throw py::value_error(std::string(name) + " must have dtype float64, got " +
+                          py::str(a.dtype()).cast<std::string>() + " (use " + name + ".astype(numpy.float64))");
   require_n_by_3(a, name, "float64");
   const auto v = py::reinterpret_borrow<py::array_t<double>>(object).unchecked<2>();
   std::vector<Vec3> out(static_cast<std::size_t>(v.shape(0)));
@@ -143,12 +143,18 @@ ParameterValues parameter_values(const py::kwargs& params) {
 
 py::object to_python(const nlohmann::json& j) {
   switch (j.type()) {
-    case nlohmann::json::value_t::null: return py::none();
-    case nlohmann::json::value_t::boolean: return py::bool_(j.get<bool>());
-    case nlohmann::json::value_t::number_integer: return py::int_(j.get<long long>());
-    case nlohmann::json::value_t::number_unsigned: return py::int_(j.get<unsigned long long>());
-    case nlohmann::json::value_t::number_float: return py::float_(j.get<double>());
-    case nlohmann::json::value_t::string: return py::str(j.get<std::string>());
+    case nlohmann::json::value_t::null:
+      return py::none();
+    case nlohmann::json::value_t::boolean:
+      return py::bool_(j.get<bool>());
+    case nlohmann::json::value_t::number_integer:
+      return py::int_(j.get<long long>());
+    case nlohmann::json::value_t::number_unsigned:
+      return py::int_(j.get<unsigned long long>());
+    case nlohmann::json::value_t::number_float:
+      return py::float_(j.get<double>());
+    case nlohmann::json::value_t::string:
+      return py::str(j.get<std::string>());
     case nlohmann::json::value_t::array: {
       py::list out;
       for (const auto& e : j) out.append(to_python(e));
@@ -159,7 +165,8 @@ py::object to_python(const nlohmann::json& j) {
       for (const auto& [k, v] : j.items()) out[py::str(k)] = to_python(v);
       return std::move(out);
     }
-    default: return py::none();
+    default:
+      return py::none();
   }
 }
 
@@ -374,11 +381,10 @@ PYBIND11_MODULE(gmnf, m) {
         for (const gmnf::DenoiseMethod& method : gmnf::denoise_methods()) {
           py::dict parameters;
           for (const gmnf::MethodParameter& p : method.parameters)
-            parameters[py::str(p.name)] = py::dict(py::arg("default") = parameter_value(p.default_value),
-                                                   py::arg("help") = p.help);
+            parameters[py::str(p.name)] =
+                py::dict(py::arg("default") = parameter_value(p.default_value), py::arg("help") = p.help);
           out[py::str(method.name)] = py::dict(py::arg("reference") = method.reference,
-                                               py::arg("summary") = method.summary,
-                                               py::arg("parameters") = parameters);
+                                               py::arg("summary") = method.summary, py::arg("parameters") = parameters);
         }
         return out;
       },
