@@ -170,6 +170,11 @@ def test_triangulate_a_sampled_sphere():
     assert len(V2) <= n
     with pytest.raises(gmnf.Error, match="normal_kk.*normal_k"):
         gmnf.triangulate(points, normal_kk=5)
+    for viewpoint in ([1, 2], "abc", [0, np.inf, 0]):
+        with pytest.raises(ValueError, match="viewpoint must be three finite numbers"):
+            gmnf.triangulate(points, viewpoint=viewpoint)
+    V3, F3, report = gmnf.triangulate(points, viewpoint=[0, 0, 5], orientation="viewpoint")
+    assert report["orientation"] == "viewpoint" and len(F3) > 0
     with pytest.raises(ValueError, match="rows for"):
         gmnf.triangulate(points, normals=points[:10])
 

@@ -241,7 +241,12 @@ py::tuple triangulate(const py::handle& points, const py::object& normals, const
                             std::to_string(cloud->points.size()) + " points");
   }
   if (!viewpoint.is_none()) {
-    const std::vector<double> v = viewpoint.cast<std::vector<double>>();
+    std::vector<double> v;
+    try {
+      v = viewpoint.cast<std::vector<double>>();
+    } catch (const py::cast_error&) {
+      throw py::value_error("viewpoint must be three finite numbers (the sensor position)");
+    }
     if (v.size() != 3 || !Vec3(v[0], v[1], v[2]).allFinite())
       throw py::value_error("viewpoint must be three finite numbers (the sensor position)");
     cloud->viewpoint.origin = Vec3(v[0], v[1], v[2]);
