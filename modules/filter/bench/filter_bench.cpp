@@ -100,10 +100,6 @@ std::string model_name(const std::string& file, int subdivide) {
 // cost is the choice plus the difference of the two runs, also in units of
 // the fixed run's time per iteration.
 int bench_auto(const std::vector<std::string>& files, const GuidedFilterParams& base, int repeat, int subdivide) {
-  if (files.empty() || files.size() % 2 != 0) {
-    std::fprintf(stderr, "usage: gmnf_bench_filter --auto [options] NOISY ORIGINAL [NOISY ORIGINAL ...]\n");
-    return 2;
-  }
   std::printf("| mesh | faces | threads | iterations run | choose (s) | auto filter (s) | fixed filter (s) | cost (s) | cost (iterations) | delta auto (deg) |\n");
   std::printf("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
   for (std::size_t k = 0; k < files.size(); k += 2) {
@@ -158,11 +154,11 @@ int main(int argc, char** argv) {
     else if (arg == "--auto") choose = true;
     else files.push_back(arg);
   }
-  if (choose) return bench_auto(files, params, repeat, subdivide);
   if (files.empty() || files.size() % 2 != 0) {
-    std::fprintf(stderr, "usage: gmnf_bench_filter [options] NOISY ORIGINAL [NOISY ORIGINAL ...]\n");
+    std::fprintf(stderr, "usage: gmnf_bench_filter [options] [--auto] NOISY ORIGINAL [NOISY ORIGINAL ...]\n");
     return 2;
   }
+  if (choose) return bench_auto(files, params, repeat, subdivide);
   std::printf("| mesh | faces | threads | median total (s) | first run (s) | setup (s) | per iteration (ms) | normals (ms) | guidance (ms) | filtering (ms) | vertex update (ms) | Mfaces*iter/s | peak RSS (MB) | delta (deg) |\n");
   std::printf("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
   for (std::size_t k = 0; k < files.size(); k += 2) {

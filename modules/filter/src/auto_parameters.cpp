@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "denoise_common.hpp"
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/geometry.hpp"
 #include "gmnf/neighbors/mesh_adjacency.hpp"
@@ -21,12 +22,11 @@ std::string number_text(double value) {
 
 AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
                                  const GuidedFilterParams& base, const AutoRules& rules) {
-  if (triangles.empty()) throw Error("auto parameters: the mesh has no faces");
-  if (!all_finite(positions)) throw Error("auto parameters: the mesh has non-finite positions");
-  for (const Triangle& t : triangles)
-    for (int v : t)
-      if (v < 0 || static_cast<std::size_t>(v) >= positions.size())
-        throw Error("auto parameters: vertex index " + std::to_string(v) + " out of range");
+  try {
+    detail::check_mesh(positions, triangles);  // faces, finite coordinates, indices in range
+  } catch (const Error& e) {
+    throw Error("auto parameters: " + e.reason(), "", e.element());
+  }
   AutoParameters out;
   out.mean_edge_length = mean_edge_length(positions, triangles);
   const MeshAdjacency adjacency = mesh_adjacency(triangles, positions.size());

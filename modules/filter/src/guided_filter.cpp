@@ -133,11 +133,12 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
   const bool limit_drift =
       params.limit_boundary_drift && !params.fix_boundary && params.vertex_iterations > 0 &&
       std::any_of(adjacency.boundary_vertex.begin(), adjacency.boundary_vertex.end(), [](std::uint8_t b) { return b; });
-  const std::vector<Vec3> input_positions = limit_drift ? positions : std::vector<Vec3>();
+  // The input positions, kept for the drift limit and the whiteness test.
+  const bool keep_input = limit_drift || params.stop_when_residual_white;
+  const std::vector<Vec3> input_positions = keep_input ? positions : std::vector<Vec3>();
   if (limit_drift) vertex_params.drift_origin = &input_positions;
 
-  // The whiteness test compares with the input positions.
-  const std::vector<Vec3> white_origin = params.stop_when_residual_white ? positions : std::vector<Vec3>();
+  // The whiteness test's edges (vertex pairs).
   const CsrLists white_neighbors = params.stop_when_residual_white ? vertex_neighbors(adjacency) : CsrLists();
 
   const long long faces = static_cast<long long>(face_count);
@@ -275,7 +276,7 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
       break;
     }
     if (params.stop_when_residual_white) {
-      const double correlation = residual_sign_correlation(white_origin, positions, triangles, white_neighbors);
+      const double correlation = residual_sign_correlation(input_positions, positions, triangles, white_neighbors);
       report.residual_correlation.push_back(correlation);
       if (correlation >= params.residual_white_threshold && iteration < params.normal_iterations) {
         report.residual_white = true;
