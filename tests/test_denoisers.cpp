@@ -182,7 +182,11 @@ TEST_CASE("every method lowers the normal error of a noisy sphere and a noisy cu
                                                                      {"sun07", {2.2849, 3.1452}},
                                                                      {"fleishman03", {5.3334, 12.4608}},
                                                                      {"jones03", {5.1103, 11.6004}},
-                                                                     {"l0", {7.3091, 1.6581}}};
+                                                                     {"l0", {7.3091, 1.6581}},
+                                                                     // auto's narrow sigma_r (0.2) turns this coarse
+                                                                     // sphere (dihedral angles ~12 degrees) into facets:
+                                                                     // a known weakness, docs/auto_parameters.md
+                                                                     {"guided-auto", {9.9567, 1.9404}}};
   struct Shape {
     const char* name;
     TriangleSoup clean;

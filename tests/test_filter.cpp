@@ -941,27 +941,61 @@ TEST_CASE("stop_change_deg: the convergence measure, and stopping on it", "[filt
                     Catch::Matchers::Contains("stop_change_deg"));
 }
 
-TEST_CASE("residual_sign_correlation: 0 for no residual, +1 for a coherent shift, negative for a checkerboard",
+TEST_CASE("residual_correlation: 0 for no residual, +1 for a coherent shift, negative for a checkerboard",
           "[filter]") {
   const TriangleSoup grid = test::grid(12, 0.1);  // flat, normals along +z
   const CsrLists rings = vertex_neighbors(mesh_adjacency(grid.triangles, grid.positions.size()));
-  CHECK(residual_sign_correlation(grid.positions, grid.positions, grid.triangles, rings) == 0.0);
+  auto correlation = [&](const std::vector<Vec3>& input, const std::vector<Vec3>& current) {
+    return residual_correlation(input, current, grid.triangles, rings);
+  };
+  CHECK(correlation(grid.positions, grid.positions).by_sign == 0.0);
+  CHECK(correlation(grid.positions, grid.positions).by_value == 0.0);
   // Every vertex lowered: every residual has the same sign (shape removed, not noise).
   std::vector<Vec3> lowered = grid.positions;
   for (Vec3& p : lowered) p.z() -= 0.01;
-  CHECK(residual_sign_correlation(grid.positions, lowered, grid.triangles, rings) == 1.0);
+  CHECK(correlation(grid.positions, lowered).by_sign == 1.0);
+  CHECK(correlation(grid.positions, lowered).by_value == Approx(1.0));
   // Independent random residuals: about 0 (12 x 12 vertices, a few hundred edges).
   std::vector<Vec3> noisy = grid.positions;
   std::mt19937 random(7);
   std::normal_distribution<double> gauss(0.0, 0.01);
   for (Vec3& p : noisy) p.z() += gauss(random);
-  const double white = residual_sign_correlation(noisy, grid.positions, grid.triangles, rings);
-  CHECK(std::abs(white) < 0.15);
+  const ResidualCorrelation white = correlation(noisy, grid.positions);
+  CHECK(std::abs(white.by_sign) < 0.15);
+  CHECK(std::abs(white.by_value) < 0.15);
   // Alternating rows: most edges join opposite signs.
   std::vector<Vec3> rows = grid.positions;
   for (Vec3& p : rows) p.z() += (static_cast<int>(std::lround(p.y() / 0.1)) % 2 ? 0.01 : -0.01);
-  CHECK(residual_sign_correlation(rows, grid.positions, grid.triangles, rings) < -0.3);
-  CHECK_THROWS(residual_sign_correlation(rows, std::vector<Vec3>(3), grid.triangles, rings));
+  CHECK(correlation(rows, grid.positions).by_sign < -0.3);
+  CHECK(correlation(rows, grid.positions).by_value < -0.3);
+  CHECK_THROWS(residual_correlation(rows, std::vector<Vec3>(3), grid.triangles, rings));
+}
+
+TEST_CASE("residual_correlation: a half-removed spike is negative by value though positive by sign", "[filter]") {
+  // Impulsive noise half smoothed: the spike vertex is pulled down, its clean
+  // one-ring pulled up a little and the ring beyond less. Most edges join
+  // residuals of one sign (the rings), the large ones opposite signs.
+  const TriangleSoup grid = test::grid(12, 0.1);
+  const CsrLists rings = vertex_neighbors(mesh_adjacency(grid.triangles, grid.positions.size()));
+  std::vector<Vec3> input = grid.positions, current = grid.positions;
+  std::vector<int> ring_of(grid.positions.size(), -1);
+  for (std::size_t spike : {26u, 31u, 86u, 91u}) {  // interior vertices, rings apart
+    ring_of[spike] = 0;
+    for (const int* w = rings.begin(spike); w != rings.end(spike); ++w)
+      if (ring_of[static_cast<std::size_t>(*w)] < 0) ring_of[static_cast<std::size_t>(*w)] = 1;
+  }
+  for (std::size_t v = 0; v < ring_of.size(); ++v)
+    if (ring_of[v] == 1)
+      for (const int* w = rings.begin(v); w != rings.end(v); ++w)
+        if (ring_of[static_cast<std::size_t>(*w)] < 0) ring_of[static_cast<std::size_t>(*w)] = 2;
+  for (std::size_t v = 0; v < ring_of.size(); ++v) {
+    if (ring_of[v] == 0) input[v].z() += 0.05, current[v].z() += 0.01;
+    if (ring_of[v] == 1) current[v].z() += 0.005;
+    if (ring_of[v] == 2) current[v].z() += 0.001;
+  }
+  const ResidualCorrelation c = residual_correlation(input, current, grid.triangles, rings);
+  CHECK(c.by_sign > 0.1);
+  CHECK(c.by_value < -0.3);
 }
 
 TEST_CASE("auto: choose_parameters measures the input and the filter stops when the residual is white",
@@ -984,11 +1018,14 @@ TEST_CASE("auto: choose_parameters measures the input and the filter stops when 
   TriangleSoup result = noisy;
   const FilterReport r = guided_filter(result.positions, result.triangles, chosen.params);
   REQUIRE(r.residual_correlation.size() == static_cast<std::size_t>(r.normal_iterations_run));
+  REQUIRE(r.residual_value_correlation.size() == r.residual_correlation.size());
   if (r.residual_white) {
     CHECK(r.normal_iterations_run < chosen.params.normal_iterations);
     CHECK(r.residual_correlation.back() >= chosen.params.residual_white_threshold);
+    CHECK(r.residual_value_correlation.back() >= chosen.params.residual_white_value_threshold);
     for (std::size_t i = 0; i + 1 < r.residual_correlation.size(); ++i)
-      CHECK(r.residual_correlation[i] < chosen.params.residual_white_threshold);
+      CHECK((r.residual_correlation[i] < chosen.params.residual_white_threshold ||
+             r.residual_value_correlation[i] < chosen.params.residual_white_value_threshold));
   }
   CHECK(r.residual_correlation.front() < 0.0);  // the first iteration removes part of the noise only
   // Better than the input against the truth (the chooser itself never saw it).

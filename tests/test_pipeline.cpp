@@ -875,7 +875,7 @@ std::map<std::string, DirectCall> direct_calls() {
   for (const DenoiseMethod& m : denoise_methods()) {
     std::string type = "filters." + m.name;
     std::replace(type.begin(), type.end(), '-', '_');
-    if (m.name == "guided") continue;
+    if (m.name == "guided" || m.name == "guided-auto") continue;  // filters.guided
     calls[type] = [name = m.name](const StageContext& o) {
       ParameterValues values;
       for (const auto& [key, value] : o.options()) values.emplace_back(key, format_option_value(value));

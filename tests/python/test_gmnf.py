@@ -70,6 +70,18 @@ def test_denoise_reduces_the_error_and_int32_faces_give_the_same_result(meshes):
     assert not np.array_equal(noisy_V, V64)
 
 
+def test_guided_auto_equals_the_cli_auto(meshes):
+    """'guided-auto' is `gmnf denoise --auto`: the same choice, the same result."""
+    out = meshes["folder"] / "cli_auto.ply"
+    run_cli("denoise", meshes["noisy"], out, "--auto", "--threads", 2)
+    cli_V, _ = gmnf.read_mesh(str(out))
+    V, F = gmnf.read_mesh(str(meshes["noisy"]))
+    V2, report = gmnf.denoise(V, F, "guided-auto", threads=2)
+    assert report["method"] == "guided-auto"
+    assert 1 <= report["iterations"] <= report["parameters"]["normal_iterations"] == 75
+    assert np.abs(V2 - cli_V).max() <= 1e-12
+
+
 @pytest.mark.parametrize(
     "V, F, message",
     [

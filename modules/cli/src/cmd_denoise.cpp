@@ -166,6 +166,7 @@ nlohmann::json report_json(const FilterReport& r, const std::string& method) {
           {"normal_change_deg", r.normal_change_deg},
           {"stop_when_residual_white", r.params.stop_when_residual_white},
           {"residual_correlation", r.residual_correlation},
+          {"residual_value_correlation", r.residual_value_correlation},
           {"seconds",
            {{"total", r.total_seconds},
             {"setup", r.setup_seconds},
@@ -182,6 +183,8 @@ nlohmann::json auto_report_json(const AutoParameters& chosen, const GuidedFilter
           {"max_normal_iterations", used.normal_iterations},
           {"sigma_r", used.sigma_r},
           {"limit_boundary_drift", used.limit_boundary_drift},
+          {"white_threshold", used.residual_white_threshold},
+          {"white_value_threshold", used.residual_white_value_threshold},
           {"reason", chosen.reason}};
 }
 
@@ -236,7 +239,8 @@ const RegisterCommand registration(30, "denoise", [](CLI::App& app) {
                 "choose the parameters from the mesh (no ground truth): normal iterations until the residual is "
                 "white, at most 75 (docs/auto_parameters.md); options given as well override the choice");
   sub->add_option("--white-threshold", o->params.residual_white_threshold,
-                  "with --auto: stop once the residual's sign correlation between edge neighbours reaches this")
+                  "with --auto: stop once the residual's sign correlation between edge neighbours reaches this "
+                  "(and its value correlation reaches 0)")
       ->check(CLI::Range(-1.0, 1.0))
       ->capture_default_str();
   sub->add_flag("--stop-when-converged", o->stop_when_converged,

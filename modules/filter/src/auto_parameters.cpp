@@ -60,10 +60,12 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
   p.normal_iterations = rules.max_normal_iterations;
   p.stop_when_residual_white = true;
   p.residual_white_threshold = rules.white_threshold;
+  p.residual_white_value_threshold = rules.white_value_threshold;
   p.sigma_r = rules.sigma_r;
   p.vertex_update = VertexUpdate::FlipSafe;
-  out.reason = "normal iterations: until the residual is white (sign correlation between edge neighbours >= " +
-               number_text(rules.white_threshold) + "), at most " + std::to_string(rules.max_normal_iterations) +
+  out.reason = "normal iterations: until the residual is white (correlation between edge neighbours >= " +
+               number_text(rules.white_threshold) + " by sign and >= " + number_text(rules.white_value_threshold) +
+               " by value), at most " + std::to_string(rules.max_normal_iterations) +
                "; sigma_r " + number_text(rules.sigma_r) + "; flip-safe vertex update; other parameters as given";
   return out;
 }

@@ -5,6 +5,7 @@
 #include <type_traits>
 
 #include "gmnf/core/error.hpp"
+#include "gmnf/filter/auto_parameters.hpp"
 #include "gmnf/filter/bilateral_mesh_denoise.hpp"
 #include "gmnf/filter/bilateral_normal_global.hpp"
 #include "gmnf/filter/guided_filter.hpp"
@@ -186,6 +187,42 @@ DenoiseReport run_guided(std::vector<Vec3>& positions, const std::vector<Triangl
   return from_filter_report(guided_filter(positions, triangles, p));
 }
 
+// `guided` with the parameters chosen from the mesh (choose_parameters()):
+// normal_iterations is the upper bound of the count and
+// residual_white_threshold the whiteness test's threshold; sigma_r, the
+// scheme and the vertex update are auto's, the rest as given.
+std::vector<Field<GuidedFilterParams>> guided_auto_fields() {
+  using P = GuidedFilterParams;
+  return {field("normal_iterations", &P::normal_iterations, "at most this many normal iterations (>= 0)"),
+          field("white_threshold", &P::residual_white_threshold,
+                "stop once the residual's correlation between edge neighbours reaches this, in [-1, 1]"),
+          field("vertex_iterations", &P::vertex_iterations, "vertex update steps per iteration, Eq. 6 (>= 0)"),
+          field("sigma_s", &P::sigma_s_scale, "spatial kernel width in mean adjacent-centroid distances (> 0)"),
+          field("radius", &P::radius_scale, "geometric neighbourhood radius, same unit (> 0)"),
+          choice("neighborhood", &P::neighborhood, "geometric or topological", &parse_neighborhood,
+                 static_cast<std::string (*)(Neighborhood)>(&to_string)),
+          field("fix_boundary", &P::fix_boundary, "keep boundary vertices in place"),
+          field("limit_boundary_drift", &P::limit_boundary_drift,
+                "boundary vertices move no further than 90 % of the interior vertices do"),
+          field("threads", &P::threads, "OpenMP threads, 0: default")};
+}
+
+GuidedFilterParams guided_auto_defaults() {
+  const AutoRules rules;
+  GuidedFilterParams p;
+  p.normal_iterations = rules.max_normal_iterations;
+  p.residual_white_threshold = rules.white_threshold;
+  return p;
+}
+
+DenoiseReport run_guided_auto(std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                              const GuidedFilterParams& p) {
+  AutoRules rules;
+  rules.max_normal_iterations = p.normal_iterations;
+  rules.white_threshold = p.residual_white_threshold;
+  return from_filter_report(guided_filter(positions, triangles, choose_parameters(positions, triangles, p, rules).params));
+}
+
 std::vector<DenoiseMethod> build_methods() {
   std::vector<DenoiseMethod> methods;
   methods.push_back(make_method<GuidedFilterParams>(
@@ -198,6 +235,12 @@ std::vector<DenoiseMethod> build_methods() {
        {"sigma_r", {"0.2", "0.35", "0.5", "0.6"}},
        {"scheme", {"local", "global"}}},
       static_cast<void (*)(const GuidedFilterParams&)>(&validate), run_guided));
+
+  methods.push_back(make_method<GuidedFilterParams>(
+      "guided-auto", "Zhang, Deng, Zhang, Bouaziz, Liu 2015; gmnf's --auto",
+      "guided filter, parameters chosen from the mesh (no ground truth; docs/auto_parameters.md)",
+      guided_auto_defaults(), guided_auto_fields(), {},
+      static_cast<void (*)(const GuidedFilterParams&)>(&validate), run_guided_auto));
 
   GuidedFilterParams bilateral;
   bilateral.guidance = Guidance::Self;

@@ -44,6 +44,9 @@ void validate(const GuidedFilterParams& p) {
   detail::require_non_negative("stop_change_deg", p.stop_change_deg);
   if (!(p.residual_white_threshold >= -1.0 && p.residual_white_threshold <= 1.0))
     throw Error("residual_white_threshold must lie in [-1, 1], got " + std::to_string(p.residual_white_threshold));
+  if (!(p.residual_white_value_threshold >= -1.0 && p.residual_white_value_threshold <= 1.0))
+    throw Error("residual_white_value_threshold must lie in [-1, 1], got " +
+                std::to_string(p.residual_white_value_threshold));
   if (!(p.smoothness > 0.0 && p.smoothness <= 1.0))
     throw Error("smoothness must lie in (0, 1], got " + std::to_string(p.smoothness));
 }
@@ -276,9 +279,11 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
       break;
     }
     if (params.stop_when_residual_white) {
-      const double correlation = residual_sign_correlation(input_positions, positions, triangles, white_neighbors);
-      report.residual_correlation.push_back(correlation);
-      if (correlation >= params.residual_white_threshold && iteration < params.normal_iterations) {
+      const ResidualCorrelation c = residual_correlation(input_positions, positions, triangles, white_neighbors);
+      report.residual_correlation.push_back(c.by_sign);
+      report.residual_value_correlation.push_back(c.by_value);
+      if (c.by_sign >= params.residual_white_threshold && c.by_value >= params.residual_white_value_threshold &&
+          iteration < params.normal_iterations) {
         report.residual_white = true;
         break;
       }

@@ -40,7 +40,7 @@ std::string stage_type(const std::string& method) {
 
 void register_comparison_filters(StageRegistry& registry) {
   for (const DenoiseMethod& method : denoise_methods()) {
-    if (method.name == "guided") continue;  // filters.guided
+    if (method.name == "guided" || method.name == "guided-auto") continue;  // filters.guided (auto: true)
     StageSpec s;
     s.type = stage_type(method.name);
     s.description = method.summary + " (" + method.reference + ")";

@@ -124,7 +124,10 @@ void register_filters_guided(StageRegistry& registry) {
     const FilterReport r = guided_filter(*mesh, params, ctx.progress(), observer);
     if (params.stop_when_residual_white) {
       ctx.parameter("residual_white", r.residual_white);
-      if (!r.residual_correlation.empty()) ctx.parameter("last_residual_correlation", r.residual_correlation.back());
+      if (!r.residual_correlation.empty()) {
+        ctx.parameter("last_residual_correlation", r.residual_correlation.back());
+        ctx.parameter("last_residual_value_correlation", r.residual_value_correlation.back());
+      }
     }
     ctx.parameter("radius", r.radius);
     ctx.parameter("sigma_s_first", r.sigma_s_first);

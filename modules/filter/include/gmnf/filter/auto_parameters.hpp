@@ -27,6 +27,10 @@ struct AutoRules {
   /// 0: creases on CAD shapes keep a small positive correlation (vertices
   /// sliding onto them) long before the filter stops helping there.
   double white_threshold = 0.04;
+  /// Value correlation at which the residual counts as white: 0, the
+  /// crossing itself. It holds the test back under impulsive noise, where the
+  /// sign correlation turns positive early (residual_whiteness.hpp).
+  double white_value_threshold = 0.0;
 };
 
 /// What choose_parameters() measured on the input and chose.
@@ -41,7 +45,8 @@ struct AutoParameters {
 /// Measures the mesh given by `positions` and `triangles` and returns the
 /// parameters for it:
 /// - normal iterations: up to rules.max_normal_iterations, with
-///   stop_when_residual_white (threshold rules.white_threshold);
+///   stop_when_residual_white (thresholds rules.white_threshold and
+///   rules.white_value_threshold);
 /// - sigma_r: rules.sigma_r;
 /// - vertex update: flip-safe (on the scan benchmark it lowers delta on 4 of
 ///   4 rows tried, by 0.1 to 0.34 degrees, with this count);

@@ -6,6 +6,7 @@
 ///
 ///   | name                    | paper   | function                       |
 ///   | guided                  | ZDZBL15 | guided_filter (Guidance::Patch) |
+///   | guided-auto             | ZDZBL15 | guided_filter with choose_parameters() (`--auto`) |
 ///   | bilateral-normal        | ZFAT11  | guided_filter (Guidance::Self), local scheme |
 ///   | bilateral-normal-global | ZFAT11  | bilateral_normal_global (as the reference) |
 ///   | bilateral-normal-global-zheng | after ZFAT11 | bilateral_normal_global_zheng |

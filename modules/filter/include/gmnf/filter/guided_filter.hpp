@@ -64,11 +64,13 @@ struct GuidedFilterParams {
   /// kConvergedChangeDeg is the tolerance of `--stop-when-converged`.
   double stop_change_deg = 0.0;
   /// Stop after the first iteration whose residual against the input is no
-  /// longer anti-correlated between edge neighbours: residual_sign_correlation()
-  /// >= residual_white_threshold (the whiteness test of `auto`, see
+  /// longer anti-correlated between edge neighbours: residual_correlation()
+  /// by sign >= residual_white_threshold and by value >=
+  /// residual_white_value_threshold (the whiteness test of `auto`, see
   /// residual_whiteness.hpp). normal_iterations is then the upper bound.
   bool stop_when_residual_white = false;
-  double residual_white_threshold = 0.0;  ///< in [-1, 1]
+  double residual_white_threshold = 0.0;        ///< of the sign correlation, in [-1, 1]
+  double residual_white_value_threshold = 0.0;  ///< of the value correlation, in [-1, 1]
 };
 
 /// The tolerance of `--stop-when-converged`, degrees of mean normal change per iteration.
@@ -117,8 +119,10 @@ struct FilterReport {
   /// the first), the convergence measure of stop_change_deg.
   std::vector<double> normal_change_deg;
   bool converged = false;  ///< stopped by stop_change_deg before normal_iterations
-  /// With stop_when_residual_white: residual_sign_correlation() after each iteration.
+  /// With stop_when_residual_white: residual_correlation() after each
+  /// iteration, by sign and by value.
   std::vector<double> residual_correlation;
+  std::vector<double> residual_value_correlation;
   bool residual_white = false;  ///< stopped by stop_when_residual_white before normal_iterations
   IterationTiming sum() const;
 };

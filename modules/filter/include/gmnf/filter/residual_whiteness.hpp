@@ -13,9 +13,16 @@
 /// at which the correlation crosses zero is the whiteness (discrepancy)
 /// principle of regularisation theory applied to the iteration count.
 ///
-/// The correlation is measured by signs, the mean over edges of
-/// sign(r_u) sign(r_v), so that the few vertices that slide by an edge length
-/// onto a sharp crease (large residuals, not noise) do not dominate it.
+/// Two measures of the correlation, each blind where the other is not:
+/// - by sign, the mean over edges of sign(r_u) sign(r_v): the few vertices
+///   that slide by an edge length onto a sharp crease (large residuals, not
+///   noise) do not dominate it;
+/// - by value, sum r_u r_v / sum |r_u r_v| over edges: the many vertices with
+///   tiny residuals do not dominate it. Impulsive noise leaves most vertices
+///   clean; smoothing spreads each spike onto its clean one-ring, whose
+///   residuals then share a sign, and the sign measure turns positive after a
+///   few iterations although the spikes themselves are still being removed.
+/// `auto` stops when both have reached their thresholds.
 #include <vector>
 
 #include "gmnf/core/mesh.hpp"
@@ -23,11 +30,17 @@
 
 namespace gmnf {
 
-/// Mean over the edges (u, v) in `vertex_neighbors` (each edge listed at both
-/// ends, counted once) of sign(r_u) sign(r_v), in [-1, 1]; a residual of
-/// exactly 0 counts 0. `input` and `current` hold one position per vertex.
-/// Returns 0 for a mesh without edges. Throws gmnf::Error when the sizes differ.
-double residual_sign_correlation(const std::vector<Vec3>& input, const std::vector<Vec3>& current,
-                                 const std::vector<Triangle>& triangles, const CsrLists& vertex_neighbors);
+/// The two correlations of the residual between edge neighbours, in [-1, 1].
+struct ResidualCorrelation {
+  double by_sign = 0.0;   ///< mean over edges of sign(r_u) sign(r_v); a residual of exactly 0 counts 0
+  double by_value = 0.0;  ///< sum over edges of r_u r_v / sum of |r_u r_v|; 0 when every product is 0
+};
+
+/// The correlations over the edges (u, v) in `vertex_neighbors` (each edge
+/// listed at both ends, counted once). `input` and `current` hold one position
+/// per vertex. Both are 0 for a mesh without edges. Throws gmnf::Error when
+/// the sizes differ.
+ResidualCorrelation residual_correlation(const std::vector<Vec3>& input, const std::vector<Vec3>& current,
+                                         const std::vector<Triangle>& triangles, const CsrLists& vertex_neighbors);
 
 }  // namespace gmnf
