@@ -944,9 +944,10 @@ TEST_CASE("stop_change_deg: the convergence measure, and stopping on it", "[filt
 TEST_CASE("residual_correlation: 0 for no residual, +1 for a coherent shift, negative for a checkerboard",
           "[filter]") {
   const TriangleSoup grid = test::grid(12, 0.1);  // flat, normals along +z
-  const CsrLists rings = vertex_neighbors(mesh_adjacency(grid.triangles, grid.positions.size()));
+  const MeshAdjacency adjacency = mesh_adjacency(grid.triangles, grid.positions.size());
+  const CsrLists rings = vertex_neighbors(adjacency);
   auto correlation = [&](const std::vector<Vec3>& input, const std::vector<Vec3>& current) {
-    return residual_correlation(input, current, grid.triangles, rings);
+    return residual_correlation(input, current, grid.triangles, adjacency.vertex_faces, rings);
   };
   CHECK(correlation(grid.positions, grid.positions).by_sign == 0.0);
   CHECK(correlation(grid.positions, grid.positions).by_value == 0.0);
@@ -968,7 +969,7 @@ TEST_CASE("residual_correlation: 0 for no residual, +1 for a coherent shift, neg
   for (Vec3& p : rows) p.z() += (static_cast<int>(std::lround(p.y() / 0.1)) % 2 ? 0.01 : -0.01);
   CHECK(correlation(rows, grid.positions).by_sign < -0.3);
   CHECK(correlation(rows, grid.positions).by_value < -0.3);
-  CHECK_THROWS(residual_correlation(rows, std::vector<Vec3>(3), grid.triangles, rings));
+  CHECK_THROWS(residual_correlation(rows, std::vector<Vec3>(3), grid.triangles, adjacency.vertex_faces, rings));
 }
 
 TEST_CASE("residual_correlation: a half-removed spike is negative by value though positive by sign", "[filter]") {
@@ -976,7 +977,8 @@ TEST_CASE("residual_correlation: a half-removed spike is negative by value thoug
   // one-ring pulled up a little and the ring beyond less. Most edges join
   // residuals of one sign (the rings), the large ones opposite signs.
   const TriangleSoup grid = test::grid(12, 0.1);
-  const CsrLists rings = vertex_neighbors(mesh_adjacency(grid.triangles, grid.positions.size()));
+  const MeshAdjacency adjacency = mesh_adjacency(grid.triangles, grid.positions.size());
+  const CsrLists rings = vertex_neighbors(adjacency);
   std::vector<Vec3> input = grid.positions, current = grid.positions;
   std::vector<int> ring_of(grid.positions.size(), -1);
   for (std::size_t spike : {26u, 31u, 86u, 91u}) {  // interior vertices, rings apart
@@ -993,7 +995,7 @@ TEST_CASE("residual_correlation: a half-removed spike is negative by value thoug
     if (ring_of[v] == 1) current[v].z() += 0.005;
     if (ring_of[v] == 2) current[v].z() += 0.001;
   }
-  const ResidualCorrelation c = residual_correlation(input, current, grid.triangles, rings);
+  const ResidualCorrelation c = residual_correlation(input, current, grid.triangles, adjacency.vertex_faces, rings);
   CHECK(c.by_sign > 0.1);
   CHECK(c.by_value < -0.3);
 }

@@ -407,6 +407,7 @@ void run_compare(const CompareOptions& o) {
       Result winner = r;
       winner.runs = 1;
       for (const ParameterValues& set : p.sweep) {
+        if (set.empty()) continue;  // a method without a sweep: its defaults, run above
         const Result candidate = run_once(model, p, set, thumbnails);
         if (!o.quiet)
           std::fprintf(stderr, "%s %s %s: delta %.3f deg, %.2f s\n", model.name.c_str(), p.method->name.c_str(),

@@ -279,7 +279,7 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
       break;
     }
     if (params.stop_when_residual_white) {
-      const ResidualCorrelation c = residual_correlation(input_positions, positions, triangles, white_neighbors);
+      const ResidualCorrelation c = residual_correlation(input_positions, positions, triangles, adjacency.vertex_faces, white_neighbors);
       report.residual_correlation.push_back(c.by_sign);
       report.residual_value_correlation.push_back(c.by_value);
       if (c.by_sign >= params.residual_white_threshold && c.by_value >= params.residual_white_value_threshold &&

@@ -10,17 +10,25 @@
 namespace gmnf {
 
 ResidualCorrelation residual_correlation(const std::vector<Vec3>& input, const std::vector<Vec3>& current,
-                                         const std::vector<Triangle>& triangles, const CsrLists& vertex_neighbors) {
+                                         const std::vector<Triangle>& triangles, const CsrLists& vertex_faces,
+                                         const CsrLists& vertex_neighbors) {
   const std::size_t n = current.size();
-  if (input.size() != n || vertex_neighbors.lists() != n)
+  if (input.size() != n || vertex_neighbors.lists() != n || vertex_faces.lists() != n)
     throw Error("residual_correlation: input positions, current positions and neighbour lists differ in size");
-  const std::vector<Vec3> normal = vertex_normals(current, triangles);  // area-weighted
   std::vector<double> residual(n);
   const long long count = static_cast<long long>(n);
+  // Gathered per vertex (each face's cross product three times) rather than
+  // scattered from the faces: no write conflicts, so it runs in parallel.
 #pragma omp parallel for schedule(static)
   for (long long i = 0; i < count; ++i) {
     const std::size_t v = static_cast<std::size_t>(i);
-    residual[v] = normal[v].dot(input[v] - current[v]);
+    Vec3 normal = Vec3::Zero();  // area-weighted
+    for (const int* f = vertex_faces.begin(v); f != vertex_faces.end(v); ++f) {
+      const Triangle& t = triangles[static_cast<std::size_t>(*f)];
+      normal += triangle_area_vector(current[t[0]], current[t[1]], current[t[2]]);
+    }
+    const double length = normal.norm();
+    residual[v] = length > 0.0 ? normal.dot(input[v] - current[v]) / length : 0.0;
   }
   long long agree = 0, edges = 0;
   double product = 0.0, magnitude = 0.0;

@@ -38,9 +38,11 @@ struct ResidualCorrelation {
 
 /// The correlations over the edges (u, v) in `vertex_neighbors` (each edge
 /// listed at both ends, counted once). `input` and `current` hold one position
-/// per vertex. Both are 0 for a mesh without edges. Throws gmnf::Error when
-/// the sizes differ.
+/// per vertex; `vertex_faces` lists the faces of each vertex (MeshAdjacency),
+/// over which the vertex normals are summed. Both are 0 for a mesh without
+/// edges. Throws gmnf::Error when the sizes differ.
 ResidualCorrelation residual_correlation(const std::vector<Vec3>& input, const std::vector<Vec3>& current,
-                                         const std::vector<Triangle>& triangles, const CsrLists& vertex_neighbors);
+                                         const std::vector<Triangle>& triangles, const CsrLists& vertex_faces,
+                                         const CsrLists& vertex_neighbors);
 
 }  // namespace gmnf
