@@ -153,6 +153,31 @@ TEST_CASE("the registry lists every comparison method with its parameters", "[de
   CHECK_THROWS_AS(denoise_method("median"), Error);
 }
 
+TEST_CASE("run_counts: iteration k of one long run is the k-iteration run, bit for bit", "[denoisers]") {
+  const TriangleSoup noisy = with_noise(subdivided_cube(6), 0.2, 99);
+  std::size_t with_counts = 0;
+  for (const DenoiseMethod& m : denoise_methods()) {
+    if (!m.run_counts) continue;
+    INFO(m.name);
+    ++with_counts;
+    const ParameterValues values{{"sigma_r", "0.3"}, {"threads", "2"}};
+    std::map<int, std::vector<Vec3>> seen;
+    m.run_counts(noisy.positions, noisy.triangles, values, {0, 2, 7},
+                 [&](int count, const std::vector<Vec3>& positions) { seen[count] = positions; });
+    REQUIRE(seen.size() == 3);
+    CHECK(seen[0] == noisy.positions);
+    for (int count : {2, 7}) {
+      std::vector<Vec3> alone = noisy.positions;
+      ParameterValues with = values;
+      with.emplace_back("normal_iterations", std::to_string(count));
+      m.run(alone, noisy.triangles, with);
+      CHECK(seen[count] == alone);
+    }
+  }
+  CHECK(with_counts == 2);  // guided and bilateral-normal
+  CHECK_FALSE(denoise_method("guided-auto").run_counts);  // its count is its own choice
+}
+
 TEST_CASE("every method leaves a noise-free plane in place", "[denoisers]") {
   const TriangleSoup plane = tilted_plane();
   const double diagonal = bounding_box(plane.positions).diagonal();

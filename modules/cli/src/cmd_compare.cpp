@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -236,6 +237,69 @@ Result run_once(const Model& model, const MethodPlan& p, const ParameterValues& 
   return r;
 }
 
+/// The results of every set of `sweep`, in its order. Sets that differ only in
+/// normal_iterations share one run where the method has run_counts (the
+/// guided family): the state after k iterations is the k-iteration result.
+std::vector<Result> run_sweep(const Model& model, const MethodPlan& p, const std::vector<ParameterValues>& sweep,
+                              const Thumbnails& thumbnails) {
+  std::vector<Result> results(sweep.size());
+  std::vector<char> done(sweep.size(), 0);
+  auto count_of = [](const ParameterValues& set) -> int {
+    for (const auto& [name, value] : set)
+      if (name == "normal_iterations") {
+        char* end = nullptr;
+        const long k = std::strtol(value.c_str(), &end, 10);
+        return end != value.c_str() && *end == '\0' && k >= 0 && k <= 1000000 ? static_cast<int>(k) : -1;
+      }
+    return -1;
+  };
+  auto without_count = [](ParameterValues set) {
+    set.erase(std::remove_if(set.begin(), set.end(), [](const auto& v) { return v.first == "normal_iterations"; }),
+              set.end());
+    return set;
+  };
+  if (p.method->run_counts)
+    for (std::size_t k = 0; k < sweep.size(); ++k) {
+      if (done[k] || count_of(sweep[k]) < 0) continue;
+      const ParameterValues rest = without_count(sweep[k]);
+      std::vector<std::size_t> members;
+      std::vector<int> counts;
+      for (std::size_t m = k; m < sweep.size(); ++m)
+        if (!done[m] && count_of(sweep[m]) >= 0 && without_count(sweep[m]) == rest) {
+          members.push_back(m);
+          counts.push_back(count_of(sweep[m]));
+        }
+      if (members.size() < 2) continue;
+      ParameterValues values = p.fixed;
+      values.insert(values.end(), rest.begin(), rest.end());
+      const auto start = std::chrono::steady_clock::now();
+      double measuring = 0.0;  // evaluation time, not the filter's
+      try {
+        p.method->run_counts(model.noisy.positions, model.noisy.triangles, values, counts,
+                             [&](int count, const std::vector<Vec3>& positions) {
+                               const auto reached = std::chrono::steady_clock::now();
+                               TriangleSoup state{positions, model.noisy.triangles};
+                               for (std::size_t i = 0; i < members.size(); ++i) {
+                                 if (counts[i] != count || done[members[i]]) continue;
+                                 Result& r = results[members[i]];
+                                 r.model = model.name;
+                                 r.method = p.method->name;
+                                 r.parameters = describe(sweep[members[i]]);
+                                 r.seconds = std::chrono::duration<double>(reached - start).count() - measuring;
+                                 measure(state, model, r, thumbnails);
+                                 done[members[i]] = 1;
+                               }
+                               measuring += std::chrono::duration<double>(std::chrono::steady_clock::now() - reached).count();
+                             });
+      } catch (const Error& e) {
+        throw Error(p.method->name + ": " + e.reason(), model.noisy_path, e.element());
+      }
+    }
+  for (std::size_t k = 0; k < sweep.size(); ++k)
+    if (!done[k]) results[k] = run_once(model, p, sweep[k], thumbnails);
+  return results;
+}
+
 std::string number(double v, const char* format = "%.4g") {
   if (std::isnan(v)) return "n/a";
   char buffer[64];
@@ -406,9 +470,10 @@ void run_compare(const CompareOptions& o) {
       if (!o.sweep) continue;
       Result winner = r;
       winner.runs = 1;
-      for (const ParameterValues& set : p.sweep) {
-        if (set.empty()) continue;  // a method without a sweep: its defaults, run above
-        const Result candidate = run_once(model, p, set, thumbnails);
+      const std::vector<Result> candidates = run_sweep(model, p, p.sweep, thumbnails);
+      for (std::size_t k = 0; k < p.sweep.size(); ++k) {
+        if (p.sweep[k].empty()) continue;  // a method without a sweep: its defaults, run above
+        const Result& candidate = candidates[k];
         if (!o.quiet)
           std::fprintf(stderr, "%s %s %s: delta %.3f deg, %.2f s\n", model.name.c_str(), p.method->name.c_str(),
                        candidate.parameters.c_str(), candidate.delta, candidate.seconds);

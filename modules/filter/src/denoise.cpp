@@ -1,5 +1,6 @@
 #include "gmnf/filter/denoise.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <type_traits>
@@ -187,6 +188,34 @@ DenoiseReport run_guided(std::vector<Vec3>& positions, const std::vector<Triangl
   return from_filter_report(guided_filter(positions, triangles, p));
 }
 
+// DenoiseMethod::run_counts of a method that runs run_guided: nothing in an
+// iteration depends on the total count, so iteration k of a longer run is the
+// k-iteration result, which the observer sees in the caller's numbering.
+void add_run_counts(DenoiseMethod& m) {
+  const std::string name = m.name;
+  m.run_counts = [name](const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                        const ParameterValues& values, const std::vector<int>& counts,
+                        const std::function<void(int, const std::vector<Vec3>&)>& at) {
+    const bool guidance = name == "guided";
+    GuidedFilterParams defaults;
+    if (!guidance) defaults.guidance = Guidance::Self;
+    GuidedFilterParams p = apply(name, guided_fields(guidance), defaults, values);
+    p.normal_iterations = counts.empty() ? 0 : *std::max_element(counts.begin(), counts.end());
+    try {
+      validate(p);
+    } catch (const Error& e) {
+      throw Error(name + ": " + e.reason());
+    }
+    if (std::find(counts.begin(), counts.end(), 0) != counts.end()) at(0, positions);
+    if (p.normal_iterations == 0) return;
+    std::vector<Vec3> work = positions;
+    guided_filter(work, triangles, p, {}, [&](const IterationState& state) {
+      if (std::find(counts.begin(), counts.end(), state.iteration) != counts.end())
+        at(state.iteration, *state.positions);
+    });
+  };
+}
+
 // `guided` with the parameters chosen from the mesh (choose_parameters()):
 // normal_iterations is the upper bound of the count and
 // residual_white_threshold the whiteness test's threshold; sigma_r, the
@@ -235,6 +264,7 @@ std::vector<DenoiseMethod> build_methods() {
        {"sigma_r", {"0.2", "0.35", "0.5", "0.6"}},
        {"scheme", {"local", "global"}}},
       static_cast<void (*)(const GuidedFilterParams&)>(&validate), run_guided));
+  add_run_counts(methods.back());
 
   methods.push_back(make_method<GuidedFilterParams>(
       "guided-auto", "Zhang, Deng, Zhang, Bouaziz, Liu 2015; gmnf's --auto",
@@ -248,6 +278,7 @@ std::vector<DenoiseMethod> build_methods() {
       "bilateral-normal", "Zheng, Fu, Au, Tai 2011 [ZFAT11]", "bilateral normal filtering, local scheme", bilateral,
       guided_fields(false), {{"normal_iterations", {"10", "20", "40"}}, {"sigma_r", {"0.25", "0.35", "0.5"}}},
       static_cast<void (*)(const GuidedFilterParams&)>(&validate), run_guided));
+  add_run_counts(methods.back());
 
   {
     using P = BilateralNormalGlobalParams;

@@ -63,6 +63,15 @@ struct DenoiseMethod {
       run;
   /// The value every parameter takes with `values` applied (for reports), in `parameters` order.
   std::function<ParameterValues(const ParameterValues& values)> resolve;
+  /// Set for the methods whose state after k normal iterations is exactly the
+  /// result of a run of k iterations (the guided filter and bilateral-normal):
+  /// runs max(counts) iterations once, with `values` (their normal_iterations
+  /// ignored), and calls `at(k, positions)` after each k in `counts` (k = 0:
+  /// the input). A sweep over the iteration count then costs one run.
+  std::function<void(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                     const ParameterValues& values, const std::vector<int>& counts,
+                     const std::function<void(int count, const std::vector<Vec3>& positions)>& at)>
+      run_counts;
 };
 
 /// Every method, in the order above.
