@@ -44,7 +44,7 @@ runtime_per_mb: 5
 # memory: options of the denoising stage as run (given or default) and values
 # it chose (written as chosen_<name>).
 summary_options: [normal_iterations, vertex_iterations, sigma_r, sigma_s, radius, vertex_update]
-summary_chosen: [radius, sigma_s_first]
+summary_chosen: [normal_iterations_run, auto_sigma_r, radius, sigma_s_first]
 # Metrics of every filters.evaluate stage (written as <stage tag>.<metric>);
 # gmnf evaluate --json lists them all.
 summary_metrics: [mean_angle_deg, d_mean_rel, d_max_rel, flipped_faces]

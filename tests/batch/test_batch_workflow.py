@@ -114,6 +114,13 @@ def run(root, gmnf, snakefile, snakemake):
     with open(os.path.join(out, "summary.md"), encoding="utf-8") as f:
         md = f.read()
     check("3 inputs: 2 ok, 1 failed" in md and md.count("\n| ") == 4, "summary.md: not one row per input")
+    with open(os.path.join(out, "summary.html"), encoding="utf-8") as f:
+        page = f.read()
+    check(page.count('<tr class="ok">') == 2 and page.count('<tr class="failed">') == 1,
+          "summary.html: not one row per input with its status")
+    for stem in ("cube", "fan"):
+        check(f'href="{stem}/report.html"' in page and os.path.isfile(os.path.join(out, stem, "report.html")),
+              f"summary.html: no link to {stem}'s report, or no report")
     leftovers = [os.path.join(d, n) for d, dirs, files in os.walk(out) for n in dirs + files
                  if n == ".partial" or ".tmp-" in n]
     check(not leftovers, f"temporary files left: {leftovers}")

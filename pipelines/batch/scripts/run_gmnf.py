@@ -89,7 +89,7 @@ def main():
     report = os.path.join(partial, "report.json")
     log_path = os.path.join(partial, "gmnf.log")
     command = [a.gmnf, "run", a.pipeline, "--set", f"SCAN={a.input}", "--set", f"OUT={partial}",
-               "--report", report]
+               "--report", report, "--html", os.path.join(partial, "report.html")]
     if a.truth:
         command[3:3] = ["--set", f"TRUTH={a.truth}"]
     env = dict(os.environ, OMP_NUM_THREADS=str(a.threads))  # gmnf's threads: the job's threads
