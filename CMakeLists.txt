@@ -29,6 +29,7 @@ foreach(module IN LISTS GMNF_MODULES)
     add_subdirectory(modules/${module})
   endif()
 endforeach()
+add_subdirectory(modules/pcl_plugin)  # PCL, loaded at run time by core
 # The embedding layers: PCL types in and out (modules/pcl) and the Python
 # module (modules/python). Unlike the modules above they are linked only into
 # what uses them, not into the CLI and every test executable.

@@ -1,6 +1,8 @@
 gmnf_module(NAME core
   SOURCES src/error.cpp src/log.cpp src/mesh.cpp src/geometry.cpp src/huge_pages.cpp src/batch_exp.cpp src/min_pairwise_dot.cpp
-  DEPENDS Eigen3::Eigen OpenMeshCore)
+          src/pcl_plugin.cpp src/threads.cpp
+  DEPENDS Eigen3::Eigen OpenMeshCore
+  PRIVATE_DEPENDS ${CMAKE_DL_LIBS} OpenMP::OpenMP_CXX)
 target_compile_definitions(gmnf_core PUBLIC GMNF_VERSION="${PROJECT_VERSION}")
 
 # Opt-in for executables (gmnf_use_huge_page_new): large blocks of operator new
@@ -14,3 +16,8 @@ gmnf_apply_options(gmnf_huge_page_new)
 # fused multiply-add (GCC would fuse the intrinsics' multiplies and adds).
 set_source_files_properties(src/min_pairwise_dot.cpp PROPERTIES
   COMPILE_OPTIONS $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
+
+# Where src/pcl_plugin.cpp looks for libgmnf_pcl_plugin.so (modules/pcl_plugin).
+set_source_files_properties(src/pcl_plugin.cpp PROPERTIES COMPILE_DEFINITIONS
+  "GMNF_PCL_PLUGIN_BUILD_PATH=\"${PROJECT_BINARY_DIR}/lib/gmnf/libgmnf_pcl_plugin.so\";GMNF_INSTALL_LIBDIR=\"${CMAKE_INSTALL_LIBDIR}\";GMNF_INSTALL_FULL_LIBDIR=\"${CMAKE_INSTALL_FULL_LIBDIR}\"")
+add_dependencies(gmnf_core gmnf_pcl_plugin)

@@ -1,4 +1,5 @@
 // gmnf denoise INPUT OUTPUT [--method guided] [filter options | --set NAME=VALUE ...]
+#include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <vector>
@@ -13,9 +14,14 @@
 #include "gmnf/filter/denoise.hpp"
 #include "gmnf/filter/guided_filter.hpp"
 #include "gmnf/io/mesh_io.hpp"
+#include "gmnf/io/mesh_soup_io.hpp"
 
 namespace gmnf::cli {
 namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
 
 struct DenoiseOptions {
   std::string input;
@@ -75,11 +81,11 @@ void run_registered(const DenoiseOptions& o, CLI::App* sub) {
   for (const std::string& text : o.settings) values.push_back(parse_parameter_assignment(text));
   if (sub->count("--threads") > 0) values.emplace_back("threads", std::to_string(o.params.threads));
   method.check(values);  // before reading anything
-  MeshReadResult read = read_mesh(o.input);
+  MeshSoupReadResult read = read_mesh_soup(o.input);
   if (read.faces.faces_lost() > 0)
     log::warning(o.input + ": " + std::to_string(read.faces.faces_lost()) +
                  " faces could not be used (refused, degenerate or duplicate)");
-  TriangleSoup soup = to_soup(read.mesh);
+  TriangleSoup& soup = read.soup;
   DenoiseReport report;
   try {
     report = method.run(soup.positions, soup.triangles, values);
@@ -269,7 +275,9 @@ const RegisterCommand registration(30, "denoise", [](CLI::App& app) {
       throw Error("--stop-change is the tolerance of --stop-when-converged; give both");
     if (o->stop_when_converged) o->params.stop_change_deg = o->stop_change_deg;
     validate(o->params);  // before reading anything
-    MeshReadResult read = read_mesh(o->input);
+    const auto read_start = std::chrono::steady_clock::now();
+    MeshSoupReadResult read = read_mesh_soup(o->input);
+    const double read_seconds = seconds_since(read_start);
     if (read.faces.faces_lost() > 0)
       log::warning(o->input + ": " + std::to_string(read.faces.faces_lost()) +
                    " faces could not be used (refused, degenerate or duplicate)");
@@ -277,8 +285,7 @@ const RegisterCommand registration(30, "denoise", [](CLI::App& app) {
     nlohmann::json auto_json;
     try {
       if (o->auto_parameters) {
-        const TriangleSoup soup = to_soup(read.mesh);
-        const AutoParameters chosen = choose_parameters(soup.positions, soup.triangles, o->params);
+        const AutoParameters chosen = choose_parameters(read.soup.positions, read.soup.triangles, o->params);
         GuidedFilterParams p = chosen.params;
         // What the user gave explicitly stays as given.
         if (sub->count("--normal-iterations") > 0) p.normal_iterations = o->params.normal_iterations;
@@ -289,7 +296,7 @@ const RegisterCommand registration(30, "denoise", [](CLI::App& app) {
         o->params = p;
         auto_json = auto_report_json(chosen, p);
       }
-      report = guided_filter(read.mesh, o->params);
+      report = guided_filter(read.soup.positions, read.soup.triangles, o->params);
     } catch (const Error& e) {
       throw Error(e.reason(), o->input, e.element());
     }
@@ -300,7 +307,11 @@ const RegisterCommand registration(30, "denoise", [](CLI::App& app) {
       summary["auto"] = auto_json;
     }
     check_finite_json(summary, "denoise report");  // before the mesh is written
-    write_mesh(read.mesh, o->output);
+    const auto write_start = std::chrono::steady_clock::now();
+    write_mesh(read.soup, o->output);
+    // What the process spent around the filter (scripts/bench --process).
+    summary["seconds"]["read"] = read_seconds;
+    summary["seconds"]["write"] = seconds_since(write_start);
     if (o->json) std::cout << summary.dump(2) << "\n";
     else if (!o->quiet) print_report(report, o->method);
   });

@@ -1,6 +1,9 @@
 #include "gmnf/core/mesh.hpp"
 
+#include "gmnf/core/clean_soup.hpp"
+
 #include <algorithm>
+#include <limits>
 #include <numeric>
 #include <unordered_set>
 
@@ -71,6 +74,101 @@ Mesh make_mesh(const TriangleSoup& soup, FaceInsertionReport* report) {
   }
   omerr().enable();
   return mesh;
+}
+
+bool is_clean_oriented_manifold(const TriangleSoup& soup) {
+  const std::size_t vertex_count = soup.positions.size();
+  const std::size_t face_count = soup.triangles.size();
+  if (face_count >= static_cast<std::size_t>(std::numeric_limits<int>::max() / 3)) return false;
+  // Faces around each vertex (CSR, counting sort).
+  std::vector<int> offsets(vertex_count + 1, 0);
+  for (const Triangle& t : soup.triangles) {
+    for (int v : t)
+      if (v < 0 || static_cast<std::size_t>(v) >= vertex_count) return false;
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) return false;
+    for (int v : t) ++offsets[static_cast<std::size_t>(v) + 1];
+  }
+  for (std::size_t v = 0; v < vertex_count; ++v) offsets[v + 1] += offsets[v];
+  std::vector<int> corners(static_cast<std::size_t>(offsets[vertex_count]));  // face * 3 + corner
+  {
+    std::vector<int> fill(offsets.begin(), offsets.end() - 1);
+    for (std::size_t f = 0; f < face_count; ++f)
+      for (int k = 0; k < 3; ++k)
+        corners[static_cast<std::size_t>(fill[static_cast<std::size_t>(soup.triangles[f][k])]++)] =
+            static_cast<int>(f * 3) + k;
+  }
+  const long long vertices = static_cast<long long>(vertex_count);
+  int bad = 0;
+#pragma omp parallel for schedule(static) reduction(| : bad)
+  for (long long vl = 0; vl < vertices; ++vl) {
+    if (bad) continue;
+    const std::size_t v = static_cast<std::size_t>(vl);
+    const int begin = offsets[v], end = offsets[v + 1];
+    const int count = end - begin;
+    if (count == 0) continue;
+    // Per face around v: the vertex after v (next) and before it (prev).
+    // Small fans (a few faces) on the stack; a large one is rare.
+    int next_small[32], prev_small[32];
+    std::vector<int> next_large, prev_large;
+    int* next = next_small;
+    int* prev = prev_small;
+    if (count > 32) {
+      next_large.resize(static_cast<std::size_t>(count));
+      prev_large.resize(static_cast<std::size_t>(count));
+      next = next_large.data();
+      prev = prev_large.data();
+    }
+    for (int i = 0; i < count; ++i) {
+      const int c = corners[static_cast<std::size_t>(begin + i)];
+      const Triangle& t = soup.triangles[static_cast<std::size_t>(c / 3)];
+      next[i] = t[static_cast<std::size_t>((c % 3 + 1) % 3)];
+      prev[i] = t[static_cast<std::size_t>((c % 3 + 2) % 3)];
+    }
+    // Each outgoing and each incoming edge at most once (edge-manifold and
+    // oriented), and no two faces on the same three vertices.
+    int starts = 0, start = 0;
+    for (int i = 0; i < count && !bad; ++i) {
+      bool prev_is_a_next = false;
+      for (int j = 0; j < count; ++j) {
+        if (j == i) continue;
+        if (next[j] == next[i] || prev[j] == prev[i] || (next[j] == prev[i] && prev[j] == next[i])) bad = 1;
+        if (next[j] == prev[i]) prev_is_a_next = true;
+      }
+      if (!prev_is_a_next) {
+        ++starts;
+        start = i;
+      }
+    }
+    if (bad || starts > 1) {
+      bad = 1;
+      continue;
+    }
+    // One fan: walking from the boundary start (or any face of a closed fan)
+    // across shared edges visits every face.
+    int visited = 1;
+    for (int i = start; visited <= count;) {
+      int following = -1;
+      for (int j = 0; j < count; ++j)
+        if (prev[j] == next[i]) following = j;
+      if (following < 0 || following == start) break;
+      i = following;
+      ++visited;
+    }
+    if (visited != count) bad = 1;
+  }
+  return bad == 0;
+}
+
+TriangleSoup make_clean_soup(TriangleSoup soup, FaceInsertionReport* report) {
+  if (!is_clean_oriented_manifold(soup)) return to_soup(make_mesh(soup, report));
+  if (report) {
+    *report = FaceInsertionReport{};
+    report->faces_in = report->faces_added = soup.triangles.size();
+    for (const Triangle& t : soup.triangles)
+      if (triangle_area_vector(soup.positions[t[0]], soup.positions[t[1]], soup.positions[t[2]]).squaredNorm() == 0.0)
+        ++report->faces_zero_area;
+  }
+  return soup;
 }
 
 TriangleSoup to_soup(const Mesh& mesh) {

@@ -4,6 +4,8 @@
 //   gmnf_bench_filter [--threads N] [--repeat R] [--normal-iterations K] [--fix-boundary]
 //                     [--subdivide S] [--auto] NOISY.obj ORIGINAL.obj [NOISY ORIGINAL ...]
 // --auto measures what choose_parameters and the whiteness test cost (bench_auto).
+// --write-subdivided S OUT writes the first mesh (NOISY), Loop-subdivided S
+// times, to OUT and exits (the 1.1 M-face input of scripts/bench --process).
 // --subdivide S applies S steps of Loop subdivision (OpenMesh's tool) to both
 // meshes first (a 4^S times larger mesh). Peak RSS is that of the filter call
 // alone (VmHWM reset through /proc/self/clear_refs before it). "first run" is
@@ -134,11 +136,115 @@ int bench_auto(const std::vector<std::string>& files, const GuidedFilterParams& 
   return 0;
 }
 
+
+// --limits: what the machine allows (issue 17). A STREAM-like triad
+// a[i] = b[i] + s * c[i] on 3 x 32 MB arrays (24 bytes per element counted, as
+// STREAM does) and a multiply-add loop of 16 independent chains (2 flops per
+// step, vectorised as this build's flags allow), both on params.threads
+// threads, best of 5. Then, per phase of one iteration, a model of the bytes
+// it moves (each array it touches counted once per pass: the data are in
+// locality order, so neighbours hit the cache) and of its flops per face, next
+// to the measured time and the time the two limits allow (the larger of bytes
+// / bandwidth and flops / flop rate).
+double triad_gb_per_s(int threads) {
+  const std::size_t n = 4u << 20;  // 4 Mi doubles = 32 MB per array
+  std::vector<double> a(n), b(n, 1.0), c(n, 2.0);
+  double best = 0.0;
+  for (int r = 0; r < 5; ++r) {
+    const auto start = std::chrono::steady_clock::now();
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (long long i = 0; i < static_cast<long long>(n); ++i) a[static_cast<std::size_t>(i)] = b[static_cast<std::size_t>(i)] + 3.0 * c[static_cast<std::size_t>(i)];
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    best = std::max(best, 24.0 * n / seconds / 1e9);
+  }
+  if (a[n / 2] != 7.0) std::fprintf(stderr, "triad: wrong result\n");
+  return best;
+}
+
+double gflops(int threads) {
+  const long long steps = 20000000;
+  double best = 0.0;
+  for (int r = 0; r < 5; ++r) {
+    double sink = 0.0;
+    const auto start = std::chrono::steady_clock::now();
+#pragma omp parallel num_threads(threads) reduction(+ : sink)
+    {
+      double x[16];
+      for (int k = 0; k < 16; ++k) x[k] = 1.0 + 1e-3 * k + omp_get_thread_num();
+      const double m = 0.999999, add = 1e-7;
+      for (long long i = 0; i < steps; ++i)
+        for (int k = 0; k < 16; ++k) x[k] = x[k] * m + add;
+      for (int k = 0; k < 16; ++k) sink += x[k];
+    }
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    best = std::max(best, 2.0 * 16 * steps * threads / seconds / 1e9);
+    if (sink == 0.123) std::fprintf(stderr, "%f\n", sink);
+  }
+  return best;
+}
+
+int print_limits(const std::vector<std::string>& files, GuidedFilterParams params) {
+  const int threads = params.threads > 0 ? params.threads : omp_get_max_threads();
+  const double bandwidth = triad_gb_per_s(threads);
+  const double flop_rate = gflops(threads);
+  std::printf("probes, %d threads: triad %.1f GB/s, multiply-add %.1f Gflop/s\n\n", threads, bandwidth, flop_rate);
+  std::printf("| mesh | phase | bytes/face | flops/face | measured (ms/iter) | limit (ms/iter) | measured / limit |\n");
+  std::printf("| --- | --- | ---: | ---: | ---: | ---: | ---: |\n");
+  for (std::size_t k = 0; k < files.size(); k += 2) {
+    TriangleSoup work = read_mesh_file(files[k]).soup;
+    const double faces = static_cast<double>(work.triangles.size());
+    const double vertices_per_face = static_cast<double>(work.positions.size()) / faces;
+    FilterReport report;
+    std::vector<double> per_phase[4];
+    for (int r = 0; r < 3; ++r) {
+      TriangleSoup copy = work;
+      report = guided_filter(copy.positions, copy.triangles, params);
+      const IterationTiming t = report.sum();
+      per_phase[0].push_back(t.normals);
+      per_phase[1].push_back(t.guidance);
+      per_phase[2].push_back(t.filtering);
+      per_phase[3].push_back(t.vertex_update);
+    }
+    const double m = report.mean_neighborhood_size;
+    const double ring = 13.0;  // faces sharing a vertex with a face (closed meshes: about 12 + itself)
+    const double sweeps = params.vertex_iterations;
+    struct Phase {
+      const char* name;
+      double bytes, flops;
+    };
+    const Phase phases[4] = {
+        // positions (24 B per vertex), triangles 12, normals read + written 48, targets 24, areas 8, centroids 24;
+        // cross product, norm, division, centroid, fold tests
+        {"normals", 24 * vertices_per_face + 12 + 48 + 24 + 8 + 24, 45},
+        // normals 24 + areas 8 read, face ring indices 4 per entry, patch records written and read (H, normal: 2 x 32),
+        // guidance written 24; per ring face: a normal sum and the range/saliency terms (about 12 flops)
+        {"guidance", 24 + 8 + 4 * ring + 64 + 24, 12 * ring * 2},
+        // kernel records written and read (72 B each), N_i indices 4 per entry, filtered written 24, normals read 24;
+        // per neighbour: two squared distances (16), the exponent (3), exp (about 20), the weighted sum (6)
+        {"filtering", 72 * 2 + 4 * m + 24 + 24, 45 * m},
+        // per sweep: vertex -> face lists (3 x 4 B), incident corner pairs (3 x 8 B), normals 24, positions read and
+        // written (48 per vertex); per incidence 17 flops, per vertex 5
+        {"vertex update", sweeps * (12 + 24 + 24 + 48 * vertices_per_face), sweeps * (3 * 17 + 5 * vertices_per_face)},
+    };
+    const double iterations = std::max(1, report.normal_iterations_run);
+    for (int p = 0; p < 4; ++p) {
+      const double measured_ms = median(per_phase[p]) / iterations * 1e3;
+      const double limit_ms =
+          std::max(phases[p].bytes * faces / (bandwidth * 1e9), phases[p].flops * faces / (flop_rate * 1e9)) * 1e3;
+      std::printf("| %s | %s | %.0f | %.0f | %.2f | %.2f | %.1fx |\n", model_name(files[k], 0).c_str(), phases[p].name,
+                  phases[p].bytes, phases[p].flops, measured_ms, limit_ms, measured_ms / limit_ms);
+    }
+    std::printf("| %s | (mean neighbourhood %.1f faces, %d threads used) | | | | | |\n", model_name(files[k], 0).c_str(), m,
+                report.threads);
+  }
+  return 0;
+}
+
 int main(int argc, char** argv) {
   GuidedFilterParams params;
   int repeat = 3;
   int subdivide = 0;
-  bool choose = false;
+  bool choose = false, limits = false;
   std::vector<std::string> files;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -152,13 +258,26 @@ int main(int argc, char** argv) {
     else if (arg == "--fix-boundary") params.fix_boundary = true;
     else if (arg == "--subdivide") subdivide = std::atoi(value().c_str());
     else if (arg == "--auto") choose = true;
-    else files.push_back(arg);
+    else if (arg == "--limits") limits = true;
+    else if (arg == "--write-subdivided") {
+      const int steps = std::atoi(value().c_str());
+      const std::string out = value();
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "usage: gmnf_bench_filter --write-subdivided S OUT MESH\n");
+        return 2;
+      }
+      WriteOptions options;
+      options.overwrite = true;
+      write_mesh(subdivided(read_mesh_file(argv[++i]).soup, steps), out, options);
+      return 0;
+    } else files.push_back(arg);
   }
   if (files.empty() || files.size() % 2 != 0) {
     std::fprintf(stderr, "usage: gmnf_bench_filter [options] [--auto] NOISY ORIGINAL [NOISY ORIGINAL ...]\n");
     return 2;
   }
   if (choose) return bench_auto(files, params, repeat, subdivide);
+  if (limits) return print_limits(files, params);
   std::printf("| mesh | faces | threads | median total (s) | first run (s) | setup (s) | per iteration (ms) | normals (ms) | guidance (ms) | filtering (ms) | vertex update (ms) | Mfaces*iter/s | peak RSS (MB) | delta (deg) |\n");
   std::printf("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
   for (std::size_t k = 0; k < files.size(); k += 2) {
@@ -167,12 +286,14 @@ int main(int argc, char** argv) {
     std::vector<long> faults;
     std::vector<double> total, setup, normals, guidance, filtering, update, order, adjacency, neighborhood, patch;
     double delta = 0.0, peak = 0.0;
+    int threads_used = 0;
     for (int r = 0; r < repeat; ++r) {
       TriangleSoup work = noisy;
       reset_peak_rss();
       const long faults_before = minor_faults();
       const FilterReport report = guided_filter(work.positions, work.triangles, params);
       faults.push_back(minor_faults() - faults_before);
+      threads_used = report.threads;
       peak = std::max(peak, peak_rss_mb());
       const IterationTiming t = report.sum();
       total.push_back(report.total_seconds);
@@ -187,7 +308,7 @@ int main(int argc, char** argv) {
       update.push_back(t.vertex_update);
       delta = mean_angle_degrees(work, original);
     }
-    const int threads = params.threads > 0 ? params.threads : omp_get_max_threads();
+    const int threads = threads_used;  // fewer than asked when other processes hold cores
     const double rate = noisy.triangles.size() * params.normal_iterations / median(total) / 1e6;
     // Per iteration: the median of each phase's sum over the iterations, divided by their number.
     const double per_iteration = params.normal_iterations > 0 ? 1e3 / params.normal_iterations : 0.0;

@@ -11,6 +11,7 @@
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/geometry.hpp"
 #include "gmnf/core/huge_pages.hpp"
+#include "gmnf/core/threads.hpp"
 #include "gmnf/filter/guidance.hpp"
 #include "gmnf/filter/residual_whiteness.hpp"
 #include "gmnf/filter/vertex_update.hpp"
@@ -298,7 +299,9 @@ FilterReport guided_filter(std::vector<Vec3>& positions, const std::vector<Trian
   detail::check_mesh(positions, triangles);
 
   const Clock::time_point start = Clock::now();
-  detail::ScopedThreads scoped_threads(params.threads);
+  // No more threads than free cores: on a shared machine a descheduled
+  // thread would stall every barrier (gmnf/core/threads.hpp).
+  detail::ScopedThreads scoped_threads(threads_for_free_cores(params.threads));
   FilterReport report;
   report.params = params;
   report.threads = omp_get_max_threads();

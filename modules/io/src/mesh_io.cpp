@@ -1,11 +1,18 @@
 #include "gmnf/io/mesh_io.hpp"
+#include "gmnf/io/mesh_soup_io.hpp"
 
 #include <algorithm>
+#include <charconv>
+#include <string_view>
+#include <type_traits>
+
+#include <Eigen/Geometry>  // cross()
 #include <cctype>
 #include <cstdio>
 #include <cstring>
 
 #include "detail/text.hpp"
+#include "gmnf/core/clean_soup.hpp"
 
 namespace fs = std::filesystem;
 
@@ -45,6 +52,19 @@ MeshReadResult read_mesh(const fs::path& path) {
   return result;
 }
 
+MeshSoupReadResult read_mesh_soup(const fs::path& path) {
+  MeshSoupReadResult result;
+  MeshFileData file = read_mesh_file(path);
+  result.format = std::move(file.format);
+  try {
+    result.soup = make_clean_soup(std::move(file.soup), &result.faces);
+  } catch (const Error& e) {
+    throw Error(e.reason(), path.string(), e.element());
+  }
+  register_input(path);
+  return result;
+}
+
 namespace {
 
 void require_writable_data(const TriangleSoup& soup, const fs::path& path) {
@@ -57,13 +77,72 @@ void require_writable_data(const TriangleSoup& soup, const fs::path& path) {
       if (i < 0 || i >= n) throw Error("vertex index out of range", path.string(), "face " + std::to_string(f));
 }
 
-template <typename T>
-void put(std::ostream& out, T value) {
-  out.write(reinterpret_cast<const char*>(&value), sizeof value);
-}
+// Bytes collected in a buffer and written to the stream in large blocks (one
+// ostream call per value cost more than formatting the value).
+class BlockWriter {
+ public:
+  explicit BlockWriter(std::ostream& out) : out_(out) { buffer_.reserve(kBlock + 256); }
+  ~BlockWriter() { flush(); }
+  BlockWriter(const BlockWriter&) = delete;
+  BlockWriter& operator=(const BlockWriter&) = delete;
 
-void write_ply(const TriangleSoup& soup, std::ostream& out, const WriteOptions& options,
+  template <typename T>
+  void put(T value) {  // the bytes of `value` (little-endian machines: binary PLY and STL)
+    const auto* bytes = reinterpret_cast<const char*>(&value);
+    buffer_.append(bytes, sizeof value);
+    maybe_flush();
+  }
+  BlockWriter& operator<<(std::string_view text) {
+    buffer_.append(text);
+    maybe_flush();
+    return *this;
+  }
+  BlockWriter& operator<<(char c) {
+    buffer_.push_back(c);
+    maybe_flush();
+    return *this;
+  }
+  template <typename Integer, typename = std::enable_if_t<std::is_integral_v<Integer>>>
+  BlockWriter& operator<<(Integer value) {
+    char text[24];
+    const auto result = std::to_chars(text, text + sizeof text, value);
+    return *this << std::string_view(text, static_cast<std::size_t>(result.ptr - text));
+  }
+  /// `value` as printf's "%.*g" with `precision` (to_chars promises the same text).
+  void number(double value, int precision) {
+    char text[64];
+    const auto result = std::to_chars(text, text + sizeof text, value, std::chars_format::general, precision);
+    if (result.ec != std::errc()) {  // cannot happen for precision <= 40; printf as before
+      const int n = std::snprintf(text, sizeof text, "%.*g", precision, value);
+      *this << std::string_view(text, static_cast<std::size_t>(std::max(n, 0)));
+      return;
+    }
+    *this << std::string_view(text, static_cast<std::size_t>(result.ptr - text));
+  }
+  void numbers(const Vec3& p, int precision) {
+    number(p.x(), precision);
+    *this << ' ';
+    number(p.y(), precision);
+    *this << ' ';
+    number(p.z(), precision);
+  }
+  void flush() {
+    if (!buffer_.empty()) out_.write(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
+    buffer_.clear();
+  }
+
+ private:
+  static constexpr std::size_t kBlock = 1 << 20;
+  void maybe_flush() {
+    if (buffer_.size() >= kBlock) flush();
+  }
+  std::ostream& out_;
+  std::string buffer_;
+};
+
+void write_ply(const TriangleSoup& soup, std::ostream& stream, const WriteOptions& options,
                const MeshAttributes& attributes) {
+  BlockWriter out(stream);
   const bool colors = attributes.vertex_colors && attributes.vertex_colors->size() == soup.positions.size();
   out << "ply\nformat " << (options.binary ? "binary_little_endian" : "ascii") << " 1.0\n"
       << "comment written by gmnf\n"
@@ -75,23 +154,19 @@ void write_ply(const TriangleSoup& soup, std::ostream& out, const WriteOptions& 
   if (options.binary) {
     for (std::size_t v = 0; v < soup.positions.size(); ++v) {
       const Vec3& p = soup.positions[v];
-      put(out, p.x());
-      put(out, p.y());
-      put(out, p.z());
+      out.put(p.x());
+      out.put(p.y());
+      out.put(p.z());
       if (colors)
-        for (std::uint8_t c : (*attributes.vertex_colors)[v]) put(out, c);
+        for (std::uint8_t c : (*attributes.vertex_colors)[v]) out.put(c);
     }
     for (const Triangle& t : soup.triangles) {
-      put(out, static_cast<std::uint8_t>(3));
-      for (int i : t) put(out, static_cast<std::int32_t>(i));
+      out.put(static_cast<std::uint8_t>(3));
+      for (int i : t) out.put(static_cast<std::int32_t>(i));
     }
   } else {
-    char buffer[128];
     for (std::size_t v = 0; v < soup.positions.size(); ++v) {
-      const Vec3& p = soup.positions[v];
-      std::snprintf(buffer, sizeof buffer, "%.*g %.*g %.*g", options.precision, p.x(), options.precision, p.y(),
-                    options.precision, p.z());
-      out << buffer;
+      out.numbers(soup.positions[v], options.precision);
       if (colors)
         for (std::uint8_t c : (*attributes.vertex_colors)[v]) out << ' ' << static_cast<int>(c);
       out << '\n';
@@ -100,34 +175,34 @@ void write_ply(const TriangleSoup& soup, std::ostream& out, const WriteOptions& 
   }
 }
 
-void write_obj(const TriangleSoup& soup, std::ostream& out, const WriteOptions& options) {
-  char buffer[128];
+void write_obj(const TriangleSoup& soup, std::ostream& stream, const WriteOptions& options) {
+  BlockWriter out(stream);
   out << "# written by gmnf\n";
   for (const Vec3& p : soup.positions) {
-    std::snprintf(buffer, sizeof buffer, "v %.*g %.*g %.*g\n", options.precision, p.x(), options.precision, p.y(),
-                  options.precision, p.z());
-    out << buffer;
+    out << "v ";
+    out.numbers(p, options.precision);
+    out << '\n';
   }
   for (const Triangle& t : soup.triangles) out << "f " << t[0] + 1 << ' ' << t[1] + 1 << ' ' << t[2] + 1 << '\n';
 }
 
-void write_off(const TriangleSoup& soup, std::ostream& out, const WriteOptions& options) {
-  char buffer[128];
+void write_off(const TriangleSoup& soup, std::ostream& stream, const WriteOptions& options) {
+  BlockWriter out(stream);
   out << "OFF\n" << soup.positions.size() << ' ' << soup.triangles.size() << " 0\n";
   for (const Vec3& p : soup.positions) {
-    std::snprintf(buffer, sizeof buffer, "%.*g %.*g %.*g\n", options.precision, p.x(), options.precision, p.y(),
-                  options.precision, p.z());
-    out << buffer;
+    out.numbers(p, options.precision);
+    out << '\n';
   }
   for (const Triangle& t : soup.triangles) out << "3 " << t[0] << ' ' << t[1] << ' ' << t[2] << '\n';
 }
 
-void write_stl(const TriangleSoup& soup, std::ostream& out, const WriteOptions& options) {
+void write_stl(const TriangleSoup& soup, std::ostream& stream, const WriteOptions& options) {
+  BlockWriter out(stream);
   if (options.binary) {
     char header[80] = {};
     std::snprintf(header, sizeof header, "binary STL written by gmnf");
-    out.write(header, 80);
-    put(out, static_cast<std::uint32_t>(soup.triangles.size()));
+    out << std::string_view(header, 80);
+    out.put(static_cast<std::uint32_t>(soup.triangles.size()));
     for (const Triangle& t : soup.triangles) {
       const Vec3& a = soup.positions[t[0]];
       const Vec3& b = soup.positions[t[1]];
@@ -135,8 +210,8 @@ void write_stl(const TriangleSoup& soup, std::ostream& out, const WriteOptions& 
       Vec3 n = (b - a).cross(c - a);
       if (n.norm() > 0) n.normalize();
       for (const Vec3* p : {static_cast<const Vec3*>(&n), &a, &b, &c})
-        for (int k = 0; k < 3; ++k) put(out, static_cast<float>((*p)[k]));
-      put(out, static_cast<std::uint16_t>(0));
+        for (int k = 0; k < 3; ++k) out.put(static_cast<float>((*p)[k]));
+      out.put(static_cast<std::uint16_t>(0));
     }
     return;
   }
@@ -148,12 +223,13 @@ void write_stl(const TriangleSoup& soup, std::ostream& out, const WriteOptions& 
     const Vec3& c = soup.positions[t[2]];
     Vec3 n = (b - a).cross(c - a);
     if (n.norm() > 0) n.normalize();
-    std::snprintf(buffer, sizeof buffer, "facet normal %.9g %.9g %.9g\n outer loop\n", n.x(), n.y(), n.z());
-    out << buffer;
+    const int length = std::snprintf(buffer, sizeof buffer, "facet normal %.9g %.9g %.9g\n outer loop\n", n.x(),
+                                     n.y(), n.z());
+    out << std::string_view(buffer, static_cast<std::size_t>(std::max(length, 0)));
     for (const Vec3* p : {&a, &b, &c}) {
-      std::snprintf(buffer, sizeof buffer, "  vertex %.*g %.*g %.*g\n", options.precision, p->x(), options.precision,
-                    p->y(), options.precision, p->z());
-      out << buffer;
+      out << "  vertex ";
+      out.numbers(*p, options.precision);
+      out << '\n';
     }
     out << " endloop\nendfacet\n";
   }

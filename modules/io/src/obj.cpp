@@ -6,22 +6,28 @@ namespace gmnf::detail {
 
 MeshFileData read_obj(const std::filesystem::path& path) {
   const std::string name = path.string();
-  const std::string text = read_file_bytes(path);
+  const FileBytes file(path);
+  const std::string_view text = file.view();
   MeshFileData data;
   data.format = "obj";
 
-  // A first pass counts vertices so that positive indices can be checked as they are read.
-  long long total_vertices = 0;
+  // A first pass counts vertices so that positive indices can be checked as
+  // they are read (and faces, to reserve their array once).
+  long long total_vertices = 0, total_faces = 0;
   {
     LineCursor cursor(text, text_start(text));
     std::string_view line;
     while (cursor.next(line)) {
       std::size_t i = 0;
       while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
-      if (i + 1 < line.size() && line[i] == 'v' && (line[i + 1] == ' ' || line[i + 1] == '\t')) ++total_vertices;
+      if (i + 1 < line.size() && (line[i + 1] == ' ' || line[i + 1] == '\t')) {
+        total_vertices += line[i] == 'v';
+        total_faces += line[i] == 'f';
+      }
     }
   }
   data.soup.positions.reserve(static_cast<std::size_t>(total_vertices));
+  data.soup.triangles.reserve(static_cast<std::size_t>(total_faces));
 
   LineCursor cursor(text, text_start(text));
   std::string_view line;
@@ -31,10 +37,11 @@ MeshFileData read_obj(const std::filesystem::path& path) {
   while (cursor.next(line)) {
     split_blanks(line, tokens);
     if (tokens.empty() || tokens[0][0] == '#') continue;
-    const std::string element = line_element(cursor.line_number());
+    // "line N", made only for an error.
+    const auto element = [&cursor] { return line_element(cursor.line_number()); };
     const std::string_view keyword = tokens[0];
     if (keyword == "v") {
-      if (tokens.size() < 4) throw Error("a vertex needs three coordinates", name, element);
+      if (tokens.size() < 4) throw Error("a vertex needs three coordinates", name, element());
       data.soup.positions.emplace_back(parse_double(tokens[1], name, element), parse_double(tokens[2], name, element),
                                        parse_double(tokens[3], name, element));
       any_statement = true;
@@ -49,7 +56,7 @@ MeshFileData read_obj(const std::filesystem::path& path) {
         if (index < 1 || index > total_vertices)
           throw Error("face refers to vertex " + std::string(index_text) + ", but the file has " +
                           std::to_string(total_vertices) + " vertices",
-                      name, element);
+                      name, element());
         corners.push_back(static_cast<int>(index - 1));
       }
       add_polygon(data, corners);
@@ -58,9 +65,9 @@ MeshFileData read_obj(const std::filesystem::path& path) {
                keyword == "s" || keyword == "usemtl" || keyword == "mtllib" || keyword == "l" || keyword == "p") {
       any_statement = true;
     } else if (!any_statement && keyword.find('\0') != std::string_view::npos) {
-      throw Error("not an OBJ text file (binary data)", name, element);
+      throw Error("not an OBJ text file (binary data)", name, element());
     } else {
-      throw Error("unknown OBJ statement '" + printable(keyword) + "'", name, element);
+      throw Error("unknown OBJ statement '" + printable(keyword) + "'", name, element());
     }
   }
   check_finite_vertices(data, name);

@@ -6,7 +6,8 @@ namespace gmnf::detail {
 
 MeshFileData read_off(const std::filesystem::path& path) {
   const std::string name = path.string();
-  const std::string text = read_file_bytes(path);
+  const FileBytes file(path);
+  const std::string_view text = file.view();
   MeshFileData data;
   data.format = "off";
 

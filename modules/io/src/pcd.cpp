@@ -1,14 +1,12 @@
-// PCD files through PCL's reader, then copied field by field into a plain
-// PointCloud (so that the rest of gmnf does not include PCL).
+// PCD files through PCL's reader (in libgmnf_pcl_plugin.so, loaded on first
+// use), then copied field by field into a plain PointCloud.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <limits>
 
-#include <pcl/PCLPointCloud2.h>
-#include <pcl/console/print.h>
-#include <pcl/io/pcd_io.h>
+#include "gmnf/core/pcl_plugin.hpp"
 
 #include "detail/pcd.hpp"
 #include "detail/text.hpp"
@@ -16,25 +14,28 @@
 namespace gmnf::detail {
 namespace {
 
+// PCL's datatype codes (pcl::PCLPointField).
+enum : std::uint8_t { kInt8 = 1, kUint8, kInt16, kUint16, kInt32, kUint32, kFloat32, kFloat64 };
+
 double field_value(const std::uint8_t* p, std::uint8_t datatype) {
   switch (datatype) {
-    case pcl::PCLPointField::INT8: { std::int8_t v; std::memcpy(&v, p, 1); return v; }
-    case pcl::PCLPointField::UINT8: { std::uint8_t v; std::memcpy(&v, p, 1); return v; }
-    case pcl::PCLPointField::INT16: { std::int16_t v; std::memcpy(&v, p, 2); return v; }
-    case pcl::PCLPointField::UINT16: { std::uint16_t v; std::memcpy(&v, p, 2); return v; }
-    case pcl::PCLPointField::INT32: { std::int32_t v; std::memcpy(&v, p, 4); return v; }
-    case pcl::PCLPointField::UINT32: { std::uint32_t v; std::memcpy(&v, p, 4); return v; }
-    case pcl::PCLPointField::FLOAT32: { float v; std::memcpy(&v, p, 4); return v; }
-    case pcl::PCLPointField::FLOAT64: { double v; std::memcpy(&v, p, 8); return v; }
+    case kInt8: { std::int8_t v; std::memcpy(&v, p, 1); return v; }
+    case kUint8: { std::uint8_t v; std::memcpy(&v, p, 1); return v; }
+    case kInt16: { std::int16_t v; std::memcpy(&v, p, 2); return v; }
+    case kUint16: { std::uint16_t v; std::memcpy(&v, p, 2); return v; }
+    case kInt32: { std::int32_t v; std::memcpy(&v, p, 4); return v; }
+    case kUint32: { std::uint32_t v; std::memcpy(&v, p, 4); return v; }
+    case kFloat32: { float v; std::memcpy(&v, p, 4); return v; }
+    case kFloat64: { double v; std::memcpy(&v, p, 8); return v; }
     default: return 0.0;
   }
 }
 
 std::size_t datatype_size(std::uint8_t datatype) {
   switch (datatype) {
-    case pcl::PCLPointField::INT8: case pcl::PCLPointField::UINT8: return 1;
-    case pcl::PCLPointField::INT16: case pcl::PCLPointField::UINT16: return 2;
-    case pcl::PCLPointField::FLOAT64: return 8;
+    case kInt8: case kUint8: return 1;
+    case kInt16: case kUint16: return 2;
+    case kFloat64: return 8;
     default: return 4;
   }
 }
@@ -208,14 +209,9 @@ PointCloud read_pcd(const std::filesystem::path& path) {
   const std::string name = path.string();
   check_pcd_header(read_file_bytes(path), name);
 
-  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);  // errors become gmnf::Error below
-  pcl::PCLPointCloud2 blob;
-  Eigen::Vector4f origin;
-  Eigen::Quaternionf orientation;
-  int version = 0;
-  pcl::PCDReader reader;
-  if (reader.read(name, blob, origin, orientation, version, 0) < 0)
-    throw Error("not a readable PCD file (bad header or truncated data)", name);
+  pcl_plugin::PcdBlob blob;
+  std::string error;
+  if (!pcl_plugin::functions().read_pcd(name, blob, error)) throw Error(error, name);
 
   const std::size_t count = std::size_t(blob.width) * blob.height;
   if (blob.point_step == 0 || blob.data.size() < count * blob.point_step)
@@ -224,20 +220,21 @@ PointCloud read_pcd(const std::filesystem::path& path) {
   PointCloud cloud;
   cloud.width = blob.width;
   cloud.height = blob.height;
-  cloud.viewpoint.origin = origin.head<3>().cast<double>();
-  cloud.viewpoint.orientation = orientation.cast<double>();
+  cloud.viewpoint.origin = Vec3(blob.origin[0], blob.origin[1], blob.origin[2]);
+  cloud.viewpoint.orientation =
+      Eigen::Quaterniond(blob.orientation[0], blob.orientation[1], blob.orientation[2], blob.orientation[3]);
   // PCL writes its default pose when nothing is known: that line states nothing.
   const bool stated = header_states_viewpoint(path);
   cloud.default_viewpoint_line = stated && is_default_viewpoint(cloud.viewpoint);
   cloud.has_viewpoint = stated && !cloud.default_viewpoint_line;
-  const pcl::PCLPointField* x = nullptr;
-  const pcl::PCLPointField* y = nullptr;
-  const pcl::PCLPointField* z = nullptr;
-  const pcl::PCLPointField* nx = nullptr;
-  const pcl::PCLPointField* ny = nullptr;
-  const pcl::PCLPointField* nz = nullptr;
-  const pcl::PCLPointField* rgb = nullptr;
-  const pcl::PCLPointField* intensity = nullptr;
+  const pcl_plugin::PcdField* x = nullptr;
+  const pcl_plugin::PcdField* y = nullptr;
+  const pcl_plugin::PcdField* z = nullptr;
+  const pcl_plugin::PcdField* nx = nullptr;
+  const pcl_plugin::PcdField* ny = nullptr;
+  const pcl_plugin::PcdField* nz = nullptr;
+  const pcl_plugin::PcdField* rgb = nullptr;
+  const pcl_plugin::PcdField* intensity = nullptr;
   for (const auto& f : blob.fields) {
     cloud.fields.push_back(f.name);
     if (f.offset + datatype_size(f.datatype) > blob.point_step)

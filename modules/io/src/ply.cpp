@@ -59,7 +59,7 @@ struct Header {
   std::size_t lines = 0;
 };
 
-Header parse_header(const std::string& bytes, const std::string& name) {
+Header parse_header(std::string_view bytes, const std::string& name) {
   Header header;
   if (bytes.compare(0, 3, "ply") != 0) throw Error("not a PLY file (no 'ply' magic)", name, "line 1");
   LineCursor cursor(bytes);
@@ -122,11 +122,11 @@ Header parse_header(const std::string& bytes, const std::string& name) {
 // Sequential reader of the data section, ascii or binary, naming the element on failure.
 class DataReader {
  public:
-  DataReader(const std::string& bytes, const Header& header, const std::string& name)
+  DataReader(std::string_view bytes, const Header& header, const std::string& name)
       : bytes_(bytes), pos_(header.data_offset), encoding_(header.encoding), name_(name), line_(header.lines) {}
 
   void set_element(const std::string& element, long long index) {
-    element_ = element;
+    element_ = &element;
     index_ = index;
     if (encoding_ == Encoding::Ascii) next_ascii_line();
   }
@@ -138,7 +138,7 @@ class DataReader {
   double read(Scalar type) {
     if (encoding_ == Encoding::Ascii) {
       if (token_ >= tokens_.size()) fail("fewer values than the header declares");
-      return parse_double(tokens_[token_++], name_, where());
+      return parse_double(tokens_[token_++], name_, [this] { return where(); });
     }
     const std::size_t size = scalar_size(type);
     if (pos_ + size > bytes_.size()) fail("file ends early (truncated)");
@@ -166,7 +166,7 @@ class DataReader {
 
  private:
   std::string where() const {
-    std::string s = element_ + " " + std::to_string(index_);
+    std::string s = *element_ + " " + std::to_string(index_);
     if (encoding_ == Encoding::Ascii) s += " (line " + std::to_string(line_) + ")";
     return s;
   }
@@ -176,7 +176,7 @@ class DataReader {
       if (pos_ >= bytes_.size()) fail("file ends early (truncated)");
       const std::size_t end = bytes_.find('\n', pos_);
       const std::size_t stop = end == std::string::npos ? bytes_.size() : end;
-      line = std::string_view(bytes_).substr(pos_, stop - pos_);
+      line = bytes_.substr(pos_, stop - pos_);
       pos_ = end == std::string::npos ? bytes_.size() : end + 1;
       ++line_;
       split_blanks(line, tokens_);
@@ -184,11 +184,11 @@ class DataReader {
     token_ = 0;
   }
 
-  const std::string& bytes_;
+  std::string_view bytes_;
   std::size_t pos_;
   Encoding encoding_;
   const std::string& name_;
-  std::string element_;
+  const std::string* element_ = nullptr;
   long long index_ = 0;
   std::size_t line_;
   std::vector<std::string_view> tokens_;
@@ -220,7 +220,8 @@ int find_property(const Element& e, std::initializer_list<const char*> names) {
 
 PlyData read_ply(const std::filesystem::path& path) {
   const std::string name = path.string();
-  const std::string bytes = read_file_bytes(path);
+  const FileBytes file(path);
+  const std::string_view bytes = file.view();
   const Header header = parse_header(bytes, name);
   PlyData result;
   MeshFileData& data = result.mesh;

@@ -39,19 +39,20 @@ class Welder {
   std::size_t corners_ = 0;
 };
 
-bool looks_ascii(const std::string& bytes) {
+bool looks_ascii(std::string_view bytes) {
   std::size_t i = 0;
   while (i < bytes.size() && (bytes[i] == ' ' || bytes[i] == '\t' || bytes[i] == '\n' || bytes[i] == '\r')) ++i;
   if (bytes.compare(i, 5, "solid") != 0) return false;
   // Binary files may also start with "solid"; ascii ones contain "facet" or end at once.
-  return bytes.find("facet", i) != std::string::npos || bytes.find("endsolid", i) != std::string::npos;
+  return bytes.find("facet", i) != std::string_view::npos || bytes.find("endsolid", i) != std::string_view::npos;
 }
 
 }  // namespace
 
 MeshFileData read_stl(const std::filesystem::path& path) {
   const std::string name = path.string();
-  const std::string bytes = read_file_bytes(path);
+  const FileBytes file(path);
+  const std::string_view bytes = file.view();
   MeshFileData data;
   Welder welder(data);
   std::vector<int> corners;
@@ -93,17 +94,17 @@ MeshFileData read_stl(const std::filesystem::path& path) {
   while (cursor.next(line)) {
     split_blanks(line, tokens);
     if (tokens.empty()) continue;
-    const std::string element = line_element(cursor.line_number());
+    const auto element = [&cursor] { return line_element(cursor.line_number()); };
     if (tokens[0] == "outer") {
       in_loop = true;
       corners.clear();
     } else if (tokens[0] == "vertex") {
-      if (!in_loop) throw Error("'vertex' outside 'outer loop'", name, element);
-      if (tokens.size() < 4) throw Error("a vertex needs three coordinates", name, element);
+      if (!in_loop) throw Error("'vertex' outside 'outer loop'", name, element());
+      if (tokens.size() < 4) throw Error("a vertex needs three coordinates", name, element());
       corners.push_back(welder.add({parse_double(tokens[1], name, element), parse_double(tokens[2], name, element),
                                     parse_double(tokens[3], name, element)}));
     } else if (tokens[0] == "endloop") {
-      if (!in_loop) throw Error("'endloop' without 'outer loop'", name, element);
+      if (!in_loop) throw Error("'endloop' without 'outer loop'", name, element());
       in_loop = false;
       add_polygon(data, corners);
     }

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numeric>
 
+#include <Eigen/Geometry>  // cross()
+
 #include "gmnf/metrics/closest_point.hpp"
 
 namespace gmnf {

@@ -10,6 +10,8 @@
 #include <cstdlib>
 #include <limits>
 
+#include <Eigen/Geometry>  // cross(); the Eigen headers above declare it only
+
 #include "gmnf/core/error.hpp"
 #include "gmnf/render/text.hpp"
 

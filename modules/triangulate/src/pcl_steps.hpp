@@ -1,9 +1,10 @@
 #pragma once
-// The two steps that run through PCL, behind plain types so that only
-// pcl_steps.cpp includes PCL headers (they compile slowly).
+// The two steps that run through PCL, behind plain types. PCL's code is in
+// libgmnf_pcl_plugin.so, loaded on first use (gmnf/core/pcl_plugin.hpp).
 #include <vector>
 
 #include "gmnf/core/mesh.hpp"
+#include "gmnf/core/pcl_plugin.hpp"
 
 namespace gmnf::detail {
 
@@ -12,16 +13,7 @@ namespace gmnf::detail {
 /// neighbours gets a non-finite normal. The sign is arbitrary.
 std::vector<Vec3> estimate_normals_pcl(const std::vector<Vec3>& points, int k, double radius, int threads);
 
-struct GreedyProjectionOptions {
-  double search_radius = 0.0;
-  double mu = 2.5;
-  int max_nearest_neighbors = 100;
-  double max_surface_angle_rad = 0.0;
-  double min_angle_rad = 0.0;
-  double max_angle_rad = 0.0;
-  bool normal_consistency = false;
-  bool consistent_vertex_ordering = true;
-};
+using GreedyProjectionOptions = pcl_plugin::GreedyProjectionOptions;
 
 /// pcl::GreedyProjectionTriangulation over points with finite unit normals;
 /// triangles index into `points`.

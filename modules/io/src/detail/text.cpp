@@ -5,6 +5,11 @@
 #include <cstring>
 #include <fstream>
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 namespace gmnf::detail {
 
 void require_nonempty_file(const std::filesystem::path& path) {
@@ -27,6 +32,34 @@ std::string read_file_bytes(const std::filesystem::path& path) {
   std::string bytes(static_cast<std::size_t>(size), '\0');
   if (!in.read(bytes.data(), size)) throw Error("read failed", name);
   return bytes;
+}
+
+FileBytes::FileBytes(const std::filesystem::path& path) {
+  const std::string name = path.string();
+  require_nonempty_file(path);
+  const int fd = ::open(name.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw Error(std::string("cannot open: ") + std::strerror(errno), name);
+  struct stat info {};
+  if (::fstat(fd, &info) == 0 && S_ISREG(info.st_mode) && info.st_size > 0) {
+    const auto size = static_cast<std::size_t>(info.st_size);
+    void* mapping = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+    if (mapping != MAP_FAILED) {
+      ::madvise(mapping, size, MADV_SEQUENTIAL);
+      mapping_ = mapping;
+      data_ = static_cast<const char*>(mapping);
+      size_ = size;
+    }
+  }
+  ::close(fd);
+  if (!mapping_) {  // not a regular file (a pipe, /dev/stdin) or mmap refused
+    copy_ = read_file_bytes(path);
+    data_ = copy_.data();
+    size_ = copy_.size();
+  }
+}
+
+FileBytes::~FileBytes() {
+  if (mapping_) ::munmap(mapping_, size_);
 }
 
 void split_blanks(std::string_view line, std::vector<std::string_view>& tokens) {

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include "gmnf/core/error.hpp"
@@ -18,6 +19,23 @@ void require_nonempty_file(const std::filesystem::path& path);
 
 /// The whole file; throws for a missing, unreadable or empty file.
 std::string read_file_bytes(const std::filesystem::path& path);
+
+/// The whole file, memory-mapped read-only (no copy; falls back to reading
+/// it into memory where mapping fails). Same errors as read_file_bytes.
+class FileBytes {
+ public:
+  explicit FileBytes(const std::filesystem::path& path);
+  ~FileBytes();
+  FileBytes(const FileBytes&) = delete;
+  FileBytes& operator=(const FileBytes&) = delete;
+  std::string_view view() const { return {data_, size_}; }
+
+ private:
+  const char* data_ = nullptr;
+  std::size_t size_ = 0;
+  void* mapping_ = nullptr;
+  std::string copy_;
+};
 
 /// Where the text of a text format starts: after a UTF-8 byte order mark, if any.
 inline std::size_t text_start(std::string_view text) {
@@ -75,8 +93,17 @@ inline std::string printable(std::string_view text, std::size_t limit = 32) {
 
 inline std::string line_element(std::size_t line) { return "line " + std::to_string(line); }
 
+/// The element text of an error: a string, or a callable that makes one (so
+/// that hot loops format "line N" only when something is wrong).
+template <typename ElementText>
+std::string element_text(const ElementText& element) {
+  if constexpr (std::is_invocable_v<const ElementText&>) return element();
+  else return std::string(element);
+}
+
 /// Parses a floating-point token; throws naming `file` and `element`.
-inline double parse_double(std::string_view token, const std::string& file, const std::string& element) {
+template <typename ElementText>
+double parse_double(std::string_view token, const std::string& file, const ElementText& element) {
   double value = 0.0;
   const char* begin = token.data();
   const char* end = token.data() + token.size();
@@ -86,20 +113,21 @@ inline double parse_double(std::string_view token, const std::string& file, cons
     // from_chars reports denormals and overflow as out of range; strtod saturates as users expect.
     value = std::strtod(std::string(token).c_str(), nullptr);
   } else if (result.ec != std::errc() || result.ptr != end) {
-    throw Error("expected a number, found '" + printable(token) + "'", file, element);
+    throw Error("expected a number, found '" + printable(token) + "'", file, element_text(element));
   }
   return value;
 }
 
 /// Parses an integer token; throws naming `file` and `element`.
-inline long long parse_integer(std::string_view token, const std::string& file, const std::string& element) {
+template <typename ElementText>
+long long parse_integer(std::string_view token, const std::string& file, const ElementText& element) {
   long long value = 0;
   const char* begin = token.data();
   const char* end = token.data() + token.size();
   if (begin != end && *begin == '+') ++begin;
   const auto result = std::from_chars(begin, end, value);
   if (result.ec != std::errc() || result.ptr != end)
-    throw Error("expected an integer, found '" + printable(token) + "'", file, element);
+    throw Error("expected an integer, found '" + printable(token) + "'", file, element_text(element));
   return value;
 }
 

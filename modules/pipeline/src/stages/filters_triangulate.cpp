@@ -62,6 +62,9 @@ void register_filters_triangulate(StageRegistry& registry) {
     ctx.parameter("components_reversed", r.components_reversed);
     ctx.parameter("normals", r.normals);
     ctx.parameter("orientation", r.orientation);
+    // PCL's share of the stage (scripts/bench --process reports the rest).
+    for (const StepTiming& t : r.timings)
+      if (t.step == "greedy_projection") ctx.parameter("greedy_projection_seconds", t.seconds);
     if (r.faces_refused + r.faces_degenerate + r.faces_duplicate > 0)
       ctx.warning(std::to_string(r.faces_refused) + " faces refused (non-manifold), " +
                   std::to_string(r.faces_degenerate) + " degenerate, " + std::to_string(r.faces_duplicate) +

@@ -1,0 +1,20 @@
+#pragma once
+/// Triangle soups that need no halfedge mesh (issue 17: reading a mesh for
+/// the filters without building an OpenMesh mesh they would not use).
+#include "gmnf/core/mesh.hpp"
+
+namespace gmnf {
+
+/// True when make_mesh would add every triangle of `soup` unchanged: indices
+/// in range, no repeated index, no two triangles on the same three vertices,
+/// every edge in at most two triangles of opposite orientation, and the
+/// triangles around each vertex one fan (a disk or a half-disk). A check in
+/// O(faces), parallel over vertices; no halfedge mesh is built.
+bool is_clean_oriented_manifold(const TriangleSoup& soup);
+
+/// to_soup(make_mesh(soup, report)), but without building the halfedge mesh
+/// when `soup` is a clean oriented manifold (the common case: then the result
+/// is `soup` itself and the report the one make_mesh would give).
+TriangleSoup make_clean_soup(TriangleSoup soup, FaceInsertionReport* report = nullptr);
+
+}  // namespace gmnf

@@ -1,0 +1,19 @@
+#pragma once
+/// Thread counts on shared machines (issue 17). OpenMP's barriers wait for
+/// every thread of the team: when another process holds one of the cores, a
+/// descheduled thread stalls each barrier for a scheduler time slice, and the
+/// vertex update has one per sweep (200 at the defaults). A team no larger
+/// than the cores that are free avoids that; the results do not depend on the
+/// thread count (every sum runs in an order fixed by the mesh).
+namespace gmnf {
+
+/// The thread count to use for `requested` threads (0: all cores, as OpenMP's
+/// default): at most `requested`, at most the cores this process may run on
+/// minus those that other processes' runnable threads hold (from
+/// /proc/loadavg, the least of three readings 0.5 ms apart, less this
+/// process's own runnable threads), and at least 1. GMNF_ADAPTIVE_THREADS=0
+/// in the environment turns the adaptation off (then `requested`, or
+/// OpenMP's default for 0).
+int threads_for_free_cores(int requested);
+
+}  // namespace gmnf

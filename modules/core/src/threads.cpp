@@ -1,0 +1,74 @@
+#include "gmnf/core/threads.hpp"
+
+#include <sched.h>
+#include <unistd.h>
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <thread>
+
+namespace gmnf {
+namespace {
+
+// Runnable threads of the whole machine (the "R" of /proc/loadavg's "R/T"), or -1.
+int runnable_threads() {
+  std::FILE* file = std::fopen("/proc/loadavg", "r");
+  if (!file) return -1;
+  double a, b, c;
+  int running = -1, total = 0;
+  if (std::fscanf(file, "%lf %lf %lf %d/%d", &a, &b, &c, &running, &total) != 5) running = -1;
+  std::fclose(file);
+  return running;
+}
+
+// Runnable threads of this process (state R in /proc/self/task/*/stat).
+int own_runnable_threads() {
+  int count = 0;
+  std::error_code ec;
+  for (const auto& task : std::filesystem::directory_iterator("/proc/self/task", ec)) {
+    std::FILE* file = std::fopen((task.path() / "stat").c_str(), "r");
+    if (!file) continue;
+    char line[512];
+    const std::size_t n = std::fread(line, 1, sizeof line - 1, file);
+    std::fclose(file);
+    line[n] = '\0';
+    const char* close = std::strrchr(line, ')');  // the state follows "(comm) "
+    if (close && close[1] == ' ' && close[2] == 'R') ++count;
+  }
+  return std::max(count, 1);  // this thread runs
+}
+
+int usable_cores() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) == 0) return std::max(1, CPU_COUNT(&set));
+  return static_cast<int>(std::max(1L, sysconf(_SC_NPROCESSORS_ONLN)));
+}
+
+}  // namespace
+
+int threads_for_free_cores(int requested) {
+  const int wanted = requested > 0 ? requested : omp_get_max_threads();
+  if (wanted <= 1) return wanted;
+  if (const char* env = std::getenv("GMNF_ADAPTIVE_THREADS"); env && std::string(env) == "0") return requested;
+  int others = -1;
+  for (int sample = 0; sample < 3; ++sample) {
+    if (sample > 0) std::this_thread::sleep_for(std::chrono::microseconds(500));
+    const int all = runnable_threads();
+    if (all < 0) return requested;  // no /proc: trust the caller
+    const int mine = own_runnable_threads();
+    const int theirs = std::max(0, all - mine);
+    others = others < 0 ? theirs : std::min(others, theirs);
+  }
+  const int free_cores = std::max(1, usable_cores() - others);
+  return std::min(wanted, free_cores);
+}
+
+}  // namespace gmnf

@@ -1,0 +1,163 @@
+// libgmnf_pcl_plugin.so: the only code of the gmnf executable that includes
+// and links PCL, loaded on first use (gmnf/core/pcl_plugin.hpp says why).
+// Plain types in and out; exceptions end here and cross as text.
+#include <cmath>
+#include <exception>
+#include <limits>
+
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/console/print.h>
+#include <pcl/features/normal_3d_omp.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/surface/gp3.h>
+
+#include "gmnf/core/pcl_plugin.hpp"
+
+namespace gmnf::pcl_plugin {
+namespace {
+
+// PCL works in float: shift the points to the centre of their bounding box
+// first so that scans in large coordinates (e.g. UTM) keep their precision.
+Vec3 float_origin(const std::vector<Vec3>& points) {
+  bool any = false;
+  Vec3 lo, hi;
+  for (const Vec3& p : points) {
+    if (!p.allFinite()) continue;
+    if (!any) lo = hi = p;
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+    any = true;
+  }
+  return any ? Vec3(0.5 * (lo + hi)) : Vec3::Zero();
+}
+
+bool read_pcd(const std::string& path, PcdBlob& out, std::string& error) try {
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);  // errors become gmnf::Error in the caller
+  pcl::PCLPointCloud2 blob;
+  Eigen::Vector4f origin;
+  Eigen::Quaternionf orientation;
+  int version = 0;
+  pcl::PCDReader reader;
+  if (reader.read(path, blob, origin, orientation, version, 0) < 0) {
+    error = "not a readable PCD file (bad header or truncated data)";
+    return false;
+  }
+  out.width = blob.width;
+  out.height = blob.height;
+  out.point_step = blob.point_step;
+  out.fields.clear();
+  for (const auto& f : blob.fields) out.fields.push_back({f.name, f.offset, f.datatype, f.count});
+  out.data = std::move(blob.data);
+  for (int k = 0; k < 3; ++k) out.origin[k] = origin[k];
+  out.orientation[0] = orientation.w();
+  out.orientation[1] = orientation.x();
+  out.orientation[2] = orientation.y();
+  out.orientation[3] = orientation.z();
+  return true;
+} catch (const std::exception& e) {
+  error = e.what();
+  return false;
+}
+
+bool estimate_normals(const std::vector<Vec3>& points, int k, double radius, int threads, std::vector<Vec3>& result,
+                      std::string& error) try {
+  const Vec3 origin = float_origin(points);
+  auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  cloud->resize(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Vec3 p = points[i] - origin;
+    (*cloud)[i] = pcl::PointXYZ(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
+  }
+  pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> estimation(static_cast<unsigned>(threads));
+  estimation.setInputCloud(cloud);
+  estimation.setSearchMethod(pcl::make_shared<pcl::search::KdTree<pcl::PointXYZ>>());
+  if (radius > 0.0) estimation.setRadiusSearch(radius);
+  else estimation.setKSearch(k);
+  pcl::PointCloud<pcl::Normal> normals;
+  estimation.compute(normals);
+  if (normals.size() != points.size()) {
+    error = "normal estimation returned " + std::to_string(normals.size()) + " normals for " +
+            std::to_string(points.size()) + " points";
+    return false;
+  }
+  result.assign(points.size(), Vec3::Zero());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const pcl::Normal& n = normals[i];
+    result[i] = Vec3(n.normal_x, n.normal_y, n.normal_z);
+    const double length = result[i].norm();
+    if (std::isfinite(length) && length > 0.0) result[i] /= length;
+    else result[i].setConstant(std::numeric_limits<double>::quiet_NaN());
+  }
+  return true;
+} catch (const std::exception& e) {
+  error = e.what();
+  return false;
+}
+
+bool greedy_projection(const std::vector<Vec3>& points, const std::vector<Vec3>& normals,
+                       const GreedyProjectionOptions& options, std::vector<Triangle>& triangles,
+                       std::string& error) try {
+  const Vec3 origin = float_origin(points);
+  auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointNormal>>();
+  cloud->resize(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Vec3 p = points[i] - origin;
+    pcl::PointNormal& q = (*cloud)[i];
+    q.x = static_cast<float>(p.x());
+    q.y = static_cast<float>(p.y());
+    q.z = static_cast<float>(p.z());
+    q.normal_x = static_cast<float>(normals[i].x());
+    q.normal_y = static_cast<float>(normals[i].y());
+    q.normal_z = static_cast<float>(normals[i].z());
+  }
+  pcl::GreedyProjectionTriangulation<pcl::PointNormal> projection;
+  projection.setInputCloud(cloud);
+  projection.setSearchMethod(pcl::make_shared<pcl::search::KdTree<pcl::PointNormal>>());
+  projection.setSearchRadius(options.search_radius);
+  projection.setMu(options.mu);
+  projection.setMaximumNearestNeighbors(options.max_nearest_neighbors);
+  projection.setMaximumSurfaceAngle(options.max_surface_angle_rad);
+  projection.setMinimumAngle(options.min_angle_rad);
+  projection.setMaximumAngle(options.max_angle_rad);
+  projection.setNormalConsistency(options.normal_consistency);
+  projection.setConsistentVertexOrdering(options.consistent_vertex_ordering);
+  std::vector<pcl::Vertices> polygons;
+  projection.reconstruct(polygons);
+
+  triangles.clear();
+  triangles.reserve(polygons.size());
+  const int count = static_cast<int>(points.size());
+  for (std::size_t f = 0; f < polygons.size(); ++f) {
+    const auto& v = polygons[f].vertices;
+    if (v.size() != 3) {
+      error = "triangle " + std::to_string(f) + ": greedy projection produced a polygon with " +
+              std::to_string(v.size()) + " vertices";
+      return false;
+    }
+    Triangle t{};
+    for (int k = 0; k < 3; ++k) {
+      t[k] = static_cast<int>(v[k]);
+      if (t[k] < 0 || t[k] >= count) {
+        error = "triangle " + std::to_string(f) + ": greedy projection produced vertex index " + std::to_string(v[k]);
+        return false;
+      }
+    }
+    triangles.push_back(t);
+  }
+  return true;
+} catch (const std::exception& e) {
+  error = e.what();
+  return false;
+}
+
+const Functions kFunctions{kVersion, read_pcd, estimate_normals, greedy_projection};
+
+}  // namespace
+}  // namespace gmnf::pcl_plugin
+
+extern "C" __attribute__((visibility("default"))) const gmnf::pcl_plugin::Functions* gmnf_pcl_plugin_functions() {
+  return &gmnf::pcl_plugin::kFunctions;
+}
