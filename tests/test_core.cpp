@@ -12,6 +12,8 @@
 
 #include "gmnf/core/address_table.hpp"
 #include "gmnf/core/batch_exp.hpp"
+#include "gmnf/core/clean_soup.hpp"
+#include "gmnf/core/threads.hpp"
 #include "gmnf/core/min_pairwise_dot.hpp"
 #include "gmnf/core/huge_pages.hpp"
 #include "gmnf/core/error.hpp"
@@ -263,4 +265,70 @@ TEST_CASE("min_pairwise_dot equals the double loop over pairs, with every kernel
       }
     }
   }
+}
+
+namespace {
+// make_clean_soup must give what to_soup(make_mesh(...)) gives, with the same report.
+void check_clean_soup_matches_openmesh(const TriangleSoup& soup, bool expect_clean) {
+  CHECK(is_clean_oriented_manifold(soup) == expect_clean);
+  FaceInsertionReport via_openmesh, via_check;
+  const TriangleSoup expected = to_soup(make_mesh(soup, &via_openmesh));
+  const TriangleSoup got = make_clean_soup(soup, &via_check);
+  CHECK(got.positions == expected.positions);
+  CHECK(got.triangles == expected.triangles);
+  CHECK(via_check.faces_added == via_openmesh.faces_added);
+  CHECK(via_check.faces_lost() == via_openmesh.faces_lost());
+  CHECK(via_check.faces_zero_area == via_openmesh.faces_zero_area);
+}
+}  // namespace
+
+TEST_CASE("make_clean_soup skips OpenMesh only where OpenMesh would add every face", "[core]") {
+  SECTION("closed and open meshes, faces in any order") {
+    TriangleSoup cube = test::cube(5);
+    std::mt19937 random(3);
+    std::shuffle(cube.triangles.begin(), cube.triangles.end(), random);
+    check_clean_soup_matches_openmesh(cube, true);
+    TriangleSoup grid = test::grid(6);
+    std::shuffle(grid.triangles.begin(), grid.triangles.end(), random);
+    check_clean_soup_matches_openmesh(grid, true);
+    grid.positions.emplace_back(9, 9, 9);  // an isolated vertex stays
+    check_clean_soup_matches_openmesh(grid, true);
+  }
+  SECTION("soups OpenMesh changes go through OpenMesh") {
+    TriangleSoup base = test::grid(4);
+    TriangleSoup duplicate = base;
+    duplicate.triangles.push_back(base.triangles[3]);
+    check_clean_soup_matches_openmesh(duplicate, false);
+    TriangleSoup reversed = base;  // same three vertices, other orientation
+    reversed.triangles.push_back({base.triangles[3][0], base.triangles[3][2], base.triangles[3][1]});
+    check_clean_soup_matches_openmesh(reversed, false);
+    TriangleSoup flipped = base;  // one face against its neighbours
+    std::swap(flipped.triangles[5][1], flipped.triangles[5][2]);
+    check_clean_soup_matches_openmesh(flipped, false);
+    TriangleSoup degenerate = base;
+    degenerate.triangles.push_back({0, 0, 1});
+    check_clean_soup_matches_openmesh(degenerate, false);
+    // Three faces on one edge, and two fans meeting at one vertex (a bowtie).
+    TriangleSoup fin;
+    fin.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}};
+    fin.triangles = {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}};
+    check_clean_soup_matches_openmesh(fin, false);
+    TriangleSoup bowtie;
+    bowtie.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {-1, 0, 0}, {-1, -1, 0}};
+    bowtie.triangles = {{0, 1, 2}, {0, 3, 4}};
+    check_clean_soup_matches_openmesh(bowtie, false);
+  }
+  SECTION("out-of-range indices are OpenMesh's error") {
+    TriangleSoup bad = test::grid(2);
+    bad.triangles.push_back({0, 1, 99});
+    CHECK_FALSE(is_clean_oriented_manifold(bad));
+    CHECK_THROWS_AS(make_clean_soup(bad), Error);
+  }
+}
+
+TEST_CASE("threads_for_free_cores stays within 1 and the request", "[core]") {
+  CHECK(threads_for_free_cores(1) == 1);
+  const int two = threads_for_free_cores(2);
+  CHECK(two >= 1);
+  CHECK(two <= 2);
 }

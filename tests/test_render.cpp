@@ -5,6 +5,8 @@
 #include <fstream>
 #include <set>
 
+#include <Eigen/Geometry>  // cross()
+
 #include "gmnf/core/error.hpp"
 #include "gmnf/io/mesh_io.hpp"
 #include "gmnf/metrics/evaluate.hpp"

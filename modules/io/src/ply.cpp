@@ -216,6 +216,112 @@ int find_property(const Element& e, std::initializer_list<const char*> names) {
   return -1;
 }
 
+double scalar_at(const char* p, Scalar type) {
+  switch (type) {
+    case Scalar::Int8: { std::int8_t v; std::memcpy(&v, p, 1); return v; }
+    case Scalar::UInt8: { std::uint8_t v; std::memcpy(&v, p, 1); return v; }
+    case Scalar::Int16: { std::int16_t v; std::memcpy(&v, p, 2); return v; }
+    case Scalar::UInt16: { std::uint16_t v; std::memcpy(&v, p, 2); return v; }
+    case Scalar::Int32: { std::int32_t v; std::memcpy(&v, p, 4); return v; }
+    case Scalar::UInt32: { std::uint32_t v; std::memcpy(&v, p, 4); return v; }
+    case Scalar::Float32: { float v; std::memcpy(&v, p, 4); return v; }
+    case Scalar::Float64: { double v; std::memcpy(&v, p, 8); return v; }
+  }
+  return 0.0;
+}
+
+// The fast path of read_ply for the usual binary little-endian layout: a
+// vertex element of scalar properties, then a face element whose only
+// property is the vertex index list. Reads records at fixed offsets instead
+// of value by value. Returns false, having decided nothing, at the first
+// thing it does not handle exactly as the checked reader would (another
+// layout, a bad length or index, a truncated file); read_ply then reads the
+// file with the checked reader, whose errors name the element.
+bool read_ply_binary_fast(std::string_view bytes, const Header& header, PlyData& result) {
+  if (header.encoding != Encoding::BinaryLittle || header.elements.size() != 2) return false;
+  const Element& ve = header.elements[0];
+  const Element& fe = header.elements[1];
+  if (ve.name != "vertex" || fe.name != "face" || fe.properties.size() != 1) return false;
+  const Property& list = fe.properties[0];
+  if (!list.is_list || (list.name != "vertex_indices" && list.name != "vertex_index")) return false;
+  if (list.value_type != Scalar::Int32 && list.value_type != Scalar::UInt32) return false;
+  std::vector<std::size_t> offset(ve.properties.size());
+  std::size_t record = 0;
+  for (std::size_t k = 0; k < ve.properties.size(); ++k) {
+    if (ve.properties[k].is_list) return false;
+    offset[k] = record;
+    record += scalar_size(ve.properties[k].value_type);
+  }
+  const int ix = find_property(ve, {"x"}), iy = find_property(ve, {"y"}), iz = find_property(ve, {"z"});
+  if (ix < 0 || iy < 0 || iz < 0) return false;
+  const int inx = find_property(ve, {"nx", "normal_x"}), iny = find_property(ve, {"ny", "normal_y"}),
+            inz = find_property(ve, {"nz", "normal_z"});
+  const int ir = find_property(ve, {"red", "r"}), ig = find_property(ve, {"green", "g"}),
+            ib = find_property(ve, {"blue", "b"});
+  const std::size_t vertices = static_cast<std::size_t>(ve.count);
+  std::size_t pos = header.data_offset;
+  if (record == 0 || (bytes.size() - pos) / record < vertices) return false;
+  MeshFileData& data = result.mesh;
+  for (const Property& p : ve.properties) result.vertex_properties.push_back(p.name);
+  data.soup.positions.resize(vertices);
+  const bool normals = inx >= 0 && iny >= 0 && inz >= 0;
+  const bool colors = ir >= 0 && ig >= 0 && ib >= 0;
+  if (normals) data.vertex_normals.resize(vertices);
+  if (colors) data.vertex_colors.resize(vertices);
+  auto value = [&](const char* at, int k) {
+    return scalar_at(at + offset[static_cast<std::size_t>(k)], ve.properties[static_cast<std::size_t>(k)].value_type);
+  };
+  const bool xyz_doubles = ve.properties[static_cast<std::size_t>(ix)].value_type == Scalar::Float64 &&
+                           ve.properties[static_cast<std::size_t>(iy)].value_type == Scalar::Float64 &&
+                           ve.properties[static_cast<std::size_t>(iz)].value_type == Scalar::Float64 &&
+                           offset[static_cast<std::size_t>(iy)] == offset[static_cast<std::size_t>(ix)] + 8 &&
+                           offset[static_cast<std::size_t>(iz)] == offset[static_cast<std::size_t>(ix)] + 16;
+  const char* base = bytes.data() + pos;
+  for (std::size_t i = 0; i < vertices; ++i) {
+    const char* at = base + i * record;
+    if (xyz_doubles) {
+      std::memcpy(data.soup.positions[i].data(), at + offset[static_cast<std::size_t>(ix)], 24);
+    } else {
+      data.soup.positions[i] = Vec3(value(at, ix), value(at, iy), value(at, iz));
+    }
+    if (normals) data.vertex_normals[i] = Vec3(value(at, inx), value(at, iny), value(at, inz));
+    if (colors) {
+      auto channel = [&](int k) {
+        const Scalar t = ve.properties[static_cast<std::size_t>(k)].value_type;
+        double c = value(at, k);
+        if (t == Scalar::Float32 || t == Scalar::Float64) c *= 255.0;
+        return static_cast<std::uint8_t>(std::min(255.0, std::max(0.0, c)));
+      };
+      data.vertex_colors[i] = {channel(ir), channel(ig), channel(ib)};
+    }
+  }
+  pos += vertices * record;
+
+  result.has_face_element = true;
+  const std::size_t faces = static_cast<std::size_t>(fe.count);
+  data.soup.triangles.reserve(faces);
+  const std::size_t count_size = scalar_size(list.count_type);
+  const double vertex_count = static_cast<double>(vertices);
+  std::vector<int> corners;
+  for (std::size_t f = 0; f < faces; ++f) {
+    if (bytes.size() - pos < count_size) return false;
+    const double n = scalar_at(bytes.data() + pos, list.count_type);
+    pos += count_size;
+    if (!(n >= 0 && n <= 1e6)) return false;
+    const std::size_t length = static_cast<std::size_t>(n);
+    if ((bytes.size() - pos) / 4 < length) return false;
+    corners.resize(length);
+    for (std::size_t c = 0; c < length; ++c) {
+      const double index = scalar_at(bytes.data() + pos + 4 * c, list.value_type);
+      if (!(index >= 0 && index < vertex_count)) return false;
+      corners[c] = static_cast<int>(index);
+    }
+    pos += 4 * length;
+    add_polygon(data, corners);
+  }
+  return true;
+}
+
 }  // namespace
 
 PlyData read_ply(const std::filesystem::path& path) {
@@ -243,6 +349,10 @@ PlyData read_ply(const std::filesystem::path& path) {
   for (const Element& e : header.elements)
     if (e.count > 0 && e.properties.empty())
       throw Error("element '" + e.name + "' has no properties", name, "header");
+
+  if (read_ply_binary_fast(bytes, header, result)) return result;
+  result = PlyData();
+  data.format = header.encoding == Encoding::Ascii ? "ply-ascii" : "ply-binary";
 
   DataReader reader(bytes, header, name);
   long long vertex_count = -1;

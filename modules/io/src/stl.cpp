@@ -2,40 +2,70 @@
 // binary (80-byte header, uint32 count, 50 bytes per triangle). STL stores
 // corners, not vertices: identical corners are welded into one vertex.
 #include <cstring>
-#include <unordered_map>
+#include <algorithm>
+#include <cstdint>
 
 #include "detail/text.hpp"
 
 namespace gmnf::detail {
 namespace {
 
-struct CornerHash {
-  std::size_t operator()(const std::array<double, 3>& p) const {
-    std::size_t h = 0;
-    for (double c : p) {
-      if (c == 0.0) c = 0.0;  // +0 and -0 are the same corner
-      std::uint64_t bits;
-      std::memcpy(&bits, &c, sizeof bits);
-      h ^= std::hash<std::uint64_t>()(bits) + 0x9E3779B97F4A7C15ULL + (h << 6) + (h >> 2);
-    }
-    return h;
+std::uint64_t corner_hash(const std::array<double, 3>& p) {
+  std::uint64_t h = 0x9E3779B97F4A7C15ULL;
+  for (double c : p) {
+    if (c == 0.0) c = 0.0;  // +0 and -0 are the same corner
+    std::uint64_t bits;
+    std::memcpy(&bits, &c, sizeof bits);
+    h = (h ^ bits) * 0xBF58476D1CE4E5B9ULL;
+    h ^= h >> 31;
   }
-};
+  return h;
+}
 
+// Identical corners (== on each coordinate, so -0 equals +0 and NaN equals
+// nothing) become one vertex, numbered in order of first use. An open-
+// addressing table of vertex indices (a std::unordered_map of corners cost
+// about 100 ns per corner).
 class Welder {
  public:
-  explicit Welder(MeshFileData& data) : data_(data) {}
+  explicit Welder(MeshFileData& data) : data_(data) { rehash(64); }
   int add(const std::array<double, 3>& p) {
     ++corners_;
-    const auto [it, inserted] = index_.try_emplace(p, static_cast<int>(data_.soup.positions.size()));
-    if (inserted) data_.soup.positions.emplace_back(p[0], p[1], p[2]);
-    return it->second;
+    std::size_t slot = corner_hash(p) & mask_;
+    while (true) {
+      const int v = table_[slot];
+      if (v < 0) break;
+      const Vec3& q = data_.soup.positions[static_cast<std::size_t>(v)];
+      if (q.x() == p[0] && q.y() == p[1] && q.z() == p[2]) return v;
+      slot = (slot + 1) & mask_;
+    }
+    const int index = static_cast<int>(data_.soup.positions.size());
+    data_.soup.positions.emplace_back(p[0], p[1], p[2]);
+    table_[slot] = index;
+    if (2 * data_.soup.positions.size() > table_.size()) rehash(table_.size() * 2);
+    return index;
+  }
+  void reserve(std::size_t vertices) {
+    if (2 * vertices > table_.size()) rehash(2 * vertices);
   }
   void finish() { data_.vertices_welded = corners_ - data_.soup.positions.size(); }
 
  private:
+  void rehash(std::size_t size) {
+    std::size_t capacity = 64;
+    while (capacity < size) capacity *= 2;
+    table_.assign(capacity, -1);
+    mask_ = capacity - 1;
+    const auto& positions = data_.soup.positions;
+    for (std::size_t v = 0; v < positions.size(); ++v) {
+      std::size_t slot = corner_hash({positions[v].x(), positions[v].y(), positions[v].z()}) & mask_;
+      while (table_[slot] >= 0) slot = (slot + 1) & mask_;
+      table_[slot] = static_cast<int>(v);
+    }
+  }
   MeshFileData& data_;
-  std::unordered_map<std::array<double, 3>, int, CornerHash> index_;
+  std::vector<int> table_;
+  std::size_t mask_ = 0;
   std::size_t corners_ = 0;
 };
 
@@ -68,6 +98,7 @@ MeshFileData read_stl(const std::filesystem::path& path) {
                     name, "header");
       data.format = "stl-binary";
       data.soup.positions.reserve(count / 2 + 3);
+      welder.reserve(count / 2 + 3);
       data.soup.triangles.reserve(count);
       for (std::uint32_t t = 0; t < count; ++t) {
         const char* record = bytes.data() + 84 + 50ULL * t + 12;  // skip the stored normal
