@@ -32,6 +32,7 @@
 #include "gmnf/filter/auto_parameters.hpp"
 #include "gmnf/filter/guided_filter.hpp"
 #include "gmnf/io/mesh_io.hpp"
+#include "gmnf/io/mesh_soup_io.hpp"
 
 using namespace gmnf;
 
@@ -281,14 +282,20 @@ int main(int argc, char** argv) {
   std::printf("| mesh | faces | threads | median total (s) | first run (s) | setup (s) | per iteration (ms) | normals (ms) | guidance (ms) | filtering (ms) | vertex update (ms) | Mfaces*iter/s | peak RSS (MB) | delta (deg) |\n");
   std::printf("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
   for (std::size_t k = 0; k < files.size(); k += 2) {
-    const TriangleSoup noisy = subdivided(read_mesh_file(files[k]).soup, subdivide);
+    // GMNF_BENCH_AS_CLI=1: read as gmnf denoise does (read_mesh_soup: the clean-manifold check) and filter in place.
+    const bool as_cli = std::getenv("GMNF_BENCH_AS_CLI") && std::string(std::getenv("GMNF_BENCH_AS_CLI")) == "1";
+    TriangleSoup cli_soup;
+    if (as_cli) cli_soup = read_mesh_soup(files[k]).soup;
+    const TriangleSoup noisy = as_cli ? TriangleSoup() : subdivided(read_mesh_file(files[k]).soup, subdivide);
     const TriangleSoup original = subdivided(read_mesh_file(files[k + 1]).soup, subdivide);
     std::vector<long> faults;
     std::vector<double> total, setup, normals, guidance, filtering, update, order, adjacency, neighborhood, patch;
     double delta = 0.0, peak = 0.0;
     int threads_used = 0;
+    std::size_t faces_n = 0;
     for (int r = 0; r < repeat; ++r) {
-      TriangleSoup work = noisy;
+      TriangleSoup work = as_cli && r == 0 ? std::move(cli_soup) : as_cli ? read_mesh_soup(files[k]).soup : noisy;
+      faces_n = work.triangles.size();
       reset_peak_rss();
       const long faults_before = minor_faults();
       const FilterReport report = guided_filter(work.positions, work.triangles, params);
@@ -309,12 +316,12 @@ int main(int argc, char** argv) {
       delta = mean_angle_degrees(work, original);
     }
     const int threads = threads_used;  // fewer than asked when other processes hold cores
-    const double rate = noisy.triangles.size() * params.normal_iterations / median(total) / 1e6;
+    const double rate = faces_n * params.normal_iterations / median(total) / 1e6;
     // Per iteration: the median of each phase's sum over the iterations, divided by their number.
     const double per_iteration = params.normal_iterations > 0 ? 1e3 / params.normal_iterations : 0.0;
     const std::string name = model_name(files[k], subdivide);
     std::printf("| %s | %zu | %d | %.3f | %.3f | %.3f | %.1f | %.2f | %.2f | %.2f | %.2f | %.2f | %.0f | %.3f |\n", name.c_str(),
-                noisy.triangles.size(), threads, median(total), total.front(), median(setup),
+                faces_n, threads, median(total), total.front(), median(setup),
                 (median(total) - median(setup)) * per_iteration, median(normals) * per_iteration,
                 median(guidance) * per_iteration, median(filtering) * per_iteration, median(update) * per_iteration,
                 rate, peak, delta);
