@@ -1,6 +1,8 @@
 // PLY (Turk 1994): ascii, binary_little_endian and binary_big_endian. Reads
 // the vertex element (x y z, optional nx ny nz and red green blue) and the face
 // element (vertex_indices or vertex_index); other elements are skipped.
+#include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -322,6 +324,111 @@ bool read_ply_binary_fast(std::string_view bytes, const Header& header, PlyData&
   return true;
 }
 
+inline bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
+
+// The ascii counterpart of read_ply_binary_fast: the same layout (vertex
+// element of scalars, then a face element with only the index list), values
+// parsed straight from the text, one non-empty line per element. Returns
+// false at the first thing the checked reader would treat otherwise.
+bool read_ply_ascii_fast(std::string_view bytes, const Header& header, PlyData& result) {
+  if (header.encoding != Encoding::Ascii || header.elements.size() != 2) return false;
+  const Element& ve = header.elements[0];
+  const Element& fe = header.elements[1];
+  if (ve.name != "vertex" || fe.name != "face" || fe.properties.size() != 1) return false;
+  const Property& list = fe.properties[0];
+  if (!list.is_list || (list.name != "vertex_indices" && list.name != "vertex_index")) return false;
+  for (const Property& p : ve.properties)
+    if (p.is_list) return false;
+  const int ix = find_property(ve, {"x"}), iy = find_property(ve, {"y"}), iz = find_property(ve, {"z"});
+  if (ix < 0 || iy < 0 || iz < 0) return false;
+  const int inx = find_property(ve, {"nx", "normal_x"}), iny = find_property(ve, {"ny", "normal_y"}),
+            inz = find_property(ve, {"nz", "normal_z"});
+  const int ir = find_property(ve, {"red", "r"}), ig = find_property(ve, {"green", "g"}),
+            ib = find_property(ve, {"blue", "b"});
+  const char* p = bytes.data() + header.data_offset;
+  const char* const end = bytes.data() + bytes.size();
+  // The next line with a value on it; false at the end of the file.
+  auto next_line = [&](const char*& line, const char*& line_end) {
+    while (p < end) {
+      line_end = static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)));
+      if (!line_end) line_end = end;
+      line = p;
+      p = line_end < end ? line_end + 1 : end;
+      const char* q = line;
+      while (q < line_end && is_blank(*q)) ++q;
+      if (q < line_end) {
+        line = q;
+        return true;
+      }
+    }
+    return false;
+  };
+  // The next value of the line; false when there is none or it is not a plain number.
+  auto number = [](const char*& q, const char* line_end, double& value) {
+    while (q < line_end && is_blank(*q)) ++q;
+    if (q == line_end || *q == '+') return false;
+    const auto parsed = std::from_chars(q, line_end, value);
+    if (parsed.ec != std::errc() || (parsed.ptr < line_end && !is_blank(*parsed.ptr))) return false;
+    q = parsed.ptr;
+    return true;
+  };
+  auto at_line_end = [](const char* q, const char* line_end) {
+    while (q < line_end && is_blank(*q)) ++q;
+    return q == line_end;
+  };
+  MeshFileData& data = result.mesh;
+  const std::size_t vertices = static_cast<std::size_t>(ve.count);
+  for (const Property& prop : ve.properties) result.vertex_properties.push_back(prop.name);
+  data.soup.positions.resize(vertices);
+  const bool normals = inx >= 0 && iny >= 0 && inz >= 0;
+  const bool colors = ir >= 0 && ig >= 0 && ib >= 0;
+  if (normals) data.vertex_normals.resize(vertices);
+  if (colors) data.vertex_colors.resize(vertices);
+  std::vector<double> values(ve.properties.size());
+  const char* line = nullptr;
+  const char* line_end = nullptr;
+  for (std::size_t i = 0; i < vertices; ++i) {
+    if (!next_line(line, line_end)) return false;
+    const char* q = line;
+    for (double& v : values)
+      if (!number(q, line_end, v)) return false;
+    if (!at_line_end(q, line_end)) return false;
+    auto value = [&](int k) { return values[static_cast<std::size_t>(k)]; };
+    data.soup.positions[i] = Vec3(value(ix), value(iy), value(iz));
+    if (normals) data.vertex_normals[i] = Vec3(value(inx), value(iny), value(inz));
+    if (colors) {
+      auto channel = [&](int k) {
+        const Scalar t = ve.properties[static_cast<std::size_t>(k)].value_type;
+        double c = value(k);
+        if (t == Scalar::Float32 || t == Scalar::Float64) c *= 255.0;
+        return static_cast<std::uint8_t>(std::min(255.0, std::max(0.0, c)));
+      };
+      data.vertex_colors[i] = {channel(ir), channel(ig), channel(ib)};
+    }
+  }
+  result.has_face_element = true;
+  const std::size_t faces = static_cast<std::size_t>(fe.count);
+  data.soup.triangles.reserve(faces);
+  const double vertex_count = static_cast<double>(vertices);
+  std::vector<int> corners;
+  for (std::size_t f = 0; f < faces; ++f) {
+    if (!next_line(line, line_end)) return false;
+    const char* q = line;
+    double n = 0;
+    if (!number(q, line_end, n) || !(n >= 0 && n <= 1e6 && n == std::floor(n))) return false;
+    corners.resize(static_cast<std::size_t>(n));
+    for (int& corner : corners) {
+      double index = 0;
+      if (!number(q, line_end, index) || !(index >= 0 && index < vertex_count) || index != std::floor(index))
+        return false;
+      corner = static_cast<int>(index);
+    }
+    if (!at_line_end(q, line_end)) return false;
+    add_polygon(data, corners);
+  }
+  return true;
+}
+
 }  // namespace
 
 PlyData read_ply(const std::filesystem::path& path) {
@@ -350,7 +457,7 @@ PlyData read_ply(const std::filesystem::path& path) {
     if (e.count > 0 && e.properties.empty())
       throw Error("element '" + e.name + "' has no properties", name, "header");
 
-  if (read_ply_binary_fast(bytes, header, result)) return result;
+  if (read_ply_binary_fast(bytes, header, result) || read_ply_ascii_fast(bytes, header, result)) return result;
   result = PlyData();
   data.format = header.encoding == Encoding::Ascii ? "ply-ascii" : "ply-binary";
 
