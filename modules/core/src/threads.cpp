@@ -54,12 +54,12 @@ int usable_cores() {
 
 }  // namespace
 
-int threads_for_free_cores(int requested) {
+int threads_for_free_cores(int requested, int readings) {
   const int wanted = requested > 0 ? requested : omp_get_max_threads();
   if (wanted <= 1) return wanted;
   if (const char* env = std::getenv("GMNF_ADAPTIVE_THREADS"); env && std::string(env) == "0") return requested;
   int others = -1;
-  for (int sample = 0; sample < 3; ++sample) {
+  for (int sample = 0; sample < std::max(1, readings); ++sample) {
     if (sample > 0) std::this_thread::sleep_for(std::chrono::microseconds(500));
     const int all = runnable_threads();
     if (all < 0) return requested;  // no /proc: trust the caller

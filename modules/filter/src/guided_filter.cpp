@@ -144,6 +144,9 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
 
   const long long faces = static_cast<long long>(face_count);
   for (int iteration = 1; iteration <= params.normal_iterations; ++iteration) {
+    // Load that comes or goes during the run: the team follows the free
+    // cores between iterations (one reading; the result does not depend on it).
+    if (iteration > 1) omp_set_num_threads(threads_for_free_cores(params.threads, 1));
     IterationTiming timing;
     phase = Clock::now();
     if (iteration > 1)
@@ -300,8 +303,12 @@ FilterReport guided_filter(std::vector<Vec3>& positions, const std::vector<Trian
 
   const Clock::time_point start = Clock::now();
   // No more threads than free cores: on a shared machine a descheduled
-  // thread would stall every barrier (gmnf/core/threads.hpp).
-  detail::ScopedThreads scoped_threads(threads_for_free_cores(params.threads));
+  // thread would stall every barrier (gmnf/core/threads.hpp). `team` keeps
+  // the count asked for (OpenMP's default for 0), which the iterations may
+  // come back to when the other load ends.
+  GuidedFilterParams team = params;
+  team.threads = params.threads > 0 ? params.threads : omp_get_max_threads();
+  detail::ScopedThreads scoped_threads(threads_for_free_cores(team.threads));
   FilterReport report;
   report.params = params;
   report.threads = omp_get_max_threads();
@@ -334,7 +341,7 @@ FilterReport guided_filter(std::vector<Vec3>& positions, const std::vector<Trian
         observed_normals[static_cast<std::size_t>(order.face_of[f])] = (*state.filtered_normals)[f];
       observer(IterationState{state.iteration, &positions, &triangles, &observed_normals});
     };
-  filter_in_place(local, order.triangles, params, progress, local_observer, start, report);
+  filter_in_place(local, order.triangles, team, progress, local_observer, start, report);
 #pragma omp parallel for schedule(static)
   for (long long v = 0; v < vertex_count; ++v)
     positions[static_cast<std::size_t>(order.vertex_of[static_cast<std::size_t>(v)])] = local[static_cast<std::size_t>(v)];

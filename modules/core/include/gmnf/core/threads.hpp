@@ -13,7 +13,8 @@ namespace gmnf {
 /// /proc/loadavg, the least of three readings 0.5 ms apart, less this
 /// process's own runnable threads), and at least 1. GMNF_ADAPTIVE_THREADS=0
 /// in the environment turns the adaptation off (then `requested`, or
-/// OpenMP's default for 0).
-int threads_for_free_cores(int requested);
+/// OpenMP's default for 0). `readings` 1 takes a single reading (about 50 us,
+/// for a check between iterations).
+int threads_for_free_cores(int requested, int readings = 3);
 
 }  // namespace gmnf
