@@ -45,6 +45,8 @@ class Welder {
     if (2 * data_.soup.positions.size() > table_.size()) rehash(table_.size() * 2);
     return index;
   }
+  /// Starts fetching the table slot of `p` (a corner added soon).
+  void prefetch(const std::array<double, 3>& p) const { __builtin_prefetch(&table_[corner_hash(p) & mask_]); }
   void reserve(std::size_t vertices) {
     if (2 * vertices > table_.size()) rehash(2 * vertices);
   }
@@ -100,8 +102,17 @@ MeshFileData read_stl(const std::filesystem::path& path) {
       data.soup.positions.reserve(count / 2 + 3);
       welder.reserve(count / 2 + 3);
       data.soup.triangles.reserve(count);
+      constexpr std::uint32_t kAhead = 8;  // triangles whose table slots are fetched ahead
       for (std::uint32_t t = 0; t < count; ++t) {
         const char* record = bytes.data() + 84 + 50ULL * t + 12;  // skip the stored normal
+        if (t + kAhead < count) {
+          const char* ahead = record + 50ULL * kAhead;
+          for (int k = 0; k < 3; ++k) {
+            float xyz[3];
+            std::memcpy(xyz, ahead + 12 * k, 12);
+            welder.prefetch({xyz[0], xyz[1], xyz[2]});
+          }
+        }
         corners.clear();
         for (int k = 0; k < 3; ++k) {
           float xyz[3];
