@@ -1,11 +1,10 @@
 // The software renderer: camera fit, z-buffer, shading, error colours, PNG, `gmnf render`.
+#include <Eigen/Geometry>  // cross()
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <fstream>
 #include <set>
-
-#include <Eigen/Geometry>  // cross()
 
 #include "gmnf/core/error.hpp"
 #include "gmnf/io/mesh_io.hpp"

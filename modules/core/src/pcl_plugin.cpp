@@ -33,7 +33,8 @@ std::vector<std::string> candidates() {
   const std::filesystem::path here = own_folder();
   if (!here.empty()) {
     // bin/gmnf -> lib/gmnf; lib/python3/dist-packages/gmnf*.so -> lib/gmnf; lib/x86_64-linux-gnu/...
-    for (const char* relative : {"../" GMNF_INSTALL_LIBDIR "/gmnf", "../lib/gmnf", "../../gmnf", "../../../" GMNF_INSTALL_LIBDIR "/gmnf", "."})
+    for (const char* relative :
+         {"../" GMNF_INSTALL_LIBDIR "/gmnf", "../lib/gmnf", "../../gmnf", "../../../" GMNF_INSTALL_LIBDIR "/gmnf", "."})
       paths.push_back((here / relative / kFileName).lexically_normal().string());
   }
   paths.emplace_back(std::string(GMNF_INSTALL_FULL_LIBDIR) + "/gmnf/" + kFileName);

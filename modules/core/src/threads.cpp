@@ -1,9 +1,8 @@
 #include "gmnf/core/threads.hpp"
 
+#include <omp.h>
 #include <sched.h>
 #include <unistd.h>
-
-#include <omp.h>
 
 #include <algorithm>
 #include <chrono>

@@ -3,6 +3,8 @@
 // folder, reads each of those back, and prints the median MB/s of --repeat
 // runs (MB = 10^6 bytes of the file; the page cache is warm after the first run).
 //   gmnf_bench_io [--repeat R] FILE...
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -10,8 +12,6 @@
 #include <filesystem>
 #include <string>
 #include <vector>
-
-#include <unistd.h>
 
 #include "gmnf/io/mesh_io.hpp"
 
@@ -39,8 +39,10 @@ int main(int argc, char** argv) {
   std::vector<std::string> files;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
-    if (arg == "--repeat" && i + 1 < argc) repeat = std::max(1, std::atoi(argv[++i]));
-    else files.push_back(arg);
+    if (arg == "--repeat" && i + 1 < argc)
+      repeat = std::max(1, std::atoi(argv[++i]));
+    else
+      files.push_back(arg);
   }
   if (files.empty()) {
     std::fprintf(stderr, "usage: gmnf_bench_io [--repeat R] FILE...\n");
@@ -53,13 +55,14 @@ int main(int argc, char** argv) {
   try {
     for (const std::string& file : files) {
       const TriangleSoup soup = read_mesh_file(file).soup;
-      const std::string stem = fs::path(file).parent_path().filename().string() + "/" + fs::path(file).filename().string();
+      const std::string stem =
+          fs::path(file).parent_path().filename().string() + "/" + fs::path(file).filename().string();
       auto report = [&](const std::string& format, const fs::path& path, double write_seconds) {
         const double mb = static_cast<double>(fs::file_size(path)) / 1e6;
         const double read_seconds = median_seconds(repeat, [&] { (void)read_mesh_file(path); });
         if (write_seconds > 0)
-          std::printf("| %s | %s | %.1f | %.4f | %.0f | %.4f | %.0f |\n", stem.c_str(), format.c_str(), mb, read_seconds,
-                      mb / read_seconds, write_seconds, mb / write_seconds);
+          std::printf("| %s | %s | %.1f | %.4f | %.0f | %.4f | %.0f |\n", stem.c_str(), format.c_str(), mb,
+                      read_seconds, mb / read_seconds, write_seconds, mb / write_seconds);
         else
           std::printf("| %s | %s (input) | %.1f | %.4f | %.0f | | |\n", stem.c_str(), format.c_str(), mb, read_seconds,
                       mb / read_seconds);
@@ -70,9 +73,9 @@ int main(int argc, char** argv) {
         const char* extension;
         bool binary;
       };
-      for (const Target& t : {Target{"ply-binary", "ply", true}, Target{"ply-ascii", "ply", false},
-                              Target{"obj", "obj", false}, Target{"stl-binary", "stl", true},
-                              Target{"off", "off", false}}) {
+      for (const Target& t :
+           {Target{"ply-binary", "ply", true}, Target{"ply-ascii", "ply", false}, Target{"obj", "obj", false},
+            Target{"stl-binary", "stl", true}, Target{"off", "off", false}}) {
         const fs::path out = folder / (std::string("mesh_") + t.format + "." + t.extension);
         WriteOptions options;
         options.binary = t.binary;

@@ -7,7 +7,9 @@
 namespace gmnf::detail {
 namespace {
 
-inline bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
+inline bool is_blank(char c) {
+  return c == ' ' || c == '\t' || c == '\r';
+}
 
 // The fast path of read_obj for well-formed files: parses "v" and "f" lines
 // straight from the text (no tokens, no strings) and returns false at the

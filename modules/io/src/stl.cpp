@@ -1,9 +1,9 @@
 // STL, ascii ("solid ... facet normal ... vertex x y z ... endsolid") and
 // binary (80-byte header, uint32 count, 50 bytes per triangle). STL stores
 // corners, not vertices: identical corners are welded into one vertex.
-#include <cstring>
 #include <algorithm>
 #include <cstdint>
+#include <cstring>
 
 #include "detail/text.hpp"
 

@@ -1,9 +1,7 @@
 // libgmnf_pcl_plugin.so: the only code of the gmnf executable that includes
 // and links PCL, loaded on first use (gmnf/core/pcl_plugin.hpp says why).
 // Plain types in and out; exceptions end here and cross as text.
-#include <cmath>
-#include <exception>
-#include <limits>
+#include "gmnf/core/pcl_plugin.hpp"
 
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/console/print.h>
@@ -14,7 +12,9 @@
 #include <pcl/search/kdtree.h>
 #include <pcl/surface/gp3.h>
 
-#include "gmnf/core/pcl_plugin.hpp"
+#include <cmath>
+#include <exception>
+#include <limits>
 
 namespace gmnf::pcl_plugin {
 namespace {
@@ -74,8 +74,10 @@ bool estimate_normals(const std::vector<Vec3>& points, int k, double radius, int
   pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> estimation(static_cast<unsigned>(threads));
   estimation.setInputCloud(cloud);
   estimation.setSearchMethod(pcl::make_shared<pcl::search::KdTree<pcl::PointXYZ>>());
-  if (radius > 0.0) estimation.setRadiusSearch(radius);
-  else estimation.setKSearch(k);
+  if (radius > 0.0)
+    estimation.setRadiusSearch(radius);
+  else
+    estimation.setKSearch(k);
   pcl::PointCloud<pcl::Normal> normals;
   estimation.compute(normals);
   if (normals.size() != points.size()) {
@@ -88,8 +90,10 @@ bool estimate_normals(const std::vector<Vec3>& points, int k, double radius, int
     const pcl::Normal& n = normals[i];
     result[i] = Vec3(n.normal_x, n.normal_y, n.normal_z);
     const double length = result[i].norm();
-    if (std::isfinite(length) && length > 0.0) result[i] /= length;
-    else result[i].setConstant(std::numeric_limits<double>::quiet_NaN());
+    if (std::isfinite(length) && length > 0.0)
+      result[i] /= length;
+    else
+      result[i].setConstant(std::numeric_limits<double>::quiet_NaN());
   }
   return true;
 } catch (const std::exception& e) {

@@ -4,13 +4,12 @@
 
 #include <omp.h>
 
+#include <Eigen/Geometry>  // cross(); the Eigen headers above declare it only
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
-
-#include <Eigen/Geometry>  // cross(); the Eigen headers above declare it only
 
 #include "gmnf/core/error.hpp"
 #include "gmnf/render/text.hpp"

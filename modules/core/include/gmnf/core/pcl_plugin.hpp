@@ -8,23 +8,23 @@
 ///
 /// This header is the interface between the plugin and gmnf: plain types,
 /// no PCL. Errors cross it as text (never as exceptions).
+#include <Eigen/Core>
 #include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
-
 namespace gmnf::pcl_plugin {
 
-using Vec3 = Eigen::Vector3d;        // as gmnf::Vec3 (gmnf/core/mesh.hpp)
+using Vec3 = Eigen::Vector3d;         // as gmnf::Vec3 (gmnf/core/mesh.hpp)
 using Triangle = std::array<int, 3>;  // as gmnf::Triangle
 
 /// One field of a PCD record (PCL's PCLPointField).
 struct PcdField {
   std::string name;
   std::uint32_t offset = 0;
-  std::uint8_t datatype = 0;  ///< PCL's codes: 1 int8, 2 uint8, 3 int16, 4 uint16, 5 int32, 6 uint32, 7 float32, 8 float64
+  /// PCL's codes: 1 int8, 2 uint8, 3 int16, 4 uint16, 5 int32, 6 uint32, 7 float32, 8 float64.
+  std::uint8_t datatype = 0;
   std::uint32_t count = 1;
 };
 
