@@ -1,4 +1,5 @@
 // The software renderer: camera fit, z-buffer, shading, error colours, PNG, `gmnf render`.
+#include <Eigen/Geometry>  // cross()
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>

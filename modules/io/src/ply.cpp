@@ -1,6 +1,8 @@
 // PLY (Turk 1994): ascii, binary_little_endian and binary_big_endian. Reads
 // the vertex element (x y z, optional nx ny nz and red green blue) and the face
 // element (vertex_indices or vertex_index); other elements are skipped.
+#include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -59,7 +61,7 @@ struct Header {
   std::size_t lines = 0;
 };
 
-Header parse_header(const std::string& bytes, const std::string& name) {
+Header parse_header(std::string_view bytes, const std::string& name) {
   Header header;
   if (bytes.compare(0, 3, "ply") != 0) throw Error("not a PLY file (no 'ply' magic)", name, "line 1");
   LineCursor cursor(bytes);
@@ -122,11 +124,11 @@ Header parse_header(const std::string& bytes, const std::string& name) {
 // Sequential reader of the data section, ascii or binary, naming the element on failure.
 class DataReader {
  public:
-  DataReader(const std::string& bytes, const Header& header, const std::string& name)
+  DataReader(std::string_view bytes, const Header& header, const std::string& name)
       : bytes_(bytes), pos_(header.data_offset), encoding_(header.encoding), name_(name), line_(header.lines) {}
 
   void set_element(const std::string& element, long long index) {
-    element_ = element;
+    element_ = &element;
     index_ = index;
     if (encoding_ == Encoding::Ascii) next_ascii_line();
   }
@@ -138,7 +140,7 @@ class DataReader {
   double read(Scalar type) {
     if (encoding_ == Encoding::Ascii) {
       if (token_ >= tokens_.size()) fail("fewer values than the header declares");
-      return parse_double(tokens_[token_++], name_, where());
+      return parse_double(tokens_[token_++], name_, [this] { return where(); });
     }
     const std::size_t size = scalar_size(type);
     if (pos_ + size > bytes_.size()) fail("file ends early (truncated)");
@@ -166,7 +168,7 @@ class DataReader {
 
  private:
   std::string where() const {
-    std::string s = element_ + " " + std::to_string(index_);
+    std::string s = *element_ + " " + std::to_string(index_);
     if (encoding_ == Encoding::Ascii) s += " (line " + std::to_string(line_) + ")";
     return s;
   }
@@ -176,7 +178,7 @@ class DataReader {
       if (pos_ >= bytes_.size()) fail("file ends early (truncated)");
       const std::size_t end = bytes_.find('\n', pos_);
       const std::size_t stop = end == std::string::npos ? bytes_.size() : end;
-      line = std::string_view(bytes_).substr(pos_, stop - pos_);
+      line = bytes_.substr(pos_, stop - pos_);
       pos_ = end == std::string::npos ? bytes_.size() : end + 1;
       ++line_;
       split_blanks(line, tokens_);
@@ -184,11 +186,11 @@ class DataReader {
     token_ = 0;
   }
 
-  const std::string& bytes_;
+  std::string_view bytes_;
   std::size_t pos_;
   Encoding encoding_;
   const std::string& name_;
-  std::string element_;
+  const std::string* element_ = nullptr;
   long long index_ = 0;
   std::size_t line_;
   std::vector<std::string_view> tokens_;
@@ -216,11 +218,223 @@ int find_property(const Element& e, std::initializer_list<const char*> names) {
   return -1;
 }
 
+double scalar_at(const char* p, Scalar type) {
+  switch (type) {
+    case Scalar::Int8: { std::int8_t v; std::memcpy(&v, p, 1); return v; }
+    case Scalar::UInt8: { std::uint8_t v; std::memcpy(&v, p, 1); return v; }
+    case Scalar::Int16: { std::int16_t v; std::memcpy(&v, p, 2); return v; }
+    case Scalar::UInt16: { std::uint16_t v; std::memcpy(&v, p, 2); return v; }
+    case Scalar::Int32: { std::int32_t v; std::memcpy(&v, p, 4); return v; }
+    case Scalar::UInt32: { std::uint32_t v; std::memcpy(&v, p, 4); return v; }
+    case Scalar::Float32: { float v; std::memcpy(&v, p, 4); return v; }
+    case Scalar::Float64: { double v; std::memcpy(&v, p, 8); return v; }
+  }
+  return 0.0;
+}
+
+// The fast path of read_ply for the usual binary little-endian layout: a
+// vertex element of scalar properties, then a face element whose only
+// property is the vertex index list. Reads records at fixed offsets instead
+// of value by value. Returns false, having decided nothing, at the first
+// thing it does not handle exactly as the checked reader would (another
+// layout, a bad length or index, a truncated file); read_ply then reads the
+// file with the checked reader, whose errors name the element.
+bool read_ply_binary_fast(std::string_view bytes, const Header& header, PlyData& result) {
+  if (header.encoding != Encoding::BinaryLittle || header.elements.size() != 2) return false;
+  const Element& ve = header.elements[0];
+  const Element& fe = header.elements[1];
+  if (ve.name != "vertex" || fe.name != "face" || fe.properties.size() != 1) return false;
+  const Property& list = fe.properties[0];
+  if (!list.is_list || (list.name != "vertex_indices" && list.name != "vertex_index")) return false;
+  if (list.value_type != Scalar::Int32 && list.value_type != Scalar::UInt32) return false;
+  std::vector<std::size_t> offset(ve.properties.size());
+  std::size_t record = 0;
+  for (std::size_t k = 0; k < ve.properties.size(); ++k) {
+    if (ve.properties[k].is_list) return false;
+    offset[k] = record;
+    record += scalar_size(ve.properties[k].value_type);
+  }
+  const int ix = find_property(ve, {"x"}), iy = find_property(ve, {"y"}), iz = find_property(ve, {"z"});
+  if (ix < 0 || iy < 0 || iz < 0) return false;
+  const int inx = find_property(ve, {"nx", "normal_x"}), iny = find_property(ve, {"ny", "normal_y"}),
+            inz = find_property(ve, {"nz", "normal_z"});
+  const int ir = find_property(ve, {"red", "r"}), ig = find_property(ve, {"green", "g"}),
+            ib = find_property(ve, {"blue", "b"});
+  const std::size_t vertices = static_cast<std::size_t>(ve.count);
+  std::size_t pos = header.data_offset;
+  if (record == 0 || (bytes.size() - pos) / record < vertices) return false;
+  MeshFileData& data = result.mesh;
+  for (const Property& p : ve.properties) result.vertex_properties.push_back(p.name);
+  data.soup.positions.resize(vertices);
+  const bool normals = inx >= 0 && iny >= 0 && inz >= 0;
+  const bool colors = ir >= 0 && ig >= 0 && ib >= 0;
+  if (normals) data.vertex_normals.resize(vertices);
+  if (colors) data.vertex_colors.resize(vertices);
+  auto value = [&](const char* at, int k) {
+    return scalar_at(at + offset[static_cast<std::size_t>(k)], ve.properties[static_cast<std::size_t>(k)].value_type);
+  };
+  const bool xyz_doubles = ve.properties[static_cast<std::size_t>(ix)].value_type == Scalar::Float64 &&
+                           ve.properties[static_cast<std::size_t>(iy)].value_type == Scalar::Float64 &&
+                           ve.properties[static_cast<std::size_t>(iz)].value_type == Scalar::Float64 &&
+                           offset[static_cast<std::size_t>(iy)] == offset[static_cast<std::size_t>(ix)] + 8 &&
+                           offset[static_cast<std::size_t>(iz)] == offset[static_cast<std::size_t>(ix)] + 16;
+  const char* base = bytes.data() + pos;
+  for (std::size_t i = 0; i < vertices; ++i) {
+    const char* at = base + i * record;
+    if (xyz_doubles) {
+      std::memcpy(data.soup.positions[i].data(), at + offset[static_cast<std::size_t>(ix)], 24);
+    } else {
+      data.soup.positions[i] = Vec3(value(at, ix), value(at, iy), value(at, iz));
+    }
+    if (normals) data.vertex_normals[i] = Vec3(value(at, inx), value(at, iny), value(at, inz));
+    if (colors) {
+      auto channel = [&](int k) {
+        const Scalar t = ve.properties[static_cast<std::size_t>(k)].value_type;
+        double c = value(at, k);
+        if (t == Scalar::Float32 || t == Scalar::Float64) c *= 255.0;
+        return static_cast<std::uint8_t>(std::min(255.0, std::max(0.0, c)));
+      };
+      data.vertex_colors[i] = {channel(ir), channel(ig), channel(ib)};
+    }
+  }
+  pos += vertices * record;
+
+  result.has_face_element = true;
+  const std::size_t faces = static_cast<std::size_t>(fe.count);
+  data.soup.triangles.reserve(faces);
+  const std::size_t count_size = scalar_size(list.count_type);
+  const double vertex_count = static_cast<double>(vertices);
+  std::vector<int> corners;
+  for (std::size_t f = 0; f < faces; ++f) {
+    if (bytes.size() - pos < count_size) return false;
+    const double n = scalar_at(bytes.data() + pos, list.count_type);
+    pos += count_size;
+    if (!(n >= 0 && n <= 1e6)) return false;
+    const std::size_t length = static_cast<std::size_t>(n);
+    if ((bytes.size() - pos) / 4 < length) return false;
+    corners.resize(length);
+    for (std::size_t c = 0; c < length; ++c) {
+      const double index = scalar_at(bytes.data() + pos + 4 * c, list.value_type);
+      if (!(index >= 0 && index < vertex_count)) return false;
+      corners[c] = static_cast<int>(index);
+    }
+    pos += 4 * length;
+    add_polygon(data, corners);
+  }
+  return true;
+}
+
+inline bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
+
+// The ascii counterpart of read_ply_binary_fast: the same layout (vertex
+// element of scalars, then a face element with only the index list), values
+// parsed straight from the text, one non-empty line per element. Returns
+// false at the first thing the checked reader would treat otherwise.
+bool read_ply_ascii_fast(std::string_view bytes, const Header& header, PlyData& result) {
+  if (header.encoding != Encoding::Ascii || header.elements.size() != 2) return false;
+  const Element& ve = header.elements[0];
+  const Element& fe = header.elements[1];
+  if (ve.name != "vertex" || fe.name != "face" || fe.properties.size() != 1) return false;
+  const Property& list = fe.properties[0];
+  if (!list.is_list || (list.name != "vertex_indices" && list.name != "vertex_index")) return false;
+  for (const Property& p : ve.properties)
+    if (p.is_list) return false;
+  const int ix = find_property(ve, {"x"}), iy = find_property(ve, {"y"}), iz = find_property(ve, {"z"});
+  if (ix < 0 || iy < 0 || iz < 0) return false;
+  const int inx = find_property(ve, {"nx", "normal_x"}), iny = find_property(ve, {"ny", "normal_y"}),
+            inz = find_property(ve, {"nz", "normal_z"});
+  const int ir = find_property(ve, {"red", "r"}), ig = find_property(ve, {"green", "g"}),
+            ib = find_property(ve, {"blue", "b"});
+  const char* p = bytes.data() + header.data_offset;
+  const char* const end = bytes.data() + bytes.size();
+  // The next line with a value on it; false at the end of the file.
+  auto next_line = [&](const char*& line, const char*& line_end) {
+    while (p < end) {
+      line_end = static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)));
+      if (!line_end) line_end = end;
+      line = p;
+      p = line_end < end ? line_end + 1 : end;
+      const char* q = line;
+      while (q < line_end && is_blank(*q)) ++q;
+      if (q < line_end) {
+        line = q;
+        return true;
+      }
+    }
+    return false;
+  };
+  // The next value of the line; false when there is none or it is not a plain number.
+  auto number = [](const char*& q, const char* line_end, double& value) {
+    while (q < line_end && is_blank(*q)) ++q;
+    if (q == line_end || *q == '+') return false;
+    const auto parsed = std::from_chars(q, line_end, value);
+    if (parsed.ec != std::errc() || (parsed.ptr < line_end && !is_blank(*parsed.ptr))) return false;
+    q = parsed.ptr;
+    return true;
+  };
+  auto at_line_end = [](const char* q, const char* line_end) {
+    while (q < line_end && is_blank(*q)) ++q;
+    return q == line_end;
+  };
+  MeshFileData& data = result.mesh;
+  const std::size_t vertices = static_cast<std::size_t>(ve.count);
+  for (const Property& prop : ve.properties) result.vertex_properties.push_back(prop.name);
+  data.soup.positions.resize(vertices);
+  const bool normals = inx >= 0 && iny >= 0 && inz >= 0;
+  const bool colors = ir >= 0 && ig >= 0 && ib >= 0;
+  if (normals) data.vertex_normals.resize(vertices);
+  if (colors) data.vertex_colors.resize(vertices);
+  std::vector<double> values(ve.properties.size());
+  const char* line = nullptr;
+  const char* line_end = nullptr;
+  for (std::size_t i = 0; i < vertices; ++i) {
+    if (!next_line(line, line_end)) return false;
+    const char* q = line;
+    for (double& v : values)
+      if (!number(q, line_end, v)) return false;
+    if (!at_line_end(q, line_end)) return false;
+    auto value = [&](int k) { return values[static_cast<std::size_t>(k)]; };
+    data.soup.positions[i] = Vec3(value(ix), value(iy), value(iz));
+    if (normals) data.vertex_normals[i] = Vec3(value(inx), value(iny), value(inz));
+    if (colors) {
+      auto channel = [&](int k) {
+        const Scalar t = ve.properties[static_cast<std::size_t>(k)].value_type;
+        double c = value(k);
+        if (t == Scalar::Float32 || t == Scalar::Float64) c *= 255.0;
+        return static_cast<std::uint8_t>(std::min(255.0, std::max(0.0, c)));
+      };
+      data.vertex_colors[i] = {channel(ir), channel(ig), channel(ib)};
+    }
+  }
+  result.has_face_element = true;
+  const std::size_t faces = static_cast<std::size_t>(fe.count);
+  data.soup.triangles.reserve(faces);
+  const double vertex_count = static_cast<double>(vertices);
+  std::vector<int> corners;
+  for (std::size_t f = 0; f < faces; ++f) {
+    if (!next_line(line, line_end)) return false;
+    const char* q = line;
+    double n = 0;
+    if (!number(q, line_end, n) || !(n >= 0 && n <= 1e6 && n == std::floor(n))) return false;
+    corners.resize(static_cast<std::size_t>(n));
+    for (int& corner : corners) {
+      double index = 0;
+      if (!number(q, line_end, index) || !(index >= 0 && index < vertex_count) || index != std::floor(index))
+        return false;
+      corner = static_cast<int>(index);
+    }
+    if (!at_line_end(q, line_end)) return false;
+    add_polygon(data, corners);
+  }
+  return true;
+}
+
 }  // namespace
 
 PlyData read_ply(const std::filesystem::path& path) {
   const std::string name = path.string();
-  const std::string bytes = read_file_bytes(path);
+  const FileBytes file(path);
+  const std::string_view bytes = file.view();
   const Header header = parse_header(bytes, name);
   PlyData result;
   MeshFileData& data = result.mesh;
@@ -242,6 +456,10 @@ PlyData read_ply(const std::filesystem::path& path) {
   for (const Element& e : header.elements)
     if (e.count > 0 && e.properties.empty())
       throw Error("element '" + e.name + "' has no properties", name, "header");
+
+  if (read_ply_binary_fast(bytes, header, result) || read_ply_ascii_fast(bytes, header, result)) return result;
+  result = PlyData();
+  data.format = header.encoding == Encoding::Ascii ? "ply-ascii" : "ply-binary";
 
   DataReader reader(bytes, header, name);
   long long vertex_count = -1;

@@ -4,6 +4,7 @@
 
 #include <omp.h>
 
+#include <Eigen/Geometry>  // cross(); the Eigen headers above declare it only
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
