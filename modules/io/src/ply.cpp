@@ -121,6 +121,21 @@ Header parse_header(std::string_view bytes, const std::string& name) {
   return header;
 }
 
+// One binary scalar at p (host byte order) as a double.
+double scalar_at(const char* p, Scalar type) {
+  switch (type) {
+    case Scalar::Int8: { std::int8_t v; std::memcpy(&v, p, 1); return v; }
+    case Scalar::UInt8: { std::uint8_t v; std::memcpy(&v, p, 1); return v; }
+    case Scalar::Int16: { std::int16_t v; std::memcpy(&v, p, 2); return v; }
+    case Scalar::UInt16: { std::uint16_t v; std::memcpy(&v, p, 2); return v; }
+    case Scalar::Int32: { std::int32_t v; std::memcpy(&v, p, 4); return v; }
+    case Scalar::UInt32: { std::uint32_t v; std::memcpy(&v, p, 4); return v; }
+    case Scalar::Float32: { float v; std::memcpy(&v, p, 4); return v; }
+    case Scalar::Float64: { double v; std::memcpy(&v, p, 8); return v; }
+  }
+  return 0.0;
+}
+
 // Sequential reader of the data section, ascii or binary, naming the element on failure.
 class DataReader {
  public:
@@ -149,17 +164,7 @@ class DataReader {
     pos_ += size;
     if (encoding_ == Encoding::BinaryBig)
       for (std::size_t i = 0; i < size / 2; ++i) std::swap(raw[i], raw[size - 1 - i]);
-    switch (type) {
-      case Scalar::Int8: { std::int8_t v; std::memcpy(&v, raw, 1); return v; }
-      case Scalar::UInt8: { std::uint8_t v; std::memcpy(&v, raw, 1); return v; }
-      case Scalar::Int16: { std::int16_t v; std::memcpy(&v, raw, 2); return v; }
-      case Scalar::UInt16: { std::uint16_t v; std::memcpy(&v, raw, 2); return v; }
-      case Scalar::Int32: { std::int32_t v; std::memcpy(&v, raw, 4); return v; }
-      case Scalar::UInt32: { std::uint32_t v; std::memcpy(&v, raw, 4); return v; }
-      case Scalar::Float32: { float v; std::memcpy(&v, raw, 4); return v; }
-      case Scalar::Float64: { double v; std::memcpy(&v, raw, 8); return v; }
-    }
-    return 0.0;
+    return scalar_at(reinterpret_cast<const char*>(raw), type);
   }
 
   std::size_t remaining() const { return bytes_.size() - pos_; }
@@ -216,20 +221,6 @@ int find_property(const Element& e, std::initializer_list<const char*> names) {
     for (const char* n : names)
       if (e.properties[i].name == n) return static_cast<int>(i);
   return -1;
-}
-
-double scalar_at(const char* p, Scalar type) {
-  switch (type) {
-    case Scalar::Int8: { std::int8_t v; std::memcpy(&v, p, 1); return v; }
-    case Scalar::UInt8: { std::uint8_t v; std::memcpy(&v, p, 1); return v; }
-    case Scalar::Int16: { std::int16_t v; std::memcpy(&v, p, 2); return v; }
-    case Scalar::UInt16: { std::uint16_t v; std::memcpy(&v, p, 2); return v; }
-    case Scalar::Int32: { std::int32_t v; std::memcpy(&v, p, 4); return v; }
-    case Scalar::UInt32: { std::uint32_t v; std::memcpy(&v, p, 4); return v; }
-    case Scalar::Float32: { float v; std::memcpy(&v, p, 4); return v; }
-    case Scalar::Float64: { double v; std::memcpy(&v, p, 8); return v; }
-  }
-  return 0.0;
 }
 
 // The fast path of read_ply for the usual binary little-endian layout: a
