@@ -223,6 +223,29 @@ int find_property(const Element& e, std::initializer_list<const char*> names) {
   return -1;
 }
 
+// The layout both fast paths read: a vertex element of scalar properties,
+// then a face element whose only property is the vertex index list.
+struct VertexColumns {
+  int x, y, z, nx, ny, nz, red, green, blue;  ///< property indices; -1 for an absent optional one
+};
+
+bool is_vertex_face_layout(const Header& header, Encoding encoding, VertexColumns& columns) {
+  if (header.encoding != encoding || header.elements.size() != 2) return false;
+  const Element& ve = header.elements[0];
+  const Element& fe = header.elements[1];
+  if (ve.name != "vertex" || fe.name != "face" || fe.properties.size() != 1) return false;
+  const Property& list = fe.properties[0];
+  if (!list.is_list || (list.name != "vertex_indices" && list.name != "vertex_index")) return false;
+  for (const Property& p : ve.properties)
+    if (p.is_list) return false;
+  columns = {find_property(ve, {"x"}),           find_property(ve, {"y"}),
+             find_property(ve, {"z"}),           find_property(ve, {"nx", "normal_x"}),
+             find_property(ve, {"ny", "normal_y"}), find_property(ve, {"nz", "normal_z"}),
+             find_property(ve, {"red", "r"}),    find_property(ve, {"green", "g"}),
+             find_property(ve, {"blue", "b"})};
+  return columns.x >= 0 && columns.y >= 0 && columns.z >= 0;
+}
+
 // The fast path of read_ply for the usual binary little-endian layout: a
 // vertex element of scalar properties, then a face element whose only
 // property is the vertex index list. Reads records at fixed offsets instead
@@ -231,26 +254,19 @@ int find_property(const Element& e, std::initializer_list<const char*> names) {
 // layout, a bad length or index, a truncated file); read_ply then reads the
 // file with the checked reader, whose errors name the element.
 bool read_ply_binary_fast(std::string_view bytes, const Header& header, PlyData& result) {
-  if (header.encoding != Encoding::BinaryLittle || header.elements.size() != 2) return false;
+  VertexColumns columns;
+  if (!is_vertex_face_layout(header, Encoding::BinaryLittle, columns)) return false;
   const Element& ve = header.elements[0];
   const Element& fe = header.elements[1];
-  if (ve.name != "vertex" || fe.name != "face" || fe.properties.size() != 1) return false;
   const Property& list = fe.properties[0];
-  if (!list.is_list || (list.name != "vertex_indices" && list.name != "vertex_index")) return false;
   if (list.value_type != Scalar::Int32 && list.value_type != Scalar::UInt32) return false;
   std::vector<std::size_t> offset(ve.properties.size());
   std::size_t record = 0;
   for (std::size_t k = 0; k < ve.properties.size(); ++k) {
-    if (ve.properties[k].is_list) return false;
     offset[k] = record;
     record += scalar_size(ve.properties[k].value_type);
   }
-  const int ix = find_property(ve, {"x"}), iy = find_property(ve, {"y"}), iz = find_property(ve, {"z"});
-  if (ix < 0 || iy < 0 || iz < 0) return false;
-  const int inx = find_property(ve, {"nx", "normal_x"}), iny = find_property(ve, {"ny", "normal_y"}),
-            inz = find_property(ve, {"nz", "normal_z"});
-  const int ir = find_property(ve, {"red", "r"}), ig = find_property(ve, {"green", "g"}),
-            ib = find_property(ve, {"blue", "b"});
+  const auto [ix, iy, iz, inx, iny, inz, ir, ig, ib] = columns;
   const std::size_t vertices = static_cast<std::size_t>(ve.count);
   std::size_t pos = header.data_offset;
   if (record == 0 || (bytes.size() - pos) / record < vertices) return false;
@@ -322,20 +338,11 @@ inline bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
 // parsed straight from the text, one non-empty line per element. Returns
 // false at the first thing the checked reader would treat otherwise.
 bool read_ply_ascii_fast(std::string_view bytes, const Header& header, PlyData& result) {
-  if (header.encoding != Encoding::Ascii || header.elements.size() != 2) return false;
+  VertexColumns columns;
+  if (!is_vertex_face_layout(header, Encoding::Ascii, columns)) return false;
   const Element& ve = header.elements[0];
   const Element& fe = header.elements[1];
-  if (ve.name != "vertex" || fe.name != "face" || fe.properties.size() != 1) return false;
-  const Property& list = fe.properties[0];
-  if (!list.is_list || (list.name != "vertex_indices" && list.name != "vertex_index")) return false;
-  for (const Property& p : ve.properties)
-    if (p.is_list) return false;
-  const int ix = find_property(ve, {"x"}), iy = find_property(ve, {"y"}), iz = find_property(ve, {"z"});
-  if (ix < 0 || iy < 0 || iz < 0) return false;
-  const int inx = find_property(ve, {"nx", "normal_x"}), iny = find_property(ve, {"ny", "normal_y"}),
-            inz = find_property(ve, {"nz", "normal_z"});
-  const int ir = find_property(ve, {"red", "r"}), ig = find_property(ve, {"green", "g"}),
-            ib = find_property(ve, {"blue", "b"});
+  const auto [ix, iy, iz, inx, iny, inz, ir, ig, ib] = columns;
   const char* p = bytes.data() + header.data_offset;
   const char* const end = bytes.data() + bytes.size();
   // The next line with a value on it; false at the end of the file.
