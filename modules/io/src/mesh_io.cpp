@@ -215,7 +215,6 @@ void write_stl(const TriangleSoup& soup, std::ostream& stream, const WriteOption
     }
     return;
   }
-  char buffer[160];
   out << "solid gmnf\n";
   for (const Triangle& t : soup.triangles) {
     const Vec3& a = soup.positions[t[0]];
@@ -223,9 +222,9 @@ void write_stl(const TriangleSoup& soup, std::ostream& stream, const WriteOption
     const Vec3& c = soup.positions[t[2]];
     Vec3 n = (b - a).cross(c - a);
     if (n.norm() > 0) n.normalize();
-    const int length = std::snprintf(buffer, sizeof buffer, "facet normal %.9g %.9g %.9g\n outer loop\n", n.x(),
-                                     n.y(), n.z());
-    out << std::string_view(buffer, static_cast<std::size_t>(std::max(length, 0)));
+    out << "facet normal ";
+    out.numbers(n, 9);
+    out << "\n outer loop\n";
     for (const Vec3* p : {&a, &b, &c}) {
       out << "  vertex ";
       out.numbers(*p, options.precision);

@@ -7,8 +7,10 @@
 namespace gmnf::detail {
 namespace {
 
-inline bool is_blank(char c) {
-  return c == ' ' || c == '\t' || c == '\r';
+// The statements read_obj accepts and ignores.
+bool is_ignored_statement(std::string_view keyword) {
+  return keyword == "vn" || keyword == "vt" || keyword == "vp" || keyword == "g" || keyword == "o" ||
+         keyword == "s" || keyword == "usemtl" || keyword == "mtllib" || keyword == "l" || keyword == "p";
 }
 
 // The fast path of read_obj for well-formed files: parses "v" and "f" lines
@@ -68,10 +70,7 @@ bool read_obj_fast(std::string_view text, MeshFileData& data, long long total_ve
       // Statements read_obj ignores; anything else goes to the checked reader.
       const char* word_end = q;
       while (word_end < line_end && !is_blank(*word_end)) ++word_end;
-      const std::string_view keyword(q, static_cast<std::size_t>(word_end - q));
-      if (!(keyword == "vn" || keyword == "vt" || keyword == "vp" || keyword == "g" || keyword == "o" ||
-            keyword == "s" || keyword == "usemtl" || keyword == "mtllib" || keyword == "l" || keyword == "p"))
-        return false;
+      if (!is_ignored_statement(std::string_view(q, static_cast<std::size_t>(word_end - q)))) return false;
     }
     p = line_end + 1;
   }
@@ -144,8 +143,7 @@ MeshFileData read_obj(const std::filesystem::path& path) {
       }
       add_polygon(data, corners);
       any_statement = true;
-    } else if (keyword == "vn" || keyword == "vt" || keyword == "vp" || keyword == "g" || keyword == "o" ||
-               keyword == "s" || keyword == "usemtl" || keyword == "mtllib" || keyword == "l" || keyword == "p") {
+    } else if (is_ignored_statement(keyword)) {
       any_statement = true;
     } else if (!any_statement && keyword.find('\0') != std::string_view::npos) {
       throw Error("not an OBJ text file (binary data)", name, element());

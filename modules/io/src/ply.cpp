@@ -331,8 +331,6 @@ bool read_ply_binary_fast(std::string_view bytes, const Header& header, PlyData&
   return true;
 }
 
-inline bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
-
 // The ascii counterpart of read_ply_binary_fast: the same layout (vertex
 // element of scalars, then a face element with only the index list), values
 // parsed straight from the text, one non-empty line per element. Returns

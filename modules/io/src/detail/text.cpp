@@ -67,9 +67,9 @@ void split_blanks(std::string_view line, std::vector<std::string_view>& tokens) 
   std::size_t i = 0;
   const std::size_t n = line.size();
   while (i < n) {
-    while (i < n && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
+    while (i < n && is_blank(line[i])) ++i;
     const std::size_t start = i;
-    while (i < n && line[i] != ' ' && line[i] != '\t' && line[i] != '\r') ++i;
+    while (i < n && !is_blank(line[i])) ++i;
     if (i > start) tokens.push_back(line.substr(start, i - start));
   }
 }

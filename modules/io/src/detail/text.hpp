@@ -37,6 +37,9 @@ class FileBytes {
   std::string copy_;
 };
 
+/// A separator between the tokens of a line: space, tab or carriage return.
+inline bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
+
 /// Where the text of a text format starts: after a UTF-8 byte order mark, if any.
 inline std::size_t text_start(std::string_view text) {
   return text.substr(0, 3) == "\xEF\xBB\xBF" ? 3 : 0;
