@@ -377,4 +377,9 @@ TEST_CASE("gmnf denoise --auto: the chooser's parameters, its measurements and t
   const nlohmann::json k = nlohmann::json::parse(output.substr(output.find('{')));
   CHECK(k["sigma_r"] == 0.5);
   CHECK(k["normal_iterations_run"].get<int>() <= 3);
+  // ... and the auto report says which were given rather than chosen.
+  CHECK(k["auto"]["sigma_r"] == 0.5);
+  CHECK(k["auto"]["given"] == nlohmann::json::array({"--normal-iterations", "--sigma-r"}));
+  CHECK(k["auto"]["reason"].get<std::string>().find("given on the command line, so not chosen: --normal-iterations --sigma-r") !=
+        std::string::npos);
 }

@@ -2,6 +2,7 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -186,7 +187,13 @@ nlohmann::json report_json(const FilterReport& r, const std::string& method) {
             {"vertex_update", t.vertex_update}}}};
 }
 
-nlohmann::json auto_report_json(const AutoParameters& chosen, const GuidedFilterParams& used) {
+nlohmann::json auto_report_json(const AutoParameters& chosen, const GuidedFilterParams& used,
+                                const std::vector<std::string>& given) {
+  std::string reason = chosen.reason;
+  if (!given.empty()) {
+    reason += "; given on the command line, so not chosen:";
+    for (const std::string& option : given) reason += " " + option;
+  }
   return {{"noise_estimate", chosen.noise_estimate},
           {"mean_edge_length", chosen.mean_edge_length},
           {"boundary_vertex_fraction", chosen.boundary_vertex_fraction},
@@ -195,7 +202,8 @@ nlohmann::json auto_report_json(const AutoParameters& chosen, const GuidedFilter
           {"limit_boundary_drift", used.limit_boundary_drift},
           {"white_threshold", used.residual_white_threshold},
           {"white_value_threshold", used.residual_white_value_threshold},
-          {"reason", chosen.reason}};
+          {"reason", reason},
+          {"given", given}};
 }
 
 const RegisterCommand registration(30, "denoise", [](CLI::App& app) {
@@ -295,14 +303,20 @@ const RegisterCommand registration(30, "denoise", [](CLI::App& app) {
       if (o->auto_parameters) {
         const AutoParameters chosen = choose_parameters(read.soup.positions, read.soup.triangles, o->params);
         GuidedFilterParams p = chosen.params;
-        // What the user gave explicitly stays as given.
-        if (sub->count("--normal-iterations") > 0) p.normal_iterations = o->params.normal_iterations;
-        if (sub->count("--sigma-r") > 0) p.sigma_r = o->params.sigma_r;
-        if (sub->count("--vertex-update") > 0) p.vertex_update = o->params.vertex_update;
-        if (sub->count("--limit-boundary-drift") > 0) p.limit_boundary_drift = true;
-        if (sub->count("--white-threshold") > 0) p.residual_white_threshold = o->params.residual_white_threshold;
+        // What the user gave explicitly stays as given, and the report says so.
+        std::vector<std::string> given;
+        auto keep = [&](const char* option, auto apply) {
+          if (sub->count(option) == 0) return;
+          apply();
+          given.emplace_back(option);
+        };
+        keep("--normal-iterations", [&] { p.normal_iterations = o->params.normal_iterations; });
+        keep("--sigma-r", [&] { p.sigma_r = o->params.sigma_r; });
+        keep("--vertex-update", [&] { p.vertex_update = o->params.vertex_update; });
+        keep("--limit-boundary-drift", [&] { p.limit_boundary_drift = true; });
+        keep("--white-threshold", [&] { p.residual_white_threshold = o->params.residual_white_threshold; });
         o->params = p;
-        auto_json = auto_report_json(chosen, p);
+        auto_json = auto_report_json(chosen, p, given);
       }
       report = guided_filter(read.soup.positions, read.soup.triangles, o->params);
     } catch (const Error& e) {
