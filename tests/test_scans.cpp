@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
+#include <random>
 #include <set>
 
 #include <nlohmann/json.hpp>
@@ -254,6 +256,123 @@ TEST_CASE("fill_holes closes small holes in the orientation of their neighbours 
   SECTION("0: none") {
     CHECK(fill_holes(mesh, 0).holes_filled == 0);
     CHECK(count_boundary_loops(mesh) == 3);
+  }
+}
+
+TEST_CASE("fill_holes follows a ridge across a hole: least largest dihedral angle, not the loop's mean plane", "[scans]") {
+  // A roof: two planes meeting at 53 degrees along the ridge y = 0
+  // (z = 1 - |y| / 2), a 9 x 9 vertex grid over [-4, 4]^2. The hole is the
+  // 2 x 4 cells around the ridge's middle (16 faces; the three vertices on
+  // x = 0 inside it lose their faces): 12 loop edges whose corners lie on
+  // both planes. Only the triangulation that draws the ridge through the
+  // loop's two ridge corners keeps every angle at the ridge's; any face
+  // across it is bent against its neighbours on both sides.
+  TriangleSoup roof;
+  const int n = 9;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const double x = i - 4.0, y = j - 4.0;
+      roof.positions.emplace_back(x, y, 1.0 - 0.5 * std::abs(y));
+    }
+  auto id = [&](int i, int j) { return j * n + i; };
+  for (int j = 0; j + 1 < n; ++j)
+    for (int i = 0; i + 1 < n; ++i) {
+      const double cx = i + 0.5 - 4.0, cy = j + 0.5 - 4.0;
+      if (std::abs(cx) < 1.0 && std::abs(cy) < 2.0) continue;  // the hole
+      roof.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      roof.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  Mesh mesh = make_mesh(roof);  // the hole's centre vertex (0, 0, 1) has no face and is left out
+  REQUIRE(count_boundary_loops(mesh) == 2);
+  const HoleFillReport r = fill_holes(mesh, 12);
+  CHECK(r.holes_filled == 1);
+  CHECK(count_boundary_loops(mesh) == 1);
+  const TriangleSoup filled = to_soup(mesh);
+  const Vec3 below = Vec3(0, -0.5, 1).normalized(), above = Vec3(0, 0.5, 1).normalized();  // y < 0 and y > 0
+  for (const Vec3& normal : face_normals(filled.positions, filled.triangles)) {
+    INFO(normal.transpose());
+    CHECK(std::max(normal.dot(below), normal.dot(above)) > 1.0 - 1e-9);
+  }
+}
+
+namespace {
+// 1 - cos of the angle between two area normals: the cost fill_holes minimises.
+double bend(const Vec3& a, const Vec3& b) { return 1.0 - a.normalized().dot(b.normalized()); }
+
+// Brute force over every triangulation of the polygon first..last (loop
+// indices): the smallest largest bend, given the normal on the far side of
+// the polygon's closing edge (first, last). `outside[i]` is the normal of the
+// face across loop edge (i, i + 1).
+double best_largest_bend(const std::vector<Vec3>& loop, const std::vector<Vec3>& outside, int first, int last,
+                         const Vec3& beyond) {
+  if (last - first < 2) return 0.0;
+  double best = std::numeric_limits<double>::infinity();
+  for (int m = first + 1; m < last; ++m) {
+    const Vec3 normal = (loop[m] - loop[first]).cross(loop[last] - loop[first]);
+    const Vec3 left = m == first + 1 ? outside[first] : normal;  // what lies across (first, m) ...
+    const Vec3 right = m == last - 1 ? outside[m] : normal;      // ... and across (m, last), seen from here
+    double worst = bend(normal, beyond);
+    if (m == first + 1) worst = std::max(worst, bend(normal, left));
+    if (m == last - 1) worst = std::max(worst, bend(normal, right));
+    worst = std::max({worst, best_largest_bend(loop, outside, first, m, normal),
+                      best_largest_bend(loop, outside, m, last, normal)});
+    best = std::min(best, worst);
+  }
+  return best;
+}
+}  // namespace
+
+TEST_CASE("fill_holes takes the triangulation whose largest dihedral angle is smallest (checked by brute force)", "[scans]") {
+  // A bumpy grid (heights from a fixed generator) with a 2 x 2-cell hole: an
+  // 8-edge loop that is far from planar, whose 132 triangulations are all
+  // enumerated here and compared with what fill_holes chose.
+  for (std::uint32_t seed : {1u, 2u, 3u, 4u, 5u}) {
+    TriangleSoup bumpy = test::grid(6, 1.0);
+    std::mt19937 random(seed);
+    std::uniform_real_distribution<double> height(-0.6, 0.6);
+    for (Vec3& p : bumpy.positions) p.z() = height(random);
+    TriangleSoup holed = bumpy;
+    holed.triangles.clear();
+    for (const Triangle& t : bumpy.triangles) {
+      const Vec3 c = (bumpy.positions[t[0]] + bumpy.positions[t[1]] + bumpy.positions[t[2]]) / 3.0;
+      if (!(c.x() > 2.0 && c.x() < 4.0 && c.y() > 2.0 && c.y() < 4.0)) holed.triangles.push_back(t);
+    }
+    Mesh mesh = make_mesh(holed);
+    const std::size_t old_faces = mesh.n_faces();
+    // The hole's loop, corners in the order of its boundary halfedges, and the
+    // normal of the face across each loop edge, before filling.
+    std::vector<Vec3> loop, outside;
+    for (const auto h : mesh.halfedges()) {
+      if (!mesh.is_boundary(h)) continue;
+      const Vec3 from = to_eigen(mesh.point(mesh.from_vertex_handle(h)));
+      if (from.x() < 2.0 || from.x() > 4.0 || from.y() < 2.0 || from.y() > 4.0) continue;  // the outer boundary
+      auto at = h;
+      do {
+        loop.push_back(to_eigen(mesh.point(mesh.from_vertex_handle(at))));
+        auto across = mesh.cfv_iter(mesh.face_handle(mesh.opposite_halfedge_handle(at)));
+        const Vec3 a = to_eigen(mesh.point(*across++)), b = to_eigen(mesh.point(*across++)), c = to_eigen(mesh.point(*across));
+        outside.push_back((b - a).cross(c - a));
+        at = mesh.next_halfedge_handle(at);
+      } while (at != h);
+      break;
+    }
+    REQUIRE(loop.size() == 8);
+    const double optimum = best_largest_bend(loop, outside, 0, 7, outside[7]);
+
+    const HoleFillReport r = fill_holes(mesh, 8);
+    REQUIRE(r.holes_filled == 1);
+    REQUIRE(mesh.n_faces() == old_faces + 6);
+    // The largest bend of the chosen faces, against every edge neighbour.
+    double chosen = 0.0;
+    for (const auto f : mesh.faces()) {
+      if (static_cast<std::size_t>(f.idx()) < old_faces) continue;
+      for (const auto h : mesh.fh_range(f)) {
+        const auto g = mesh.face_handle(mesh.opposite_halfedge_handle(h));
+        chosen = std::max(chosen, bend(to_eigen(mesh.calc_face_normal(f)), to_eigen(mesh.calc_face_normal(g))));
+      }
+    }
+    INFO("seed " << seed);
+    CHECK(chosen == Approx(optimum).margin(1e-12));
   }
 }
 

@@ -83,55 +83,104 @@ std::vector<char> find_folded_faces(const std::vector<Vec3>& positions, const st
 
 namespace {
 
-/// Triangles closing the simple polygon `loop` (3D points, in the order of
-/// the boundary halfedges), as index triples into `loop`, ordered like the
-/// loop; empty when the projection is degenerate or the loop's normal is
-/// against `around` (the summed area normals of the faces along the loop).
-std::vector<std::array<int, 3>> ear_clip(const std::vector<Vec3>& loop, const Vec3& around) {
+/// Triangles closing the simple loop `loop` (3D points, in the order of the
+/// boundary halfedges), as index triples into `loop` ordered like the loop:
+/// among all triangulations of the polygon that use no diagonal marked in
+/// `is_edge` (n x n, row-major: already an edge of the mesh) and no
+/// zero-area triangle, the one whose largest dihedral angle is smallest, then
+/// the one of least area (the weight of Liepa 2003, "Filling holes in meshes",
+/// Sec. 3.1). The angles counted are those between the new triangles and
+/// between a new triangle and the face across its loop edge (`outside`, one
+/// area normal per loop edge from corner i to i + 1; zero: no face there).
+/// Exact dynamic programming over the sub-polygons i..k together with the
+/// apex p of the triangle on the far side of their closing edge (i, k), which
+/// the angle at that edge depends on: O(n^4) for a loop of n corners. Empty
+/// when the loop turns against `around` (the summed area normals of the faces
+/// along it): that is a pocket behind the surface (the back of a lone face, a
+/// tent of folded faces), and closing it would fold.
+std::vector<std::array<int, 3>> min_dihedral_fill(const std::vector<Vec3>& loop, const std::vector<Vec3>& outside,
+                                                  const Vec3& around, const std::vector<char>& is_edge) {
   const int n = static_cast<int>(loop.size());
-  Vec3 normal = Vec3::Zero();  // Newell's normal of the loop
-  for (int i = 0; i < n; ++i) normal += loop[i].cross(loop[(i + 1) % n]);
-  const double length = normal.norm();
-  if (!(length > 0.0) || !std::isfinite(length)) return {};
-  // A loop that turns against the faces around it is no hole in the surface
-  // but a pocket behind it (the back of a lone face, a tent of folded faces):
-  // closing it would add faces turned over against their neighbours.
-  if (!(normal.dot(around) > 0.0)) return {};
-  normal /= length;
-  const Vec3 helper = std::abs(normal.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
-  const Vec3 u = normal.cross(helper).normalized(), v = normal.cross(u);
-  std::vector<Eigen::Vector2d> p(n);
-  for (int i = 0; i < n; ++i) p[i] = {loop[i].dot(u), loop[i].dot(v)};  // counter-clockwise about `normal`
+  Vec3 newell = Vec3::Zero();
+  for (int i = 0; i < n; ++i) newell += loop[i].cross(loop[(i + 1) % n]);
+  if (!(newell.norm() > 0.0) || !std::isfinite(newell.norm()) || !(newell.dot(around) > 0.0)) return {};
 
-  auto cross = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
-    return (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
+  // Cost of a dihedral: 1 - cos of the angle between the two normals (0 flat,
+  // 2 folded onto itself); an absent or zero-area neighbour costs 0.
+  auto bend = [](const Vec3& a, const Vec3& b) {
+    const double norms = a.norm() * b.norm();
+    return norms > 0.0 ? 1.0 - a.dot(b) / norms : 0.0;
   };
-  std::vector<int> left(n);
-  for (int i = 0; i < n; ++i) left[i] = i;
-  std::vector<std::array<int, 3>> faces;
-  while (left.size() > 3) {
-    const int m = static_cast<int>(left.size());
-    int best = -1;
-    double best_angle = std::numeric_limits<double>::infinity();
-    for (int k = 0; k < m; ++k) {
-      const int a = left[(k + m - 1) % m], b = left[k], c = left[(k + 1) % m];
-      if (cross(p[a], p[b], p[c]) <= 0.0) continue;  // reflex or flat: not an ear
-      bool empty = true;
-      for (int j = 0; j < m && empty; ++j) {
-        const int q = left[j];
-        if (q == a || q == b || q == c) continue;
-        empty = !(cross(p[a], p[b], p[q]) >= 0.0 && cross(p[b], p[c], p[q]) >= 0.0 && cross(p[c], p[a], p[q]) >= 0.0);
+  auto normal_of = [&](int i, int m, int k) { return Vec3((loop[m] - loop[i]).cross(loop[k] - loop[i])); };
+  // Zero-area triangles (three corners in a line, as along a straight side of
+  // the loop) would cost nothing and leave a degenerate face; "zero" is
+  // relative to the loop's size.
+  double size2 = 0.0;
+  for (int i = 0; i < n; ++i) size2 = std::max(size2, (loop[i] - loop[0]).squaredNorm());
+  const double min_twice_area = 1e-12 * size2;
+  const auto un = static_cast<std::size_t>(n);
+  auto diagonal_exists = [&](int i, int k) { return is_edge[static_cast<std::size_t>(i) * un + static_cast<std::size_t>(k)] != 0; };
+
+  // best[(i, k, p)]: the sub-polygon i..k (k - i >= 2) closed by edge (i, k),
+  // with the triangle (min(i, p) ... max(k, p)) of apex p beyond that edge;
+  // p == n stands for the root, whose far side is the face across loop edge (n - 1, 0).
+  struct Best {
+    double worst = std::numeric_limits<double>::infinity();
+    double area = std::numeric_limits<double>::infinity();
+    int middle = -1;
+  };
+  std::vector<Best> best(un * un * (un + 1));
+  auto at = [&](int i, int k, int p) -> Best& {
+    return best[(static_cast<std::size_t>(i) * un + static_cast<std::size_t>(k)) * (un + 1) + static_cast<std::size_t>(p)];
+  };
+  constexpr double kTie = 1e-12;
+  for (int span = 2; span < n; ++span) {
+    for (int i = 0; i + span < n; ++i) {
+      const int k = i + span;
+      const bool root = i == 0 && k == n - 1;
+      if (!root && diagonal_exists(i, k)) continue;
+      for (int p = root ? n : 0; p <= n; ++p) {
+        if (!root && (p >= i && p <= k)) continue;  // the apex lies outside i..k
+        if (!root && p == n) continue;
+        const Vec3 beyond = root ? outside[un - 1] : p < i ? normal_of(p, i, k) : normal_of(i, k, p);
+        Best& b = at(i, k, p);
+        for (int m = i + 1; m < k; ++m) {
+          const Vec3 normal = normal_of(i, m, k);
+          if (!(normal.norm() > min_twice_area)) continue;
+          double worst = bend(normal, beyond);
+          double area = 0.5 * normal.norm();
+          if (m == i + 1) {
+            worst = std::max(worst, bend(normal, outside[static_cast<std::size_t>(i)]));
+          } else {
+            const Best& left = at(i, m, k);
+            worst = std::max(worst, left.worst);
+            area += left.area;
+          }
+          if (k == m + 1) {
+            worst = std::max(worst, bend(normal, outside[static_cast<std::size_t>(m)]));
+          } else {
+            const Best& right = at(m, k, i);
+            worst = std::max(worst, right.worst);
+            area += right.area;
+          }
+          if (!std::isfinite(worst)) continue;
+          if (worst < b.worst - kTie || (worst <= b.worst + kTie && area < b.area)) b = Best{worst, area, m};
+        }
       }
-      if (!empty) continue;
-      const Eigen::Vector2d e1 = p[a] - p[b], e2 = p[c] - p[b];
-      const double angle = std::atan2(std::abs(e1.x() * e2.y() - e1.y() * e2.x()), e1.dot(e2));
-      if (angle < best_angle) best_angle = angle, best = k;
     }
-    if (best < 0) return {};
-    faces.push_back({left[(best + m - 1) % m], left[best], left[(best + 1) % m]});
-    left.erase(left.begin() + best);
   }
-  faces.push_back({left[0], left[1], left[2]});
+  if (at(0, n - 1, n).middle < 0) return {};
+  std::vector<std::array<int, 3>> faces;
+  std::vector<std::array<int, 3>> pending{{0, n - 1, n}};  // i, k, apex beyond
+  while (!pending.empty()) {
+    const auto [i, k, p] = pending.back();
+    pending.pop_back();
+    if (k - i < 2) continue;
+    const int m = at(i, k, p).middle;
+    faces.push_back({i, m, k});
+    pending.push_back({i, m, k});
+    pending.push_back({m, k, i});
+  }
   return faces;
 }
 
@@ -167,12 +216,18 @@ HoleFillReport fill_holes(Mesh& mesh, std::size_t max_hole_edges) {
     std::vector<Mesh::VertexHandle> sorted = corners;
     std::sort(sorted.begin(), sorted.end());
     bool ok = loop.size() >= 3 && std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end();
-    const std::vector<std::array<int, 3>> faces = ok ? ear_clip(points, around) : std::vector<std::array<int, 3>>{};
-    ok = ok && !faces.empty();
-    // A diagonal that is an edge already would make that edge non-manifold;
-    // a new face turned against the face across its loop edge (a twisted
-    // loop) would be a fold of its own.
+    // A diagonal that is an edge already would make that edge non-manifold.
     const int n = static_cast<int>(corners.size());
+    std::vector<char> is_edge(ok ? static_cast<std::size_t>(n) * static_cast<std::size_t>(n) : 0, 0);
+    for (int a = 0; ok && a < n; ++a)
+      for (int b = a + 2; b < n; ++b)
+        is_edge[static_cast<std::size_t>(a) * n + static_cast<std::size_t>(b)] =
+            mesh.find_halfedge(corners[a], corners[b]).is_valid() || mesh.find_halfedge(corners[b], corners[a]).is_valid();
+    const std::vector<std::array<int, 3>> faces =
+        ok ? min_dihedral_fill(points, outside, around, is_edge) : std::vector<std::array<int, 3>>{};
+    ok = ok && !faces.empty();
+    // Checked again on the result: a new face turned against the face across
+    // its loop edge (a twisted loop) would be a fold of its own.
     for (const auto& f : faces) {
       const Vec3 normal = (points[f[1]] - points[f[0]]).cross(points[f[2]] - points[f[0]]);
       for (int e = 0; e < 3 && ok; ++e) {

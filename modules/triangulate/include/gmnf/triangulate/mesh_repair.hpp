@@ -43,10 +43,16 @@ struct HoleFillReport {
 };
 
 /// Closes every boundary loop of at most `max_hole_edges` edges (0: none)
-/// with triangles: ear clipping of the loop projected onto its best-fit plane
-/// (the Newell normal of the loop), ears with the smallest angle first, faces
-/// ordered like their neighbours. A loop that visits a vertex twice, or whose
-/// faces would make the mesh non-manifold, is left open (holes_refused).
+/// with triangles between its corners (no new vertices): of all the
+/// triangulations of the loop, the one whose largest dihedral angle (between
+/// new faces, and between a new face and the face across its loop edge) is
+/// smallest, then the one of least area (Liepa 2003, "Filling holes in
+/// meshes", Sec. 3.1; dynamic programming, O(n^3) per loop). Faces are
+/// ordered like their neighbours. A loop that visits a vertex twice, that
+/// turns against the faces around it (a pocket behind the surface), whose
+/// every triangulation would reuse an edge of the mesh, or whose best
+/// triangulation still has a face turned against the face across a loop
+/// edge is left open (holes_refused).
 /// The outer boundary of an open scan is a loop too: max_hole_edges bounds
 /// what counts as a hole, so keep it well below the scan's outer boundary.
 HoleFillReport fill_holes(Mesh& mesh, std::size_t max_hole_edges);

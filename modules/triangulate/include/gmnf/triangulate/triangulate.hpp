@@ -50,7 +50,7 @@ struct TriangulateParams {
   /// closes the small holes of a uniformly sampled surface and leaves the
   /// outer boundary of a partial scan (hundreds of edges) open.
   std::size_t max_hole_edges = 30;
-  std::size_t min_component_faces = 0;  ///< remove components with fewer faces; 0 keeps all
+  std::size_t min_component_faces = 20;  ///< remove components with fewer faces; 0 keeps all
 
   int threads = 0;                 ///< OpenMP threads; 0: omp_get_max_threads() (OMP_NUM_THREADS)
 
