@@ -376,6 +376,29 @@ TEST_CASE("fill_holes takes the triangulation whose largest dihedral angle is sm
   }
 }
 
+TEST_CASE("a noisy scan: holes beside folds are widened and closed, vertices stay the scan's points", "[scans][triangulate]") {
+  const TriangleSoup truth = make_shape(Shape::Torus, 20000);
+  ScanParams sp;
+  sp.points = 20000;
+  sp.noise = 0.002;
+  sp.seed = 1;
+  const PointCloud cloud = simulate_scan(truth, sp);
+  const TriangulateResult result = triangulate(cloud);
+  const TriangulateReport& r = result.report;
+  INFO(r.holes_filled << " holes filled, " << r.holes_widened << " of them widened, " << r.holes_refused << " refused");
+  CHECK(r.holes_widened > 0);
+  CHECK(r.hole_faces_replaced >= r.holes_widened);
+  CHECK(r.faces + r.faces_refused + r.faces_degenerate + r.faces_duplicate + r.faces_removed + r.faces_folded +
+            r.hole_faces_replaced ==
+        r.triangles + r.hole_faces);
+  // Widening deletes faces only: every vertex is still the point it came from.
+  REQUIRE(result.source_indices.size() == result.mesh.n_vertices());
+  for (std::size_t v = 0; v < result.source_indices.size(); ++v)
+    REQUIRE(to_eigen(result.mesh.point(Mesh::VertexHandle(static_cast<int>(v)))) == cloud.points[result.source_indices[v]]);
+  const TriangleSoup mesh = to_soup(result.mesh);
+  CHECK(static_cast<double>(inward_faces(mesh, truth)) <= 0.01 * static_cast<double>(mesh.triangles.size()));
+}
+
 TEST_CASE("fill_holes leaves a pocket open: the back of a lone face is no hole", "[scans]") {
   TriangleSoup one;
   one.positions = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)};

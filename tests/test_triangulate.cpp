@@ -63,7 +63,8 @@ bool consistently_oriented(const std::vector<Triangle>& triangles) {
 
 /// Every triangle of greedy projection is in the mesh or counted.
 void check_accounting(const TriangulateReport& r) {
-  CHECK(r.faces + r.faces_refused + r.faces_degenerate + r.faces_duplicate + r.faces_removed + r.faces_folded ==
+  CHECK(r.faces + r.faces_refused + r.faces_degenerate + r.faces_duplicate + r.faces_removed + r.faces_folded +
+            r.hole_faces_replaced ==
         r.triangles + r.hole_faces);
   if (r.components_removed == 0 && r.folds_kept == 0)  // both change loops after the filling
     CHECK(r.boundary_loops_before == r.boundary_loops + r.holes_filled);

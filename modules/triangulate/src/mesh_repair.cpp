@@ -186,69 +186,188 @@ std::vector<std::array<int, 3>> min_dihedral_fill(const std::vector<Vec3>& loop,
 
 }  // namespace
 
-HoleFillReport fill_holes(Mesh& mesh, std::size_t max_hole_edges) {
+namespace {
+
+/// One try at closing `loop`: the faces were added (filled), or not, with
+/// the loop edges whose new face would turn against the face across them.
+struct FillAttempt {
+  bool filled = false;
+  std::vector<int> turned_against;  ///< loop edge indices (corner i to i + 1)
+};
+
+FillAttempt try_fill(Mesh& mesh, const std::vector<Mesh::HalfedgeHandle>& loop, const std::vector<Vec3>& point_normals,
+                     std::size_t& faces_added) {
+  FillAttempt attempt;
+  std::vector<Mesh::VertexHandle> corners;
+  std::vector<Vec3> points;
+  Vec3 around = Vec3::Zero();
+  std::vector<Vec3> outside;  // per loop edge (corner i to i + 1): A n of the face across it
+  for (const auto h : loop) {
+    corners.push_back(mesh.from_vertex_handle(h));
+    points.push_back(to_eigen(mesh.point(corners.back())));
+    outside.push_back(Vec3::Zero());
+    const auto face = mesh.face_handle(mesh.opposite_halfedge_handle(h));
+    if (!face.is_valid()) continue;
+    auto corner = mesh.cfv_iter(face);
+    const Vec3 a = to_eigen(mesh.point(*corner++)), b = to_eigen(mesh.point(*corner++)),
+               c = to_eigen(mesh.point(*corner));
+    outside.back() = (b - a).cross(c - a);
+    around += outside.back();
+  }
+  std::vector<Mesh::VertexHandle> sorted = corners;
+  std::sort(sorted.begin(), sorted.end());
+  if (loop.size() < 3 || std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) return attempt;
+  // A diagonal that is an edge already would make that edge non-manifold.
+  const int n = static_cast<int>(corners.size());
+  const auto un = static_cast<std::size_t>(n);
+  std::vector<char> is_edge(un * un, 0);
+  for (int a = 0; a < n; ++a)
+    for (int b = a + 2; b < n; ++b)
+      is_edge[static_cast<std::size_t>(a) * un + static_cast<std::size_t>(b)] =
+          mesh.find_halfedge(corners[a], corners[b]).is_valid() || mesh.find_halfedge(corners[b], corners[a]).is_valid();
+  const std::vector<std::array<int, 3>> faces = min_dihedral_fill(points, outside, around, is_edge);
+  if (faces.empty()) return attempt;
+  // Checked again on the result: a new face turned against the face across
+  // its loop edge (a twisted loop) would be a fold of its own.
+  for (const auto& f : faces) {
+    const Vec3 normal = (points[f[1]] - points[f[0]]).cross(points[f[2]] - points[f[0]]);
+    for (int e = 0; e < 3; ++e) {
+      const int a = f[e], b = f[(e + 1) % 3];
+      if ((b - a + n) % n == 1 && !(normal.dot(outside[a]) > 0.0)) attempt.turned_against.push_back(a);
+    }
+  }
+  if (!attempt.turned_against.empty()) return attempt;
+  // With point normals: no new face may face away from the surface the
+  // points were sampled on (the mean of its corners' normals, each read with
+  // the sign that agrees with the faces along the loop).
+  if (!point_normals.empty()) {
+    auto normal_at = [&](int i) { return point_normals[static_cast<std::size_t>(corners[static_cast<std::size_t>(i)].idx())]; };
+    double agreement = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const double dot = outside[static_cast<std::size_t>(i)].dot(normal_at(i) + normal_at((i + 1) % n));
+      if (std::isfinite(dot)) agreement += dot;
+    }
+    const double sign = agreement < 0.0 ? -1.0 : 1.0;
+    for (const auto& f : faces) {
+      const Vec3 normal = (points[f[1]] - points[f[0]]).cross(points[f[2]] - points[f[0]]);
+      const double along = normal.dot(sign * (normal_at(f[0]) + normal_at(f[1]) + normal_at(f[2])));
+      if (std::isfinite(along) && !(along > 0.0)) return attempt;
+    }
+  }
+  std::size_t added = 0;
+  omerr().disable();  // a refused face is counted, not printed
+  for (const auto& f : faces)
+    if (mesh.add_face(corners[f[0]], corners[f[1]], corners[f[2]]).is_valid()) ++added;
+  omerr().enable();
+  faces_added += added;
+  attempt.filled = added == faces.size();
+  return attempt;
+}
+
+/// The boundary loop through boundary halfedge `start`.
+std::vector<Mesh::HalfedgeHandle> loop_from(const Mesh& mesh, Mesh::HalfedgeHandle start, std::size_t limit) {
+  std::vector<Mesh::HalfedgeHandle> loop;
+  auto h = start;
+  do {
+    loop.push_back(h);
+    h = mesh.next_halfedge_handle(h);
+  } while (h != start && loop.size() <= limit);
+  return loop;
+}
+
+}  // namespace
+
+HoleFillReport fill_holes(Mesh& mesh, std::size_t max_hole_edges, const std::vector<Vec3>& point_normals) {
+  if (!point_normals.empty() && point_normals.size() != mesh.n_vertices())
+    throw Error("fill_holes: one point normal per vertex needed");
   HoleFillReport report;
   // The loops first: filling changes the boundary.
   const std::vector<std::vector<Mesh::HalfedgeHandle>> loops = boundary_loops(mesh);
   report.boundary_loops = loops.size();
 
+  // Loops whose best triangulation turns a face against the face across a
+  // loop edge: that face is itself part of the fold around the hole. They are
+  // retried once with those faces removed (the hole widened by them), and
+  // the faces go back where the wider hole cannot be closed either.
+  struct Widening {
+    std::vector<Mesh::FaceHandle> faces;  // across the offending loop edges
+    std::vector<std::array<Mesh::VertexHandle, 2>> loop_edges;  // to find the widened loop from
+  };
+  std::vector<Widening> widenings;
   for (const auto& loop : loops) {
     if (loop.size() > max_hole_edges) {
       ++report.holes_too_large;
       continue;
     }
-    std::vector<Mesh::VertexHandle> corners;
-    std::vector<Vec3> points;
-    Vec3 around = Vec3::Zero();
-    std::vector<Vec3> outside;  // per loop edge (corner i to i + 1): A n of the face across it
-    for (const auto h : loop) {
-      corners.push_back(mesh.from_vertex_handle(h));
-      points.push_back(to_eigen(mesh.point(corners.back())));
-      outside.push_back(Vec3::Zero());
-      const auto face = mesh.face_handle(mesh.opposite_halfedge_handle(h));
-      if (!face.is_valid()) continue;
-      auto corner = mesh.cfv_iter(face);
-      const Vec3 a = to_eigen(mesh.point(*corner++)), b = to_eigen(mesh.point(*corner++)),
-                 c = to_eigen(mesh.point(*corner));
-      outside.back() = (b - a).cross(c - a);
-      around += outside.back();
-    }
-    std::vector<Mesh::VertexHandle> sorted = corners;
-    std::sort(sorted.begin(), sorted.end());
-    bool ok = loop.size() >= 3 && std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end();
-    // A diagonal that is an edge already would make that edge non-manifold.
-    const int n = static_cast<int>(corners.size());
-    std::vector<char> is_edge(ok ? static_cast<std::size_t>(n) * static_cast<std::size_t>(n) : 0, 0);
-    for (int a = 0; ok && a < n; ++a)
-      for (int b = a + 2; b < n; ++b)
-        is_edge[static_cast<std::size_t>(a) * n + static_cast<std::size_t>(b)] =
-            mesh.find_halfedge(corners[a], corners[b]).is_valid() || mesh.find_halfedge(corners[b], corners[a]).is_valid();
-    const std::vector<std::array<int, 3>> faces =
-        ok ? min_dihedral_fill(points, outside, around, is_edge) : std::vector<std::array<int, 3>>{};
-    ok = ok && !faces.empty();
-    // Checked again on the result: a new face turned against the face across
-    // its loop edge (a twisted loop) would be a fold of its own.
-    for (const auto& f : faces) {
-      const Vec3 normal = (points[f[1]] - points[f[0]]).cross(points[f[2]] - points[f[0]]);
-      for (int e = 0; e < 3 && ok; ++e) {
-        const int a = f[e], b = f[(e + 1) % 3];
-        if ((b - a + n) % n == 1) ok = normal.dot(outside[a]) > 0.0;
-        else ok = mesh.find_halfedge(corners[a], corners[b]).is_valid() == false;
-      }
-    }
-    if (!ok) {
-      ++report.holes_refused;
+    const FillAttempt attempt = try_fill(mesh, loop, point_normals, report.faces_added);
+    if (attempt.filled) {
+      ++report.holes_filled;
       continue;
     }
-    std::size_t added = 0;
-    omerr().disable();  // a refused face is counted, not printed
-    for (const auto& f : faces)
-      if (mesh.add_face(corners[f[0]], corners[f[1]], corners[f[2]]).is_valid()) ++added;
-    omerr().enable();
-    report.faces_added += added;
-    if (added == faces.size()) ++report.holes_filled;
-    else ++report.holes_refused;
+    ++report.holes_refused;
+    if (attempt.turned_against.empty() || attempt.turned_against.size() == loop.size()) continue;
+    Widening w;
+    for (int e : attempt.turned_against) {
+      const auto face = mesh.face_handle(mesh.opposite_halfedge_handle(loop[static_cast<std::size_t>(e)]));
+      if (face.is_valid() && std::find(w.faces.begin(), w.faces.end(), face) == w.faces.end()) w.faces.push_back(face);
+    }
+    for (const auto h : loop) w.loop_edges.push_back({mesh.from_vertex_handle(h), mesh.to_vertex_handle(h)});
+    if (!w.faces.empty()) widenings.push_back(std::move(w));
   }
+  if (widenings.empty()) return report;
+
+  mesh.request_face_status();
+  mesh.request_edge_status();
+  mesh.request_halfedge_status();
+  mesh.request_vertex_status();
+  for (const Widening& w : widenings) {
+    // Only while the hole is still open as it was (an earlier widening may
+    // have filled or changed it): every loop edge still on the boundary.
+    auto on_boundary = [&](const std::array<Mesh::VertexHandle, 2>& edge) {
+      const auto h = mesh.find_halfedge(edge[0], edge[1]);
+      return h.is_valid() && mesh.is_boundary(h);
+    };
+    if (!std::all_of(w.loop_edges.begin(), w.loop_edges.end(), on_boundary)) continue;
+    std::vector<std::array<Mesh::VertexHandle, 3>> removed;
+    for (const auto face : w.faces) {
+      if (mesh.status(face).deleted()) continue;
+      std::array<Mesh::VertexHandle, 3> corners{};
+      int c = 0;
+      for (const auto v : mesh.fv_range(face)) corners[static_cast<std::size_t>(c++)] = v;
+      removed.push_back(corners);
+      mesh.delete_face(face, /*delete_isolated_vertices=*/false);
+    }
+    if (removed.empty()) continue;
+    // The widened loop runs through the loop edges that stayed and the
+    // removed faces' own edges, now on the boundary.
+    Mesh::HalfedgeHandle start;
+    for (const auto& edge : w.loop_edges)
+      if (!start.is_valid() && on_boundary(edge)) start = mesh.find_halfedge(edge[0], edge[1]);
+    for (const auto& corners : removed)
+      for (int c = 0; c < 3 && !start.is_valid(); ++c)
+        if (on_boundary({corners[static_cast<std::size_t>(c)], corners[static_cast<std::size_t>((c + 1) % 3)]}))
+          start = mesh.find_halfedge(corners[static_cast<std::size_t>(c)], corners[static_cast<std::size_t>((c + 1) % 3)]);
+    std::vector<Mesh::HalfedgeHandle> loop;
+    if (start.is_valid()) loop = loop_from(mesh, start, max_hole_edges);
+    std::size_t added = 0;
+    if (!loop.empty() && loop.size() <= max_hole_edges && try_fill(mesh, loop, point_normals, added).filled) {
+      --report.holes_refused;
+      ++report.holes_filled;
+      ++report.holes_widened;
+      report.faces_added += added;
+      report.faces_replaced += removed.size();
+      continue;
+    }
+    omerr().disable();
+    for (const auto& corners : removed) mesh.add_face(corners[0], corners[1], corners[2]);
+    omerr().enable();
+  }
+  // Deleted faces and edges out; no vertex was deleted, so vertex i stays vertex i.
+  mesh.garbage_collection();
+  mesh.release_face_status();
+  mesh.release_edge_status();
+  mesh.release_halfedge_status();
+  mesh.release_vertex_status();
   return report;
 }
 

@@ -341,7 +341,17 @@ TriangulateResult triangulate(const PointCloud& cloud, const TriangulateParams& 
   // 9. Into the halfedge mesh, in PCL's order; every face that cannot go in is
   // counted. (Breadth-first insertion order was tried: 215 refusals instead of
   // 200 on the mug scan, so it was dropped.)
-  drop_unreferenced_vertices(soup, source);
+  // point_of: each kept vertex's index in `points` (and in `normals`).
+  std::vector<std::size_t> point_of(soup.positions.size());
+  std::iota(point_of.begin(), point_of.end(), std::size_t{0});
+  drop_unreferenced_vertices(soup, point_of);
+  std::vector<Vec3> vertex_normals(point_of.size());
+  for (std::size_t v = 0; v < point_of.size(); ++v) {
+    vertex_normals[v] = normals.empty() ? Vec3::Zero() : normals[point_of[v]];
+    point_of[v] = source[point_of[v]];
+  }
+  source.swap(point_of);
+  if (normals.empty()) vertex_normals.clear();
   const std::vector<Triangle> folded_faces(soup.triangles.begin() + static_cast<std::ptrdiff_t>(kept_faces),
                                            soup.triangles.end());
   soup.triangles.resize(kept_faces);
@@ -354,12 +364,14 @@ TriangulateResult triangulate(const PointCloud& cloud, const TriangulateParams& 
 
   // 9b. Small holes closed; then the fold partners whose hole stayed open go
   // back in (they lie in line with their surroundings).
-  const HoleFillReport holes = fill_holes(mesh, params.max_hole_edges);
+  const HoleFillReport holes = fill_holes(mesh, params.max_hole_edges, vertex_normals);
   r.boundary_loops_before = holes.boundary_loops;
   r.holes_filled = holes.holes_filled;
   r.hole_faces = holes.faces_added;
   r.holes_too_large = holes.holes_too_large;
   r.holes_refused = holes.holes_refused;
+  r.holes_widened = holes.holes_widened;
+  r.hole_faces_replaced = holes.faces_replaced;
   if (!folded_faces.empty()) {
     omerr().disable();  // a face that no longer fits is left out, not printed
     for (const Triangle& t : folded_faces)  // make_mesh keeps the vertex order: handle i is vertex i

@@ -40,6 +40,8 @@ struct HoleFillReport {
   std::size_t faces_added = 0;
   std::size_t holes_too_large = 0;  ///< more than max_hole_edges edges
   std::size_t holes_refused = 0;    ///< not simple (a vertex twice), or a face could not go in
+  std::size_t holes_widened = 0;    ///< of holes_filled: closed once the faces they turned against were removed
+  std::size_t faces_replaced = 0;   ///< faces removed by those widenings (the new faces are in faces_added)
 };
 
 /// Closes every boundary loop of at most `max_hole_edges` edges (0: none)
@@ -52,9 +54,15 @@ struct HoleFillReport {
 /// turns against the faces around it (a pocket behind the surface), whose
 /// every triangulation would reuse an edge of the mesh, or whose best
 /// triangulation still has a face turned against the face across a loop
-/// edge is left open (holes_refused).
+/// edge is refused, and so is one where a new face would face away from its
+/// corners' `point_normals` (one per vertex, each loop read with the sign
+/// that agrees with its faces; empty: no such test). A hole refused because
+/// a face turned against the face across is tried once more with those
+/// faces removed (they are part of the fold the hole sits in); if the wider
+/// hole cannot be closed either, they go back and the hole stays open
+/// (holes_refused). Vertex handles are kept (no vertex is deleted).
 /// The outer boundary of an open scan is a loop too: max_hole_edges bounds
 /// what counts as a hole, so keep it well below the scan's outer boundary.
-HoleFillReport fill_holes(Mesh& mesh, std::size_t max_hole_edges);
+HoleFillReport fill_holes(Mesh& mesh, std::size_t max_hole_edges, const std::vector<Vec3>& point_normals = {});
 
 }  // namespace gmnf
