@@ -149,20 +149,19 @@ std::vector<std::array<int, 3>> min_dihedral_fill(const std::vector<Vec3>& loop,
           if (!(normal.norm() > min_twice_area)) continue;
           double worst = bend(normal, beyond);
           double area = 0.5 * normal.norm();
-          if (m == i + 1) {
-            worst = std::max(worst, bend(normal, outside[static_cast<std::size_t>(i)]));
-          } else {
-            const Best& left = at(i, m, k);
-            worst = std::max(worst, left.worst);
-            area += left.area;
-          }
-          if (k == m + 1) {
-            worst = std::max(worst, bend(normal, outside[static_cast<std::size_t>(m)]));
-          } else {
-            const Best& right = at(m, k, i);
-            worst = std::max(worst, right.worst);
-            area += right.area;
-          }
+          // Each side (a, c) of the triangle: a loop edge, whose far side is
+          // the face across it, or a sub-polygon closed with this triangle's apex.
+          auto add_side = [&](int a, int c, int apex) {
+            if (c == a + 1) {
+              worst = std::max(worst, bend(normal, outside[static_cast<std::size_t>(a)]));
+            } else {
+              const Best& inner = at(a, c, apex);
+              worst = std::max(worst, inner.worst);
+              area += inner.area;
+            }
+          };
+          add_side(i, m, k);
+          add_side(m, k, i);
           if (!std::isfinite(worst)) continue;
           if (worst < b.worst - kTie || (worst <= b.worst + kTie && area < b.area)) b = Best{worst, area, m};
         }
