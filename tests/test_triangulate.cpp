@@ -247,6 +247,9 @@ TEST_CASE("triangulate rejects empty and all-non-finite clouds and bad parameter
   bad = {};
   bad.max_angle = 200.0;
   CHECK_THROWS_WITH(triangulate(plane, bad), Catch::Contains("max_angle"));
+  bad = {};
+  bad.max_hole_edges = 101;  // hole filling's cost grows as n^4: bounded
+  CHECK_THROWS_WITH(triangulate(plane, bad), Catch::Contains("max_hole_edges must be at most 100"));
 }
 
 TEST_CASE("triangle orientation repair makes a scrambled grid consistent", "[triangulate]") {

@@ -11,6 +11,7 @@
 #include "gmnf/io/cloud_io.hpp"
 #include "gmnf/io/mesh_io.hpp"
 #include "gmnf/io/report_check.hpp"
+#include "gmnf/triangulate/mesh_repair.hpp"
 #include "gmnf/triangulate/triangulate.hpp"
 
 namespace gmnf::cli {
@@ -181,6 +182,7 @@ const RegisterCommand registration(40, "triangulate", [](CLI::App& app) {
       ->check(CLI::Range(0.0, 180.0))
       ->capture_default_str();
   sub->add_option("--max-hole-edges", p.max_hole_edges, "close boundary loops of at most this many edges (0: none)")
+      ->check(CLI::Range(std::size_t{0}, kMaxHoleEdges))
       ->capture_default_str();
   sub->add_option("--min-component-faces", p.min_component_faces, "remove components with fewer faces (0: keep all)")
       ->capture_default_str();

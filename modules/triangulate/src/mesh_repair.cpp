@@ -192,6 +192,7 @@ namespace {
 struct FillAttempt {
   bool filled = false;
   std::vector<int> turned_against;  ///< loop edge indices (corner i to i + 1)
+  std::vector<Mesh::FaceHandle> added;  ///< the faces that went in (all of them when filled)
 };
 
 FillAttempt try_fill(Mesh& mesh, const std::vector<Mesh::HalfedgeHandle>& loop, const std::vector<Vec3>& point_normals,
@@ -253,13 +254,14 @@ FillAttempt try_fill(Mesh& mesh, const std::vector<Mesh::HalfedgeHandle>& loop, 
       if (std::isfinite(along) && !(along > 0.0)) return attempt;
     }
   }
-  std::size_t added = 0;
   omerr().disable();  // a refused face is counted, not printed
-  for (const auto& f : faces)
-    if (mesh.add_face(corners[f[0]], corners[f[1]], corners[f[2]]).is_valid()) ++added;
+  for (const auto& f : faces) {
+    const auto face = mesh.add_face(corners[f[0]], corners[f[1]], corners[f[2]]);
+    if (face.is_valid()) attempt.added.push_back(face);
+  }
   omerr().enable();
-  faces_added += added;
-  attempt.filled = added == faces.size();
+  faces_added += attempt.added.size();
+  attempt.filled = attempt.added.size() == faces.size();
   return attempt;
 }
 
@@ -288,9 +290,10 @@ HoleFillReport fill_holes(Mesh& mesh, std::size_t max_hole_edges, const std::vec
   // loop edge: that face is itself part of the fold around the hole. They are
   // retried once with those faces removed (the hole widened by them), and
   // the faces go back where the wider hole cannot be closed either.
+  using Edge = std::array<Mesh::VertexHandle, 2>;  // from, to: a boundary halfedge of the loop
   struct Widening {
-    std::vector<Mesh::FaceHandle> faces;  // across the offending loop edges
-    std::vector<std::array<Mesh::VertexHandle, 2>> loop_edges;  // to find the widened loop from
+    std::vector<Edge> offending;   // loop edges whose face across is to go
+    std::vector<Edge> loop_edges;  // to check that the hole is as it was, and to find the widened loop from
   };
   std::vector<Widening> widenings;
   for (const auto& loop : loops) {
@@ -307,11 +310,11 @@ HoleFillReport fill_holes(Mesh& mesh, std::size_t max_hole_edges, const std::vec
     if (attempt.turned_against.empty() || attempt.turned_against.size() == loop.size()) continue;
     Widening w;
     for (int e : attempt.turned_against) {
-      const auto face = mesh.face_handle(mesh.opposite_halfedge_handle(loop[static_cast<std::size_t>(e)]));
-      if (face.is_valid() && std::find(w.faces.begin(), w.faces.end(), face) == w.faces.end()) w.faces.push_back(face);
+      const auto h = loop[static_cast<std::size_t>(e)];
+      w.offending.push_back({mesh.from_vertex_handle(h), mesh.to_vertex_handle(h)});
     }
     for (const auto h : loop) w.loop_edges.push_back({mesh.from_vertex_handle(h), mesh.to_vertex_handle(h)});
-    if (!w.faces.empty()) widenings.push_back(std::move(w));
+    widenings.push_back(std::move(w));
   }
   if (widenings.empty()) return report;
 
@@ -322,21 +325,36 @@ HoleFillReport fill_holes(Mesh& mesh, std::size_t max_hole_edges, const std::vec
   for (const Widening& w : widenings) {
     // Only while the hole is still open as it was (an earlier widening may
     // have filled or changed it): every loop edge still on the boundary.
-    auto on_boundary = [&](const std::array<Mesh::VertexHandle, 2>& edge) {
+    auto on_boundary = [&](const Edge& edge) {
       const auto h = mesh.find_halfedge(edge[0], edge[1]);
       return h.is_valid() && mesh.is_boundary(h);
     };
     if (!std::all_of(w.loop_edges.begin(), w.loop_edges.end(), on_boundary)) continue;
+    // The faces across the offending edges, each once. A face with an edge
+    // on another boundary would merge this hole with that one (another hole
+    // or the outer boundary): then this hole is not widened.
+    std::vector<Mesh::FaceHandle> across;
+    bool merges = false;
+    for (const Edge& edge : w.offending) {
+      const auto face = mesh.face_handle(mesh.opposite_halfedge_handle(mesh.find_halfedge(edge[0], edge[1])));
+      if (!face.is_valid() || std::find(across.begin(), across.end(), face) != across.end()) continue;
+      for (const auto h : mesh.fh_range(face)) {
+        const auto v = mesh.from_vertex_handle(h), u = mesh.to_vertex_handle(h);
+        const bool on_this_loop = std::any_of(w.loop_edges.begin(), w.loop_edges.end(),
+                                              [&](const Edge& e) { return e[0] == u && e[1] == v; });
+        if (!on_this_loop && mesh.is_boundary(mesh.opposite_halfedge_handle(h))) merges = true;
+      }
+      across.push_back(face);
+    }
+    if (merges || across.empty()) continue;
     std::vector<std::array<Mesh::VertexHandle, 3>> removed;
-    for (const auto face : w.faces) {
-      if (mesh.status(face).deleted()) continue;
+    for (const auto face : across) {
       std::array<Mesh::VertexHandle, 3> corners{};
       int c = 0;
       for (const auto v : mesh.fv_range(face)) corners[static_cast<std::size_t>(c++)] = v;
       removed.push_back(corners);
       mesh.delete_face(face, /*delete_isolated_vertices=*/false);
     }
-    if (removed.empty()) continue;
     // The widened loop runs through the loop edges that stayed and the
     // removed faces' own edges, now on the boundary.
     Mesh::HalfedgeHandle start;
@@ -349,7 +367,9 @@ HoleFillReport fill_holes(Mesh& mesh, std::size_t max_hole_edges, const std::vec
     std::vector<Mesh::HalfedgeHandle> loop;
     if (start.is_valid()) loop = loop_from(mesh, start, max_hole_edges);
     std::size_t added = 0;
-    if (!loop.empty() && loop.size() <= max_hole_edges && try_fill(mesh, loop, point_normals, added).filled) {
+    FillAttempt retry;
+    if (!loop.empty() && loop.size() <= max_hole_edges) retry = try_fill(mesh, loop, point_normals, added);
+    if (retry.filled) {
       --report.holes_refused;
       ++report.holes_filled;
       ++report.holes_widened;
@@ -357,8 +377,12 @@ HoleFillReport fill_holes(Mesh& mesh, std::size_t max_hole_edges, const std::vec
       report.faces_replaced += removed.size();
       continue;
     }
+    // Undone: the faces of a partial fill out, the removed faces back in;
+    // one that no longer fits is counted as replaced (it is gone).
+    for (const auto face : retry.added) mesh.delete_face(face, /*delete_isolated_vertices=*/false);
     omerr().disable();
-    for (const auto& corners : removed) mesh.add_face(corners[0], corners[1], corners[2]);
+    for (const auto& corners : removed)
+      if (!mesh.add_face(corners[0], corners[1], corners[2]).is_valid()) ++report.faces_replaced;
     omerr().enable();
   }
   // Deleted faces and edges out; no vertex was deleted, so vertex i stays vertex i.

@@ -13,6 +13,7 @@
 
 #include "gmnf/core/error.hpp"
 #include "gmnf/neighbors/point_index.hpp"
+#include "gmnf/triangulate/mesh_repair.hpp"
 #include "normal_steps.hpp"
 #include "pcl_steps.hpp"
 
@@ -50,6 +51,9 @@ void validate(const TriangulateParams& p) {
   if (!(p.min_angle >= 0.0 && p.min_angle < 60.0)) fail("min_angle must be in [0, 60)");
   if (!(p.max_angle > 60.0 && p.max_angle <= 180.0)) fail("max_angle must be in (60, 180]");
   if (!(p.fold_angle >= 0.0 && p.fold_angle <= 180.0)) fail("fold_angle must be in [0, 180]");
+  if (p.max_hole_edges > kMaxHoleEdges)
+    fail("max_hole_edges must be at most " + std::to_string(kMaxHoleEdges) +
+         " (hole filling's exact programme grows as the fourth power of a loop's edges)");
 }
 
 /// Keeps the entries of `values` whose `keep` flag is set, in order.

@@ -22,7 +22,7 @@ void register_filters_triangulate(StageRegistry& registry) {
       double_option("max_angle", 120.0, 0.0, 180.0, "largest triangle angle allowed (deg)"),
       double_option("fold_angle", 90.0, 0.0, 180.0,
                     "remove faces more than this from their neighbours' or points' normals (deg); 180: none"),
-      int_option("max_hole_edges", 30, 0, 1000000000, "close boundary loops of at most this many edges; 0: none"),
+      int_option("max_hole_edges", 30, 0, 100, "close boundary loops of at most this many edges; 0: none"),
       int_option("min_component_faces", 20, 0, 1000000000, "remove components with fewer faces; 0 keeps all"),
       int_option("threads", 0, 0, 4096, "OpenMP threads; 0: the default")};
   s.inputs = {{"cloud", kCloud}};

@@ -41,15 +41,19 @@ struct HoleFillReport {
   std::size_t holes_too_large = 0;  ///< more than max_hole_edges edges
   std::size_t holes_refused = 0;    ///< not simple (a vertex twice), or a face could not go in
   std::size_t holes_widened = 0;    ///< of holes_filled: closed once the faces they turned against were removed
-  std::size_t faces_replaced = 0;   ///< faces removed by those widenings (the new faces are in faces_added)
+  std::size_t faces_replaced = 0;   ///< faces removed by widenings and not back in the mesh (the new faces are in faces_added)
 };
+
+/// The largest max_hole_edges accepted: the exact programme below needs
+/// n^3 entries and n^4 steps for a loop of n edges (24 MB at 100).
+constexpr std::size_t kMaxHoleEdges = 100;
 
 /// Closes every boundary loop of at most `max_hole_edges` edges (0: none)
 /// with triangles between its corners (no new vertices): of all the
 /// triangulations of the loop, the one whose largest dihedral angle (between
 /// new faces, and between a new face and the face across its loop edge) is
 /// smallest, then the one of least area (Liepa 2003, "Filling holes in
-/// meshes", Sec. 3.1; dynamic programming, O(n^3) per loop). Faces are
+/// meshes", Sec. 3.1; exact dynamic programming, O(n^4) per loop). Faces are
 /// ordered like their neighbours. A loop that visits a vertex twice, that
 /// turns against the faces around it (a pocket behind the surface), whose
 /// every triangulation would reuse an edge of the mesh, or whose best

@@ -48,7 +48,8 @@ struct TriangulateParams {
   /// Close boundary loops of at most this many edges (fill_holes()): the holes
   /// greedy projection and the fold removal leave; 0 fills none. The default
   /// closes the small holes of a uniformly sampled surface and leaves the
-  /// outer boundary of a partial scan (hundreds of edges) open.
+  /// outer boundary of a partial scan (hundreds of edges) open. At most
+  /// kMaxHoleEdges (100).
   std::size_t max_hole_edges = 30;
   std::size_t min_component_faces = 20;  ///< remove components with fewer faces; 0 keeps all
 
