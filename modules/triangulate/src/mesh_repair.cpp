@@ -349,7 +349,7 @@ HoleFillReport fill_holes(Mesh& mesh, std::size_t max_hole_edges, const std::vec
     if (merges || across.empty()) continue;
     std::vector<std::array<Mesh::VertexHandle, 3>> removed;
     for (const auto face : across) {
-      std::array<Mesh::VertexHandle, 3> corners{};
+      std::array<Mesh::VertexHandle, 3> corners;
       int c = 0;
       for (const auto v : mesh.fv_range(face)) corners[static_cast<std::size_t>(c++)] = v;
       removed.push_back(corners);
