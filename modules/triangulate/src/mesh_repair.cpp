@@ -134,21 +134,35 @@ std::vector<std::array<int, 3>> min_dihedral_fill(const std::vector<Vec3>& loop,
     return best[(static_cast<std::size_t>(i) * un + static_cast<std::size_t>(k)) * (un + 1) + static_cast<std::size_t>(p)];
   };
   constexpr double kTie = 1e-12;
+  struct Candidate {
+    int middle;
+    Vec3 normal;  // area normal of (i, middle, k)
+    double area;
+  };
+  std::vector<Candidate> triangles;
+  triangles.reserve(un);
   for (int span = 2; span < n; ++span) {
     for (int i = 0; i + span < n; ++i) {
       const int k = i + span;
       const bool root = i == 0 && k == n - 1;
       if (!root && diagonal_exists(i, k)) continue;
+      // The triangles (i, m, k) do not depend on the apex beyond: once per (i, k).
+      triangles.clear();
+      for (int m = i + 1; m < k; ++m) {
+        const Vec3 normal = normal_of(i, m, k);
+        const double twice_area = normal.norm();
+        if (twice_area > min_twice_area) triangles.push_back({m, normal, 0.5 * twice_area});
+      }
       for (int p = root ? n : 0; p <= n; ++p) {
         if (!root && (p >= i && p <= k)) continue;  // the apex lies outside i..k
         if (!root && p == n) continue;
         const Vec3 beyond = root ? outside[un - 1] : p < i ? normal_of(p, i, k) : normal_of(i, k, p);
         Best& b = at(i, k, p);
-        for (int m = i + 1; m < k; ++m) {
-          const Vec3 normal = normal_of(i, m, k);
-          if (!(normal.norm() > min_twice_area)) continue;
+        for (const Candidate& t : triangles) {
+          const int m = t.middle;
+          const Vec3& normal = t.normal;
           double worst = bend(normal, beyond);
-          double area = 0.5 * normal.norm();
+          double area = t.area;
           // Each side (a, c) of the triangle: a loop edge, whose far side is
           // the face across it, or a sub-polygon closed with this triangle's apex.
           auto add_side = [&](int a, int c, int apex) {
@@ -224,13 +238,19 @@ FillAttempt try_fill(Mesh& mesh, const std::vector<Mesh::HalfedgeHandle>& loop, 
   for (int a = 0; a < n; ++a)
     for (int b = a + 2; b < n; ++b)
       is_edge[static_cast<std::size_t>(a) * un + static_cast<std::size_t>(b)] =
-          mesh.find_halfedge(corners[a], corners[b]).is_valid() || mesh.find_halfedge(corners[b], corners[a]).is_valid();
+          mesh.find_halfedge(corners[a], corners[b]).is_valid();  // an edge has both halfedges
   const std::vector<std::array<int, 3>> faces = min_dihedral_fill(points, outside, around, is_edge);
   if (faces.empty()) return attempt;
+  std::vector<Vec3> face_normal(faces.size());  // area normals of the new faces
+  for (std::size_t j = 0; j < faces.size(); ++j) {
+    const auto& f = faces[j];
+    face_normal[j] = (points[f[1]] - points[f[0]]).cross(points[f[2]] - points[f[0]]);
+  }
   // Checked again on the result: a new face turned against the face across
   // its loop edge (a twisted loop) would be a fold of its own.
-  for (const auto& f : faces) {
-    const Vec3 normal = (points[f[1]] - points[f[0]]).cross(points[f[2]] - points[f[0]]);
+  for (std::size_t j = 0; j < faces.size(); ++j) {
+    const auto& f = faces[j];
+    const Vec3& normal = face_normal[j];
     for (int e = 0; e < 3; ++e) {
       const int a = f[e], b = f[(e + 1) % 3];
       if ((b - a + n) % n == 1 && !(normal.dot(outside[a]) > 0.0)) attempt.turned_against.push_back(a);
@@ -248,9 +268,9 @@ FillAttempt try_fill(Mesh& mesh, const std::vector<Mesh::HalfedgeHandle>& loop, 
       if (std::isfinite(dot)) agreement += dot;
     }
     const double sign = agreement < 0.0 ? -1.0 : 1.0;
-    for (const auto& f : faces) {
-      const Vec3 normal = (points[f[1]] - points[f[0]]).cross(points[f[2]] - points[f[0]]);
-      const double along = normal.dot(sign * (normal_at(f[0]) + normal_at(f[1]) + normal_at(f[2])));
+    for (std::size_t j = 0; j < faces.size(); ++j) {
+      const auto& f = faces[j];
+      const double along = face_normal[j].dot(sign * (normal_at(f[0]) + normal_at(f[1]) + normal_at(f[2])));
       if (std::isfinite(along) && !(along > 0.0)) return attempt;
     }
   }

@@ -349,13 +349,12 @@ TriangulateResult triangulate(const PointCloud& cloud, const TriangulateParams& 
   std::vector<std::size_t> point_of(soup.positions.size());
   std::iota(point_of.begin(), point_of.end(), std::size_t{0});
   drop_unreferenced_vertices(soup, point_of);
-  std::vector<Vec3> vertex_normals(point_of.size());
+  std::vector<Vec3> vertex_normals(point_of.size());  // for fill_holes (every point has one by now)
   for (std::size_t v = 0; v < point_of.size(); ++v) {
-    vertex_normals[v] = normals.empty() ? Vec3::Zero() : normals[point_of[v]];
+    vertex_normals[v] = normals[point_of[v]];
     point_of[v] = source[point_of[v]];
   }
   source.swap(point_of);
-  if (normals.empty()) vertex_normals.clear();
   const std::vector<Triangle> folded_faces(soup.triangles.begin() + static_cast<std::ptrdiff_t>(kept_faces),
                                            soup.triangles.end());
   soup.triangles.resize(kept_faces);

@@ -90,7 +90,7 @@ struct TriangulateReport {
   std::size_t holes_too_large = 0;      ///< loops left open: more than max_hole_edges edges
   std::size_t holes_refused = 0;        ///< loops left open: not simple, twisted, or a pocket (fill_holes())
   std::size_t holes_widened = 0;        ///< of holes_filled: closed after the faces they turned against were removed
-  std::size_t hole_faces_replaced = 0;  ///< faces those widenings removed (hole_faces counts what replaced them)
+  std::size_t hole_faces_replaced = 0;  ///< faces widenings removed and not back in the mesh (hole_faces counts what replaced them)
   std::size_t components_removed = 0;   ///< components with fewer than min_component_faces faces
   std::size_t faces_removed = 0;        ///< faces of the removed components
   std::size_t components = 0;           ///< connected components of the output mesh
