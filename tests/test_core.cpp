@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "gmnf/core/address_table.hpp"
-#include "gmnf/core/batch_exp.hpp"
+#include "gmnf/core/batch_math.hpp"
 #include "gmnf/core/clean_soup.hpp"
 #include "gmnf/core/threads.hpp"
 #include "gmnf/core/min_pairwise_dot.hpp"
@@ -227,6 +227,37 @@ TEST_CASE("exp_in_place agrees with std::exp, at any length and position, with e
   check([](double* x, std::size_t n) { exp_in_place(x, n); return true; }, "exp_in_place");
   for (int lanes : {2, 4, 8})
     check([lanes](double* x, std::size_t n) { return detail::exp_in_place_lanes(x, n, lanes); },
+          lanes == 2 ? "SSE2 kernel" : lanes == 4 ? "AVX2 kernel" : "AVX-512 kernel");
+}
+
+TEST_CASE("atan2_in_place agrees with std::atan2 in every quadrant, with every kernel", "[core]") {
+  std::vector<double> ys, xs;
+  for (double y : {0.0, -0.0, 1e-300, 1e-12, 0.3, 1.0, -0.7, 5.0, -1e10})
+    for (double x : {0.0, 1.0, -1.0, 1e-9, 0.999999, -3.0, 1e12}) {
+      ys.push_back(y);
+      xs.push_back(x);
+    }
+  auto check = [&](const std::function<bool(double*, double*, std::size_t)>& kernel, const char* name) {
+    for (std::size_t n : {std::size_t{0}, std::size_t{1}, std::size_t{5}, std::size_t{8}, std::size_t{9}, ys.size()}) {
+      std::vector<double> y(ys.begin(), ys.begin() + static_cast<std::ptrdiff_t>(n));
+      std::vector<double> x(xs.begin(), xs.begin() + static_cast<std::ptrdiff_t>(n));
+      y.resize(n + kExpPadding, std::numeric_limits<double>::quiet_NaN());  // scratch tails
+      x.resize(n + kExpPadding, std::numeric_limits<double>::quiet_NaN());
+      if (!kernel(y.data(), x.data(), n)) {
+        WARN(name << " is not available on this CPU; not tested");
+        return;
+      }
+      for (std::size_t k = 0; k < n; ++k) {
+        const double expected = std::atan2(ys[k], xs[k]);
+        INFO(name << ": atan2(" << ys[k] << ", " << xs[k] << ") at " << k << " of " << n);
+        CHECK(std::abs(y[k] - expected) <= 4.0 * std::numeric_limits<double>::epsilon() * std::abs(expected) +
+                                               std::numeric_limits<double>::min());
+      }
+    }
+  };
+  check([](double* y, double* x, std::size_t n) { atan2_in_place(y, x, n); return true; }, "atan2_in_place");
+  for (int lanes : {2, 4, 8})
+    check([lanes](double* y, double* x, std::size_t n) { return detail::atan2_in_place_lanes(y, x, n, lanes); },
           lanes == 2 ? "SSE2 kernel" : lanes == 4 ? "AVX2 kernel" : "AVX-512 kernel");
 }
 

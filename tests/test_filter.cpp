@@ -945,7 +945,7 @@ TEST_CASE("residual_correlation: 0 for no residual, +1 for a coherent shift, neg
           "[filter]") {
   const TriangleSoup grid = test::grid(12, 0.1);  // flat, normals along +z
   const MeshAdjacency adjacency = mesh_adjacency(grid.triangles, grid.positions.size());
-  const CsrLists rings = vertex_neighbors(adjacency);
+  const CsrLists rings = vertex_neighbors(grid.triangles, adjacency);
   auto correlation = [&](const std::vector<Vec3>& input, const std::vector<Vec3>& current) {
     return residual_correlation(input, current, grid.triangles, adjacency.vertex_faces, rings);
   };
@@ -978,7 +978,7 @@ TEST_CASE("residual_correlation: a half-removed spike is negative by value thoug
   // residuals of one sign (the rings), the large ones opposite signs.
   const TriangleSoup grid = test::grid(12, 0.1);
   const MeshAdjacency adjacency = mesh_adjacency(grid.triangles, grid.positions.size());
-  const CsrLists rings = vertex_neighbors(adjacency);
+  const CsrLists rings = vertex_neighbors(grid.triangles, adjacency);
   std::vector<Vec3> input = grid.positions, current = grid.positions;
   std::vector<int> ring_of(grid.positions.size(), -1);
   for (std::size_t spike : {26u, 31u, 86u, 91u}) {  // interior vertices, rings apart

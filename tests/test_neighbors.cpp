@@ -77,19 +77,13 @@ TEST_CASE("mesh adjacency agrees with OpenMesh's own traversal", "[neighbors]") 
     if (!mesh.is_boundary(eh)) ++interior;
   CHECK(a.interior_edges.size() == interior);
   for (const auto vh : mesh.vertices()) CHECK(bool(a.boundary_vertex[static_cast<std::size_t>(vh.idx())]) == mesh.is_boundary(vh));
-  // Vertex neighbours by OpenMesh's vertex-vertex circulator; the other corners of each incident face.
-  const CsrLists neighbors = vertex_neighbors(a);
+  // Vertex neighbours by OpenMesh's vertex-vertex circulator.
+  const CsrLists neighbors = vertex_neighbors(soup.triangles, a);
   for (const auto vh : mesh.vertices()) {
     const std::size_t v = static_cast<std::size_t>(vh.idx());
     std::set<int> around;
     for (const auto uh : mesh.vv_range(vh)) around.insert(uh.idx());
     CHECK(list(neighbors, v) == std::vector<int>(around.begin(), around.end()));
-    for (int k = a.vertex_faces.offsets[v]; k < a.vertex_faces.offsets[v + 1]; ++k) {
-      const Triangle& t = soup.triangles[static_cast<std::size_t>(a.vertex_faces.indices[static_cast<std::size_t>(k)])];
-      const int corner = t[0] == vh.idx() ? 0 : t[1] == vh.idx() ? 1 : 2;
-      CHECK(t[corner] == vh.idx());
-      CHECK(a.incident_others[static_cast<std::size_t>(k)] == std::array<int, 2>{t[(corner + 1) % 3], t[(corner + 2) % 3]});
-    }
   }
 }
 

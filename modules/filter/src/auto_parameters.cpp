@@ -30,7 +30,7 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
   AutoParameters out;
   out.mean_edge_length = mean_edge_length(positions, triangles);
   const MeshAdjacency adjacency = mesh_adjacency(triangles, positions.size());
-  const CsrLists rings = vertex_neighbors(adjacency);
+  const CsrLists rings = vertex_neighbors(triangles, adjacency);
   const std::vector<Vec3> normal = vertex_normals(positions, triangles);  // area-weighted, unit
   std::vector<double> distances;
   std::size_t boundary = 0, used = 0;

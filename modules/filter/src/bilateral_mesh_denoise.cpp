@@ -22,7 +22,7 @@ DenoiseReport bilateral_mesh_denoise(std::vector<Vec3>& positions, const std::ve
   DenoiseReport& report = run.report;
 
   const MeshAdjacency adjacency = mesh_adjacency(triangles, positions.size());
-  const CsrLists neighbors = vertex_neighbors(adjacency);
+  const CsrLists neighbors = vertex_neighbors(triangles, adjacency);
   report.length_unit = mean_edge_length(positions, triangles);
   if (!(report.length_unit > 0.0)) throw Error("the mesh has no edges of non-zero length");
   const double sigma_c = params.sigma_c_scale * report.length_unit;

@@ -7,7 +7,7 @@
 #include <omp.h>
 
 #include "denoise_common.hpp"
-#include "gmnf/core/batch_exp.hpp"
+#include "gmnf/core/batch_math.hpp"
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/geometry.hpp"
 #include "gmnf/core/huge_pages.hpp"
@@ -122,7 +122,7 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
   global_params.solver = params.solver;
   std::vector<double> global_weights;  // w_ij of the global scheme, one per entry of N_i
   if (params.scheme == Scheme::Global) resize_huge(global_weights, neighborhoods.indices.size());
-  std::vector<Vec3> filtered, previous_filtered;
+  std::vector<Vec3> filtered, previous_filtered;  // previous_filtered: the global scheme only
   resize_huge(filtered, face_count);
   struct KernelPoint {
     Vec3 centroid, range_normal;  // c_j and g_j of Eq. 4 (g_j = 0 without guidance)
@@ -143,7 +143,7 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
   if (limit_drift) vertex_params.drift_origin = &input_positions;
 
   // The whiteness test's edges (vertex pairs).
-  const CsrLists white_neighbors = params.stop_when_residual_white ? vertex_neighbors(adjacency) : CsrLists();
+  const CsrLists white_neighbors = params.stop_when_residual_white ? vertex_neighbors(triangles, adjacency) : CsrLists();
 
   const long long faces = static_cast<long long>(face_count);
   for (int iteration = 1; iteration <= params.normal_iterations; ++iteration) {
@@ -181,6 +181,15 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
     // the factor -inf and the exponent of a zero distance NaN (-inf * 0).
     const double spatial_factor = std::max(-0.5 / (sigma_s * sigma_s), std::numeric_limits<double>::lowest());
     const double range_factor = std::max(-0.5 / (params.sigma_r * params.sigma_r), std::numeric_limits<double>::lowest());
+    // The convergence measure: the area-weighted mean angle between this
+    // iteration's filtered normals and the previous iteration's (the input's
+    // face normals for the first). The local scheme adds it up as it
+    // overwrites `filtered`, which holds the previous iteration's normals.
+    double weighted_angle = 0.0, area_sum = 0.0;
+    if (iteration == 1) {
+#pragma omp parallel for schedule(static)
+      for (long long f = 0; f < faces; ++f) filtered[static_cast<std::size_t>(f)] = normals[static_cast<std::size_t>(f)];
+    }
     if (params.scheme == Scheme::Global) {
       // The weights of Eq. 4 without the sum: w_ij = A_j K_s K_r, then the
       // system of global_normals.hpp with N the current normals.
@@ -202,12 +211,19 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
           for (std::size_t k = 0; k < count; ++k) w[k] = areas[static_cast<std::size_t>(first[k])] * exponent[k];
         }
       }
+      previous_filtered = filtered;
       const GlobalNormalReport solve =
           solve_global_normals(neighborhoods, global_weights, normals, global_params, filtered);
+#pragma omp parallel for schedule(static) reduction(+ : weighted_angle, area_sum)
+      for (long long f = 0; f < faces; ++f) {
+        const std::size_t i = static_cast<std::size_t>(f);
+        weighted_angle += areas[i] * angle_between(previous_filtered[i], filtered[i]);
+        area_sum += areas[i];
+      }
       report.solver_iterations += solve.iterations;
       report.solver_residual = std::max(report.solver_residual, solve.relative_residual);
     } else {
-#pragma omp parallel
+#pragma omp parallel reduction(+ : weighted_angle, area_sum)
       {
         // What a neighbour j contributes, packed per face so that each loop
         // below reads one record per j: (c_j, g_j) for the exponents, A_j n_j for the sum.
@@ -224,6 +240,9 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
         const long long faces_per_exp =
             std::clamp(static_cast<long long>(1024 / std::max<std::size_t>(largest_neighborhood, 1)), 1LL, 16LL);
         std::vector<double> weight(static_cast<std::size_t>(faces_per_exp) * largest_neighborhood + kExpPadding);
+        // |n_old x n_new| and n_old . n_new of the block's faces, then their angle.
+        std::vector<double> turn_sin(static_cast<std::size_t>(faces_per_exp) + kExpPadding);
+        std::vector<double> turn_cos(static_cast<std::size_t>(faces_per_exp) + kExpPadding);
         const long long blocks = (faces + faces_per_exp - 1) / faces_per_exp;
 #pragma omp for schedule(static)
         for (long long b = 0; b < blocks; ++b) {
@@ -246,30 +265,31 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
               sum += weight[static_cast<std::size_t>(j - entries)] *
                      kernel_points[static_cast<std::size_t>(*j)].weighted_normal;
             const double length = sum.norm();
-            filtered[i] = length > 0.0 ? Vec3(sum / length) : normals[i];
+            const Vec3 next = length > 0.0 ? Vec3(sum / length) : normals[i];
+            turn_sin[i - block_begin] = filtered[i].cross(next).norm();  // angle_between, in a batch
+            turn_cos[i - block_begin] = filtered[i].dot(next);
+            filtered[i] = next;
+          }
+          atan2_in_place(turn_sin.data(), turn_cos.data(), block_end - block_begin);
+          for (std::size_t i = block_begin; i < block_end; ++i) {
+            weighted_angle += areas[i] * turn_sin[i - block_begin];
+            area_sum += areas[i];
           }
         }
       }
     }
     timing.filtering = seconds_since(phase);
-    // The convergence measure: the area-weighted mean angle between this
-    // iteration's filtered normals and the previous iteration's (the input's
-    // face normals for the first).
-    const std::vector<Vec3>& before = iteration == 1 ? normals : previous_filtered;
-    double weighted_angle = 0.0, area_sum = 0.0;
-#pragma omp parallel for schedule(static) reduction(+ : weighted_angle, area_sum)
-    for (long long f = 0; f < faces; ++f) {
-      const std::size_t i = static_cast<std::size_t>(f);
-      weighted_angle += areas[i] * angle_between(before[i], filtered[i]);
-      area_sum += areas[i];
-    }
     const double change_deg = area_sum > 0.0 ? weighted_angle / area_sum * (180.0 / 3.14159265358979323846) : 0.0;
     report.normal_change_deg.push_back(change_deg);
-    previous_filtered = filtered;
 
     phase = Clock::now();
+    // The centroids are recomputed at the start of the next iteration, so
+    // their storage serves as the update's per-face scratch meanwhile (one
+    // face-sized array less at the peak).
+    vertex_workspace.face_pull.swap(centroids);
     const VertexUpdateReport moved =
         update_vertices(positions, triangles, adjacency, filtered, vertex_params, &vertex_workspace);
+    vertex_workspace.face_pull.swap(centroids);
     report.vertex_moves_shortened += moved.moves_shortened;
     report.boundary_vertices_limited += moved.boundary_vertices_limited;
     timing.vertex_update = seconds_since(phase);

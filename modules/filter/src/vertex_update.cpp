@@ -27,42 +27,71 @@ inline Vec3 area_vector(const Vec3* positions, const Triangle& t) {
   return triangle_area_vector(positions[t[0]], positions[t[1]], positions[t[2]]);
 }
 
-// Eq. 6 as published (the hot path of the guided filter).
-void paper_update(std::vector<Vec3>& positions, const MeshAdjacency& adjacency, const std::vector<Vec3>& normals,
+// Eq. 6 as published (the hot path of the guided filter), in a form that
+// reads less per sweep. With c_j = (a + b + v) / 3 for face j's corners,
+//   n_j (n_j . (c_j - v)) = (q_j - 3 n_j n_j^T v) / 3,   q_j = n_j (n_j . (a + b + v)),
+// so a sweep is v <- (I - M_v / |F_v|) v + Q_v / (3 |F_v|), with
+// M_v = sum_{f_j in F_v} n_j n_j^T fixed while the normals are, and Q_v the sum
+// of the per-face q_j: one pass over the faces (three corners each), then one
+// over the vertices gathering one vector per face, instead of two corners and
+// a normal per face and vertex. q_j and M_v v are of the size of the
+// coordinates, so far from the origin the move carries an absolute error of
+// about 1e-16 times the coordinates per sweep (1e-10 at a million).
+void paper_update(std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                  const MeshAdjacency& adjacency, const std::vector<Vec3>& normals,
                   const VertexUpdateParams& params, int threads, VertexUpdateWorkspace& w) {
   const long long vertex_count = static_cast<long long>(positions.size());
+  const long long face_count = static_cast<long long>(triangles.size());
   const CsrLists& vertex_faces = adjacency.vertex_faces;
+  resize_huge(w.sweep_matrix, positions.size());
+  resize_huge(w.face_pull, triangles.size());
 #pragma omp parallel num_threads(threads)
   {
+    // Per vertex: the symmetric I - M_v / |F_v| (xx, yy, zz, xy, xz, yz) and 1 / (3 |F_v|).
+#pragma omp for schedule(static)
+    for (long long v = 0; v < vertex_count; ++v) {
+      const std::size_t vi = static_cast<std::size_t>(v);
+      const int first = vertex_faces.offsets[vi];
+      const int last = vertex_faces.offsets[vi + 1];
+      SweepMatrix& m = w.sweep_matrix[vi];
+      if (first == last || (params.fix_boundary && adjacency.boundary_vertex[vi])) {
+        m = {{1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0}};  // stays put
+        continue;
+      }
+      double xx = 0, yy = 0, zz = 0, xy = 0, xz = 0, yz = 0;
+      for (int k = first; k < last; ++k) {
+        const Vec3& n = normals[static_cast<std::size_t>(vertex_faces.indices[static_cast<std::size_t>(k)])];
+        xx += n.x() * n.x(); yy += n.y() * n.y(); zz += n.z() * n.z();
+        xy += n.x() * n.y(); xz += n.x() * n.z(); yz += n.y() * n.z();
+      }
+      const int valence = last - first;
+      const double third = valence < kTabulatedValences ? kInverseValence.value[valence] : 1.0 / (3.0 * valence);
+      const double whole = 3.0 * third;  // 1 / |F_v|
+      m = {{1.0 - whole * xx, 1.0 - whole * yy, 1.0 - whole * zz, -whole * xy, -whole * xz, -whole * yz, third, 0.0}};
+    }
     // Each thread keeps its own copy of the two buffers' roles and swaps them
-    // after every sweep; the barrier at the end of the sweep orders the steps.
+    // after every sweep; the barriers at the end of each loop order the steps.
     Vec3* current = positions.data();
     Vec3* next = w.next_positions.data();
     for (int step = 0; step < params.iterations; ++step) {
 #pragma omp for schedule(static)
+      for (long long f = 0; f < face_count; ++f) {
+        const std::size_t fs = static_cast<std::size_t>(f);
+        const Triangle& t = triangles[fs];
+        const Vec3& n = normals[fs];
+        w.face_pull[fs] = n * n.dot(current[t[0]] + current[t[1]] + current[t[2]]);
+      }
+#pragma omp for schedule(static)
       for (long long v = 0; v < vertex_count; ++v) {
         const std::size_t vi = static_cast<std::size_t>(v);
         const Vec3 p = current[vi];
-        const int first = vertex_faces.offsets[vi];
-        const int last = vertex_faces.offsets[vi + 1];
-        if (first == last || (params.fix_boundary && adjacency.boundary_vertex[vi])) {
-          next[vi] = p;
-          continue;
-        }
-        // sum_j n_j (n_j . (c_j - v)), with c_j - v = (a + b - 2 v) / 3 for the
-        // other corners a, b; the 1/3 is applied once, after the sum.
-        const Vec3 two_p = 2.0 * p;
-        Vec3 move = Vec3::Zero();
-        for (int k = first; k < last; ++k) {
-          const std::size_t ks = static_cast<std::size_t>(k);
-          const std::array<int, 2>& others = adjacency.incident_others[ks];
-          const Vec3& n = normals[static_cast<std::size_t>(vertex_faces.indices[ks])];
-          const Vec3 to_centroid_3 = current[others[0]] + current[others[1]] - two_p;
-          move += n * n.dot(to_centroid_3);
-        }
-        const int valence = last - first;
-        const double scale = valence < kTabulatedValences ? kInverseValence.value[valence] : 1.0 / (3.0 * valence);
-        next[vi] = p + scale * move;
+        Vec3 pull = Vec3::Zero();
+        for (const int* f = vertex_faces.begin(vi); f != vertex_faces.end(vi); ++f)
+          pull += w.face_pull[static_cast<std::size_t>(*f)];
+        const SweepMatrix& m = w.sweep_matrix[vi];
+        next[vi] = Vec3(m[0] * p.x() + m[3] * p.y() + m[4] * p.z(), m[3] * p.x() + m[1] * p.y() + m[5] * p.z(),
+                        m[4] * p.x() + m[5] * p.y() + m[2] * p.z()) +
+                   m[6] * pull;
       }
       std::swap(current, next);
     }
@@ -95,7 +124,7 @@ VertexUpdateReport flip_safe_update(std::vector<Vec3>& positions, const std::vec
     const Triangle& t = triangles[fs];
     w.start_normals[fs] = triangle_normal(positions[t[0]], positions[t[1]], positions[t[2]]);
   }
-  paper_update(positions, adjacency, normals, params, threads, w);
+  paper_update(positions, triangles, adjacency, normals, params, threads, w);
   if (params.drift_origin)
     report.boundary_vertices_limited =
         limit_boundary_drift(positions, *params.drift_origin, adjacency.boundary_vertex);
@@ -165,8 +194,7 @@ VertexUpdateReport update_vertices(std::vector<Vec3>& positions, const std::vect
                                    const VertexUpdateParams& params, VertexUpdateWorkspace* workspace) {
   if (params.iterations < 0) throw Error("vertex_iterations must be >= 0, got " + std::to_string(params.iterations));
   if (normals.size() != triangles.size() || adjacency.face_count != triangles.size() ||
-      adjacency.vertex_count != positions.size() ||
-      adjacency.incident_others.size() != adjacency.vertex_faces.indices.size())
+      adjacency.vertex_count != positions.size())
     throw Error("update_vertices: positions, triangles, adjacency and normals do not match");
   VertexUpdateWorkspace local;
   VertexUpdateWorkspace& w = workspace ? *workspace : local;
@@ -175,7 +203,7 @@ VertexUpdateReport update_vertices(std::vector<Vec3>& positions, const std::vect
   const int threads = params.threads > 0 ? params.threads : omp_get_max_threads();
   if (params.mode == VertexUpdate::FlipSafe)
     return flip_safe_update(positions, triangles, adjacency, normals, params, threads, w);
-  paper_update(positions, adjacency, normals, params, threads, w);
+  paper_update(positions, triangles, adjacency, normals, params, threads, w);
   VertexUpdateReport report;
   if (params.drift_origin)
     report.boundary_vertices_limited =

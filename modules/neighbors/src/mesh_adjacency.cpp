@@ -84,20 +84,6 @@ MeshAdjacency mesh_adjacency(const std::vector<Triangle>& triangles, std::size_t
       for (int v : triangles[f]) a.vertex_faces.indices[static_cast<std::size_t>(cursor[v]++)] = static_cast<int>(f);
   }
 
-  // The other two corners of each incident face, in the order a vertex reads them.
-  const long long vertices = static_cast<long long>(vertex_count);
-  resize_huge(a.incident_others, a.vertex_faces.indices.size());
-#pragma omp parallel for schedule(static)
-  for (long long v = 0; v < vertices; ++v) {
-    const std::size_t vs = static_cast<std::size_t>(v);
-    for (int k = a.vertex_faces.offsets[vs]; k < a.vertex_faces.offsets[vs + 1]; ++k) {
-      const std::size_t ks = static_cast<std::size_t>(k);
-      const Triangle& t = triangles[static_cast<std::size_t>(a.vertex_faces.indices[ks])];
-      const int corner = t[0] == static_cast<int>(v) ? 0 : t[1] == static_cast<int>(v) ? 1 : 2;
-      a.incident_others[ks] = {t[(corner + 1) % 3], t[(corner + 2) % 3]};
-    }
-  }
-
   // Face -> faces sharing a vertex (the ring of Eq. 5) and face -> face across
   // each edge, from one merge of the corners' ascending face lists.
   assign_huge(a.edge_neighbors, triangles.size(), {-1, -1, -1});
@@ -163,6 +149,7 @@ MeshAdjacency mesh_adjacency(const std::vector<Triangle>& triangles, std::size_t
 
   // A vertex is on the boundary when an edge at it has no partner.
   assign_huge(a.boundary_vertex, vertex_count, std::uint8_t{0});
+  const long long vertices = static_cast<long long>(vertex_count);
 #pragma omp parallel for schedule(static)
   for (long long v = 0; v < vertices; ++v) {
     const std::size_t vs = static_cast<std::size_t>(v);
@@ -176,11 +163,13 @@ MeshAdjacency mesh_adjacency(const std::vector<Triangle>& triangles, std::size_t
   return a;
 }
 
-CsrLists vertex_neighbors(const MeshAdjacency& adjacency) {
+CsrLists vertex_neighbors(const std::vector<Triangle>& triangles, const MeshAdjacency& adjacency) {
+  if (triangles.size() != adjacency.face_count)
+    throw Error("vertex_neighbors: the triangles and the adjacency do not match");
   return build_csr_parallel(adjacency.vertex_count, [&](std::size_t v, std::vector<int>& out) {
     const std::size_t start = out.size();
-    for (int k = adjacency.vertex_faces.offsets[v]; k < adjacency.vertex_faces.offsets[v + 1]; ++k)
-      for (int u : adjacency.incident_others[static_cast<std::size_t>(k)])
+    for (const int* f = adjacency.vertex_faces.begin(v); f != adjacency.vertex_faces.end(v); ++f)
+      for (int u : triangles[static_cast<std::size_t>(*f)])
         if (u != static_cast<int>(v)) out.push_back(u);
     sort_unique_from(out, start);
   }, /*expected_per_item=*/8);

@@ -21,11 +21,11 @@ inline Vec3 triangle_normal(const Vec3& a, const Vec3& b, const Vec3& c) {
   return length > 0.0 ? Vec3(n / length) : Vec3::Zero();
 }
 
-/// Unit face normals (zero for zero-area faces), one per triangle.
 /// The angle between two directions in radians, atan2(|a x b|, a . b):
 /// accurate near 0 where acos is not; 0 when either is zero.
 inline double angle_between(const Vec3& a, const Vec3& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }
 
+/// Unit face normals (zero for zero-area faces), one per triangle.
 std::vector<Vec3> face_normals(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles);
 /// Face areas, one per triangle.
 std::vector<double> face_areas(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles);

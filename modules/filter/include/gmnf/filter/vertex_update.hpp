@@ -1,6 +1,7 @@
 #pragma once
 /// Vertex positions from filtered face normals (Zhang et al. 2015, Eq. 6;
 /// the iterative scheme of Sun et al. 2007 as used by Zheng et al. 2011).
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -27,9 +28,15 @@ struct VertexUpdateParams {
   const std::vector<Vec3>* drift_origin = nullptr;
 };
 
+/// One vertex's sweep of Eq. 6 as a matrix: I - M_v / |F_v| (xx, yy, zz, xy,
+/// xz, yz), then 1 / (3 |F_v|), padded to 64 bytes.
+using SweepMatrix = std::array<double, 8>;
+
 /// Reusable buffers, so that repeated calls allocate nothing.
 struct VertexUpdateWorkspace {
   std::vector<Vec3> next_positions;
+  std::vector<SweepMatrix> sweep_matrix;  ///< per vertex
+  std::vector<Vec3> face_pull;            ///< per face, n (n . (sum of its corners))
   // flip-safe only
   std::vector<Vec3> start_positions, start_normals;  ///< before the update
   std::vector<std::uint8_t> halvings;                ///< per vertex

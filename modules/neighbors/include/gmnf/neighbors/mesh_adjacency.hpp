@@ -14,9 +14,6 @@ struct MeshAdjacency {
   std::size_t face_count = 0;
   /// Faces incident to each vertex, ascending (F_v of Eq. 6).
   CsrLists vertex_faces;
-  /// For each entry of vertex_faces (vertex v, face f): the other two corners
-  /// of f, in f's order after v; a loop over F_v reads them without `triangles`.
-  std::vector<std::array<int, 2>> incident_others;
   /// Faces sharing at least one vertex with each face, the face itself
   /// excluded, ascending: the vertex-based ring of Eq. 5, and with the face
   /// itself the guidance patch P_k of Sec. 3.
@@ -38,7 +35,7 @@ MeshAdjacency mesh_adjacency(const std::vector<Triangle>& triangles, std::size_t
 
 /// The vertices sharing an edge with each vertex, ascending (each edge in
 /// the lists of both its ends).
-CsrLists vertex_neighbors(const MeshAdjacency& adjacency);
+CsrLists vertex_neighbors(const std::vector<Triangle>& triangles, const MeshAdjacency& adjacency);
 
 /// Mean distance between the centroids of edge-adjacent faces: the length
 /// unit of the guided filter's sigma_s and radius. Summed in fixed blocks

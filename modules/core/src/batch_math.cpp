@@ -1,0 +1,142 @@
+#include "gmnf/core/batch_math.hpp"
+
+#include <cmath>
+#include <initializer_list>
+
+#include "vector_lanes.hpp"
+
+#if defined(__x86_64__) && defined(__GLIBC__)
+#define GMNF_HAVE_LIBMVEC 1
+#include <immintrin.h>
+// glibc's vector exp and atan2, named by the x86-64 vector function ABI (b:
+// SSE, 2 lanes; d: AVX2, 4 lanes; e: AVX-512, 8 lanes); libm.so pulls in libmvec.so.
+extern "C" {
+__m128d _ZGVbN2v_exp(__m128d);
+__attribute__((target("avx2"))) __m256d _ZGVdN4v_exp(__m256d);
+__attribute__((target("avx512f"))) __m512d _ZGVeN8v_exp(__m512d);
+__m128d _ZGVbN2vv_atan2(__m128d, __m128d);
+__attribute__((target("avx2"))) __m256d _ZGVdN4vv_atan2(__m256d, __m256d);
+__attribute__((target("avx512f"))) __m512d _ZGVeN8vv_atan2(__m512d, __m512d);
+}
+#endif
+
+namespace gmnf {
+namespace {
+
+#ifdef GMNF_HAVE_LIBMVEC
+// Each kernel rounds n up to its lane count; the padding absorbs the overhang.
+void exp_sse(double* x, std::size_t n) {
+  for (std::size_t k = 0; k < n; k += 2) _mm_storeu_pd(x + k, _ZGVbN2v_exp(_mm_loadu_pd(x + k)));
+}
+
+__attribute__((target("avx2"))) void exp_avx2(double* x, std::size_t n) {
+  for (std::size_t k = 0; k < n; k += 4) _mm256_storeu_pd(x + k, _ZGVdN4v_exp(_mm256_loadu_pd(x + k)));
+}
+
+__attribute__((target("avx512f"))) void exp_avx512(double* x, std::size_t n) {
+  for (std::size_t k = 0; k < n; k += 8) _mm512_storeu_pd(x + k, _ZGVeN8v_exp(_mm512_loadu_pd(x + k)));
+}
+
+void atan2_sse(double* y, double* x, std::size_t n) {
+  for (std::size_t k = 0; k < n; k += 2) _mm_storeu_pd(y + k, _ZGVbN2vv_atan2(_mm_loadu_pd(y + k), _mm_loadu_pd(x + k)));
+}
+
+__attribute__((target("avx2"))) void atan2_avx2(double* y, double* x, std::size_t n) {
+  for (std::size_t k = 0; k < n; k += 4)
+    _mm256_storeu_pd(y + k, _ZGVdN4vv_atan2(_mm256_loadu_pd(y + k), _mm256_loadu_pd(x + k)));
+}
+
+__attribute__((target("avx512f"))) void atan2_avx512(double* y, double* x, std::size_t n) {
+  for (std::size_t k = 0; k < n; k += 8)
+    _mm512_storeu_pd(y + k, _ZGVeN8vv_atan2(_mm512_loadu_pd(y + k), _mm512_loadu_pd(x + k)));
+}
+
+struct Kernels {
+  void (*exp)(double*, std::size_t);
+  void (*atan2)(double*, double*, std::size_t);
+};
+
+// The kernels of `lanes` doubles, or nullptr ones when this CPU lacks them.
+Kernels kernels_for(int lanes) {
+  if (!detail::cpu_runs_lanes(lanes)) return {nullptr, nullptr};
+  if (lanes == 8) return {exp_avx512, atan2_avx512};
+  if (lanes == 4) return {exp_avx2, atan2_avx2};
+  if (lanes == 2) return {exp_sse, atan2_sse};
+  return {nullptr, nullptr};
+}
+
+// The widest kernels this CPU runs (SSE2 at least).
+const Kernels& chosen() {
+  static const Kernels best = [] {
+    for (int lanes : {8, 4})
+      if (const Kernels k = kernels_for(lanes); k.exp) return k;
+    return Kernels{exp_sse, atan2_sse};
+  }();
+  return best;
+}
+
+// The lanes past n hold whatever the caller left there; give them harmless values.
+void run_exp(const Kernels& k, double* x, std::size_t n) {
+  for (std::size_t i = n; i < n + kExpPadding; ++i) x[i] = 0.0;
+  k.exp(x, n);
+}
+
+void run_atan2(const Kernels& k, double* y, double* x, std::size_t n) {
+  for (std::size_t i = n; i < n + kExpPadding; ++i) {
+    y[i] = 0.0;
+    x[i] = 1.0;
+  }
+  k.atan2(y, x, n);
+}
+#endif
+
+}  // namespace
+
+void exp_in_place(double* x, std::size_t n) {
+#ifdef GMNF_HAVE_LIBMVEC
+  run_exp(chosen(), x, n);
+#else
+  for (std::size_t k = 0; k < n; ++k) x[k] = std::exp(x[k]);
+#endif
+}
+
+void atan2_in_place(double* y, double* x, std::size_t n) {
+#ifdef GMNF_HAVE_LIBMVEC
+  run_atan2(chosen(), y, x, n);
+#else
+  for (std::size_t k = 0; k < n; ++k) y[k] = std::atan2(y[k], x[k]);
+#endif
+}
+
+namespace detail {
+bool exp_in_place_lanes(double* x, std::size_t n, int lanes) {
+#ifdef GMNF_HAVE_LIBMVEC
+  const Kernels k = kernels_for(lanes);
+  if (!k.exp) return false;
+  run_exp(k, x, n);
+  return true;
+#else
+  (void)x;
+  (void)n;
+  (void)lanes;
+  return false;
+#endif
+}
+
+bool atan2_in_place_lanes(double* y, double* x, std::size_t n, int lanes) {
+#ifdef GMNF_HAVE_LIBMVEC
+  const Kernels k = kernels_for(lanes);
+  if (!k.atan2) return false;
+  run_atan2(k, y, x, n);
+  return true;
+#else
+  (void)y;
+  (void)x;
+  (void)n;
+  (void)lanes;
+  return false;
+#endif
+}
+}  // namespace detail
+
+}  // namespace gmnf
