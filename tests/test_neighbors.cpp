@@ -161,7 +161,7 @@ TEST_CASE("topological neighbourhoods are the ring plus the face itself (Eq. 5)"
   }
 }
 
-TEST_CASE("FLANN geometric neighbourhoods equal a brute-force computation", "[neighbors]") {
+TEST_CASE("geometric neighbourhoods equal a brute-force computation", "[neighbors]") {
   // Faces in row order, and in Morton order (where consecutive faces are close,
   // so that they are searched in groups), near the origin and far from it.
   const TriangleSoup rows = random_mesh(25, 11);

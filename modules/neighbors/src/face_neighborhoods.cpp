@@ -3,7 +3,6 @@
 #include <algorithm>
 
 #include "gmnf/core/error.hpp"
-#include "gmnf/neighbors/point_index.hpp"
 
 namespace gmnf {
 
@@ -21,40 +20,38 @@ CsrLists geometric_neighborhoods(const std::vector<Vec3>& centroids, const MeshA
     throw Error("geometric_neighborhoods: " + std::to_string(centroids.size()) + " centroids for " +
                 std::to_string(adjacency.face_count) + " faces");
   if (!(radius > 0.0)) throw Error("geometric_neighborhoods: the radius must be positive");
-  const PointIndex index(centroids);
   const std::size_t n = centroids.size();
+  const double squared_radius = radius * radius;
 
-  // Per thread: a stamp per face (stamp == f + 1 marks "candidate of f", -(f + 1) "visited from f"),
-  // so nothing as long as the mesh is allocated or cleared per face.
-  struct Scratch {
-    std::vector<int> stamp;
-    std::vector<int> candidates;
-  };
-  std::vector<Scratch> scratch(static_cast<std::size_t>(omp_get_max_threads()));
+  // Per thread: stamp[g] == f + 1 marks g as reached from f, so nothing is
+  // cleared per face.
+  std::vector<std::vector<int>> stamps(static_cast<std::size_t>(omp_get_max_threads()));
 
   return build_csr_parallel(n, [&](std::size_t f, std::vector<int>& out) {
-    Scratch& s = scratch[static_cast<std::size_t>(omp_get_thread_num())];
-    if (s.stamp.size() != n) assign_huge(s.stamp, n, 0);
-    const int candidate = static_cast<int>(f) + 1;
-    const int visited = -candidate;
-    index.radius_search(centroids[f], radius, s.candidates);
-    for (int c : s.candidates) s.stamp[static_cast<std::size_t>(c)] = candidate;
-
-    // Breadth-first search from f over shared vertices, inside the candidate set; `out` is the queue.
-    // It stops as soon as every candidate is reached (usually after f's own ring: at the default
-    // radius most candidates share a vertex with f), which does not change the set found.
+    std::vector<int>& stamp = stamps[static_cast<std::size_t>(omp_get_thread_num())];
+    if (stamp.size() != n) assign_huge(stamp, n, 0);
+    const int reached = static_cast<int>(f) + 1;
+    const Vec3& c = centroids[f];
+    // Breadth-first search from f over shared vertices, entering only faces
+    // whose centroid lies within the radius; `out` is the queue. The distance
+    // is summed as a k-d tree radius search sums it (x, then y, then z), so
+    // the set is the ball's faces connected to f, exactly.
     const std::size_t start = out.size();
     out.push_back(static_cast<int>(f));
-    std::size_t unreached = s.candidates.size() - (s.stamp[f] == candidate ? 1 : 0);
-    s.stamp[f] = visited;
-    for (std::size_t head = start; head < out.size() && unreached > 0; ++head) {
-      const int g = out[head];
-      for (const int* h = adjacency.face_ring.begin(static_cast<std::size_t>(g));
-           h != adjacency.face_ring.end(static_cast<std::size_t>(g)); ++h) {
-        if (s.stamp[static_cast<std::size_t>(*h)] == candidate) {
-          s.stamp[static_cast<std::size_t>(*h)] = visited;
+    stamp[f] = reached;
+    for (std::size_t head = start; head < out.size(); ++head) {
+      const std::size_t g = static_cast<std::size_t>(out[head]);
+      for (const int* h = adjacency.face_ring.begin(g); h != adjacency.face_ring.end(g); ++h) {
+        const std::size_t hs = static_cast<std::size_t>(*h);
+        if (stamp[hs] == reached) continue;
+        const Vec3& d = centroids[hs];
+        const double dx = c.x() - d.x(), dy = c.y() - d.y(), dz = c.z() - d.z();
+        double distance = dx * dx;
+        distance += dy * dy;
+        distance += dz * dz;
+        if (distance <= squared_radius) {
+          stamp[hs] = reached;
           out.push_back(*h);
-          --unreached;
         }
       }
     }
