@@ -69,6 +69,7 @@ CsrLists build_csr_parallel(std::size_t n, Fill fill, std::size_t expected_per_i
   CsrLists lists;
   assign_huge(lists.offsets, n + 1, 0);
   bool too_many = false;
+  bool in_place = false;  // the first block's buffer became `indices`
   // An exception must not leave the parallel region (it would terminate): the
   // first one is kept and rethrown after it; `fill` may throw too.
   std::exception_ptr failure;
@@ -81,7 +82,9 @@ CsrLists build_csr_parallel(std::size_t n, Fill fill, std::size_t expected_per_i
     const std::size_t last = n * (t + 1) / team;
     std::vector<int>& data = block_data[t];
     try {
-      reserve_huge(data, expected_per_item * (last - first));
+      // The first block's buffer becomes `indices` when the others fit after
+      // it, so it is reserved for all items (address space only until written).
+      reserve_huge(data, expected_per_item * (t == 0 ? n : last - first));
       // offsets[i + 1] holds the end of list i within this block's data for now.
       for (std::size_t i = first; i < last; ++i) {
         fill(i, data);
@@ -103,7 +106,15 @@ CsrLists build_csr_parallel(std::size_t n, Fill fill, std::size_t expected_per_i
       failed = failure || too_many;
       if (!failed) {
         try {
-          resize_huge(lists.indices, total);
+          // Without a copy of the first block (and without a fresh array,
+          // whose pages would cost a fault each) when the others fit after it.
+          in_place = block_data[0].capacity() >= total;
+          if (in_place) {
+            lists.indices.swap(block_data[0]);
+            lists.indices.resize(total);
+          } else {
+            resize_huge(lists.indices, total);
+          }
         } catch (...) {
           failure = std::current_exception();
           failed = true;
@@ -113,7 +124,7 @@ CsrLists build_csr_parallel(std::size_t n, Fill fill, std::size_t expected_per_i
     if (!failed) {
       const int base = static_cast<int>(block_start[t]);
       for (std::size_t i = first; i < last; ++i) lists.offsets[i + 1] += base;
-      std::copy(data.begin(), data.end(), lists.indices.begin() + base);
+      if (!(in_place && t == 0)) std::copy(data.begin(), data.end(), lists.indices.begin() + base);
     }
     std::vector<int>().swap(data);
   }
