@@ -101,6 +101,8 @@ void paper_update(std::vector<Vec3>& positions, const std::vector<Triangle>& tri
 }
 
 constexpr int kMaxHalvings = 10;
+// Rounds of the backtracking with at least this many faces to check run on all threads.
+constexpr long long kParallelCheck = 2048;
 // cos 60 degrees: a face within 60 degrees of its target stays so; one further off may not turn away.
 constexpr double kAlignmentFloor = 0.5;
 
@@ -153,9 +155,9 @@ VertexUpdateReport flip_safe_update(std::vector<Vec3>& positions, const std::vec
     for (long long f = 0; f < faces; ++f)
       if (offends(static_cast<std::size_t>(f))) mine.push_back(static_cast<int>(f));
   }
-  // Backtracking, in ascending face order whatever the thread count: the
-  // moves of the corners of folded faces are halved, the faces around them
-  // checked again, until none is folded.
+  // Backtracking, the same whatever the thread count: the moves of the
+  // corners of folded faces are halved (each once per round, in ascending
+  // vertex order), the faces around them checked again, until none is folded.
   w.offending.clear();
   for (const std::vector<int>& list : found) w.offending.insert(w.offending.end(), list.begin(), list.end());
   while (!w.offending.empty()) {
@@ -177,11 +179,19 @@ VertexUpdateReport flip_safe_update(std::vector<Vec3>& positions, const std::vec
           w.candidates.push_back(*f);
         }
     }
-    std::sort(w.candidates.begin(), w.candidates.end());
+    // The check reads the positions only, so the candidates are checked in
+    // parallel (on large rounds). Their order does not matter: a round
+    // halves each corner of a failing face once, whatever the order.
+    const long long candidates = static_cast<long long>(w.candidates.size());
+    w.candidate_fails.resize(w.candidates.size());
+#pragma omp parallel for schedule(static) num_threads(threads) if (candidates >= kParallelCheck)
+    for (long long i = 0; i < candidates; ++i)
+      w.candidate_fails[static_cast<std::size_t>(i)] = offends(static_cast<std::size_t>(w.candidates[static_cast<std::size_t>(i)]));
     w.offending.clear();
-    for (int f : w.candidates) {
+    for (std::size_t i = 0; i < w.candidates.size(); ++i) {
+      const int f = w.candidates[i];
       w.face_mark[static_cast<std::size_t>(f)] = 0;
-      if (offends(static_cast<std::size_t>(f))) w.offending.push_back(f);
+      if (w.candidate_fails[i]) w.offending.push_back(f);
     }
   }
   return report;

@@ -42,6 +42,7 @@ struct VertexUpdateWorkspace {
   std::vector<std::uint8_t> halvings;                ///< per vertex
   std::vector<std::uint8_t> face_mark;
   std::vector<int> offending, candidates, touched;
+  std::vector<std::uint8_t> candidate_fails;  ///< per entry of `candidates`
 };
 
 /// What a flip-safe update did (zero for the paper update).
