@@ -414,13 +414,23 @@ TEST_CASE("kernel widths whose square underflows give finite results, not NaN", 
 TEST_CASE("fix_boundary keeps boundary vertices in place", "[filter]") {
   TriangleSoup s = test::grid(8, 0.1);
   test::jitter(s, 0.01, 8);
-  const std::vector<Vec3> before = s.positions;
   const MeshAdjacency a = mesh_adjacency(s.triangles, s.positions.size());
+  std::size_t negative_zeros = 0;  // they stay negative zeros
+  for (std::size_t v = 0; v < s.positions.size(); ++v)
+    if (a.boundary_vertex[v] && v % 2 == 0) {
+      s.positions[v].z() = -0.0;
+      ++negative_zeros;
+    }
+  REQUIRE(negative_zeros > 4);
+  const std::vector<Vec3> before = s.positions;
   GuidedFilterParams params;
   params.fix_boundary = true;
   guided_filter(s.positions, s.triangles, params);
   for (std::size_t v = 0; v < before.size(); ++v)
-    if (a.boundary_vertex[v]) CHECK(s.positions[v] == before[v]);
+    if (a.boundary_vertex[v]) {
+      CHECK(s.positions[v] == before[v]);
+      CHECK(std::signbit(s.positions[v].z()) == std::signbit(before[v].z()));
+    }
 }
 
 TEST_CASE("the report states the parameters actually used", "[filter]") {

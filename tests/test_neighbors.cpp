@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <limits>
 #include <array>
 #include <random>
 #include <set>
@@ -199,6 +200,14 @@ TEST_CASE("geometric neighbourhoods equal a brute-force computation", "[neighbor
     }
   }
   }
+}
+
+TEST_CASE("geometric neighbourhoods name a face whose centroid is not finite", "[neighbors]") {
+  const TriangleSoup soup = test::grid(3);
+  const MeshAdjacency a = mesh_adjacency(soup.triangles, soup.positions.size());
+  std::vector<Vec3> centroids = face_centroids(soup.positions, soup.triangles);
+  centroids[5].y() = std::numeric_limits<double>::infinity();
+  CHECK_THROWS_WITH(geometric_neighborhoods(centroids, a, 1.0), Catch::Matchers::Contains("face 5"));
 }
 
 TEST_CASE("geometric neighbourhoods do not jump between components", "[neighbors]") {

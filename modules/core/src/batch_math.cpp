@@ -14,10 +14,19 @@ extern "C" {
 __m128d _ZGVbN2v_exp(__m128d);
 __attribute__((target("avx2"))) __m256d _ZGVdN4v_exp(__m256d);
 __attribute__((target("avx512f"))) __m512d _ZGVeN8v_exp(__m512d);
+}
+// The vector atan2 came with glibc 2.35; before it, the atan2 "kernels" below
+// are scalar loops.
+#if defined(__GLIBC_PREREQ)
+#if __GLIBC_PREREQ(2, 35)
+#define GMNF_HAVE_VECTOR_ATAN2 1
+extern "C" {
 __m128d _ZGVbN2vv_atan2(__m128d, __m128d);
 __attribute__((target("avx2"))) __m256d _ZGVdN4vv_atan2(__m256d, __m256d);
 __attribute__((target("avx512f"))) __m512d _ZGVeN8vv_atan2(__m512d, __m512d);
 }
+#endif
+#endif
 #endif
 
 namespace gmnf {
@@ -37,6 +46,7 @@ __attribute__((target("avx512f"))) void exp_avx512(double* x, std::size_t n) {
   for (std::size_t k = 0; k < n; k += 8) _mm512_storeu_pd(x + k, _ZGVeN8v_exp(_mm512_loadu_pd(x + k)));
 }
 
+#ifdef GMNF_HAVE_VECTOR_ATAN2
 void atan2_sse(double* y, double* x, std::size_t n) {
   for (std::size_t k = 0; k < n; k += 2) _mm_storeu_pd(y + k, _ZGVbN2vv_atan2(_mm_loadu_pd(y + k), _mm_loadu_pd(x + k)));
 }
@@ -50,6 +60,14 @@ __attribute__((target("avx512f"))) void atan2_avx512(double* y, double* x, std::
   for (std::size_t k = 0; k < n; k += 8)
     _mm512_storeu_pd(y + k, _ZGVeN8vv_atan2(_mm512_loadu_pd(y + k), _mm512_loadu_pd(x + k)));
 }
+#else
+void atan2_scalar(double* y, double* x, std::size_t n) {
+  for (std::size_t k = 0; k < n; ++k) y[k] = std::atan2(y[k], x[k]);
+}
+constexpr auto atan2_sse = atan2_scalar;
+constexpr auto atan2_avx2 = atan2_scalar;
+constexpr auto atan2_avx512 = atan2_scalar;
+#endif
 
 struct Kernels {
   void (*exp)(double*, std::size_t);

@@ -144,6 +144,7 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
 
   // The whiteness test's edges (vertex pairs).
   const CsrLists white_neighbors = params.stop_when_residual_white ? vertex_neighbors(triangles, adjacency) : CsrLists();
+  ResidualWorkspace white_workspace;
 
   const long long faces = static_cast<long long>(face_count);
   for (int iteration = 1; iteration <= params.normal_iterations; ++iteration) {
@@ -303,7 +304,7 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
       break;
     }
     if (params.stop_when_residual_white) {
-      const ResidualCorrelation c = residual_correlation(input_positions, positions, triangles, adjacency.vertex_faces, white_neighbors);
+      const ResidualCorrelation c = residual_correlation(input_positions, positions, triangles, adjacency.vertex_faces, white_neighbors, &white_workspace);
       report.residual_correlation.push_back(c.by_sign);
       report.residual_value_correlation.push_back(c.by_value);
       if (c.by_sign >= params.residual_white_threshold && c.by_value >= params.residual_white_value_threshold &&

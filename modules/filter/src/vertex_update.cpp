@@ -85,10 +85,14 @@ void paper_update(std::vector<Vec3>& positions, const std::vector<Triangle>& tri
       for (long long v = 0; v < vertex_count; ++v) {
         const std::size_t vi = static_cast<std::size_t>(v);
         const Vec3 p = current[vi];
+        const SweepMatrix& m = w.sweep_matrix[vi];
+        if (m[6] == 0.0) {  // stays put, bit for bit (-0.0 included)
+          next[vi] = p;
+          continue;
+        }
         Vec3 pull = Vec3::Zero();
         for (const int* f = vertex_faces.begin(vi); f != vertex_faces.end(vi); ++f)
           pull += w.face_pull[static_cast<std::size_t>(*f)];
-        const SweepMatrix& m = w.sweep_matrix[vi];
         next[vi] = Vec3(m[0] * p.x() + m[3] * p.y() + m[4] * p.z(), m[3] * p.x() + m[1] * p.y() + m[5] * p.z(),
                         m[4] * p.x() + m[5] * p.y() + m[2] * p.z()) +
                    m[6] * pull;

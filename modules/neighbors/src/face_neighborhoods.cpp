@@ -21,6 +21,9 @@ CsrLists geometric_neighborhoods(const std::vector<Vec3>& centroids, const MeshA
                 std::to_string(adjacency.face_count) + " faces");
   if (!(radius > 0.0)) throw Error("geometric_neighborhoods: the radius must be positive");
   const std::size_t n = centroids.size();
+  for (std::size_t f = 0; f < n; ++f)
+    if (!centroids[f].allFinite())
+      throw Error("geometric_neighborhoods: the centroid of face " + std::to_string(f) + " is not finite");
   const double squared_radius = radius * radius;
 
   // Per thread: stamp[g] == f + 1 marks g as reached from f, so nothing is

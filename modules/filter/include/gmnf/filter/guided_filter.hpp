@@ -110,7 +110,7 @@ struct FilterReport {
   double setup_seconds = 0;           ///< all of the following:
   double order_seconds = 0;           ///<   renumbering for memory locality
   double adjacency_seconds = 0;       ///<   mesh adjacency and the input's centroid spacing
-  double neighborhood_seconds = 0;    ///<   N_i (FLANN radius search and connectivity, or rings)
+  double neighborhood_seconds = 0;    ///<   N_i (breadth-first search within the radius, or rings)
   double patch_seconds = 0;           ///<   guidance patches and their interior edges
   double total_seconds = 0;
   std::vector<IterationTiming> iterations;

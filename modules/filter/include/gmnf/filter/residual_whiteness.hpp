@@ -40,9 +40,14 @@ struct ResidualCorrelation {
 /// listed at both ends, counted once). `input` and `current` hold one position
 /// per vertex; `vertex_faces` lists the faces of each vertex (MeshAdjacency),
 /// over which the vertex normals are summed. Both are 0 for a mesh without
-/// edges. Throws gmnf::Error when the sizes differ.
+/// edges. Throws gmnf::Error when the sizes differ. `workspace`, when given,
+/// keeps its buffers between calls (a test per iteration allocates nothing).
+struct ResidualWorkspace {
+  std::vector<Vec3> area_vectors;  ///< per face: (b - a) x (c - a)
+  std::vector<double> residuals;   ///< per vertex
+};
 ResidualCorrelation residual_correlation(const std::vector<Vec3>& input, const std::vector<Vec3>& current,
                                          const std::vector<Triangle>& triangles, const CsrLists& vertex_faces,
-                                         const CsrLists& vertex_neighbors);
+                                         const CsrLists& vertex_neighbors, ResidualWorkspace* workspace = nullptr);
 
 }  // namespace gmnf

@@ -29,7 +29,8 @@ struct VertexUpdateParams {
 };
 
 /// One vertex's sweep of Eq. 6 as a matrix: I - M_v / |F_v| (xx, yy, zz, xy,
-/// xz, yz), then 1 / (3 |F_v|), padded to 64 bytes.
+/// xz, yz), then 1 / (3 |F_v|) (0 for a vertex that stays put), padded to
+/// 64 bytes (one cache line where the allocation is aligned to one).
 using SweepMatrix = std::array<double, 8>;
 
 /// Reusable buffers, so that repeated calls allocate nothing.
