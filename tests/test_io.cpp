@@ -316,6 +316,55 @@ TEST_CASE("binary STL welds identical corners into shared vertices", "[io]") {
   CHECK(data.vertices_welded == 18 * 3 - 16);
 }
 
+TEST_CASE("STL welding numbers vertices in order of first use, -0 as +0, ascii and binary alike", "[io]") {
+  test::TempDir dir;
+  // Two triangles sharing the edge (1,0,0)-(0,1,0); the second names the
+  // origin as (-0, 0, -0), which is the same corner.
+  write_text(dir / "z.stl",
+             "solid z\nfacet normal 0 0 1\nouter loop\nvertex 1 0 0\nvertex 0 1 0\nvertex 0 0 0\nendloop\nendfacet\n"
+             "facet normal 0 0 1\nouter loop\nvertex 0 1 0\nvertex 1 0 0\nvertex 1 1 0\nendloop\nendfacet\n"
+             "facet normal 0 0 1\nouter loop\nvertex -0 0 -0\nvertex 0 -1 0\nvertex 1 0 0\nendloop\nendfacet\nendsolid z\n");
+  const MeshFileData ascii = read_mesh_file(dir / "z.stl");
+  REQUIRE(ascii.soup.positions.size() == 5);
+  CHECK(ascii.soup.positions[0] == Vec3(1, 0, 0));
+  CHECK(ascii.soup.positions[1] == Vec3(0, 1, 0));
+  CHECK(ascii.soup.positions[2] == Vec3(0, 0, 0));
+  CHECK(ascii.soup.positions[3] == Vec3(1, 1, 0));
+  CHECK(ascii.soup.positions[4] == Vec3(0, -1, 0));
+  CHECK(ascii.soup.triangles == std::vector<Triangle>{{0, 1, 2}, {1, 0, 3}, {2, 4, 0}});
+  CHECK(ascii.vertices_welded == 4);
+
+  // A mesh large enough to grow the ascii table several times: both forms
+  // weld to the writer's vertices, in the writer's order of first use.
+  const TriangleSoup grid = test::grid(30);
+  for (bool binary : {true, false}) {
+    WriteOptions options;
+    options.binary = binary;
+    const fs::path path = dir / (binary ? "b.stl" : "a.stl");
+    write_mesh(grid, path, options);
+    const MeshFileData data = read_mesh_file(path);
+    INFO((binary ? "binary" : "ascii"));
+    REQUIRE(data.soup.triangles.size() == grid.triangles.size());
+    CHECK(data.soup.positions.size() == grid.positions.size());
+    std::vector<int> first_use;  // the grid's vertices in order of first use
+    std::vector<bool> seen(grid.positions.size(), false);
+    for (const Triangle& t : grid.triangles)
+      for (int v : t)
+        if (!seen[static_cast<std::size_t>(v)]) {
+          seen[static_cast<std::size_t>(v)] = true;
+          first_use.push_back(v);
+        }
+    REQUIRE(first_use.size() == data.soup.positions.size());
+    for (std::size_t i = 0; i < first_use.size(); ++i)
+      CHECK((data.soup.positions[i] - grid.positions[static_cast<std::size_t>(first_use[i])]).norm() < 1e-6);
+    std::vector<int> welded_index(grid.positions.size(), -1);
+    for (std::size_t i = 0; i < first_use.size(); ++i) welded_index[static_cast<std::size_t>(first_use[i])] = static_cast<int>(i);
+    for (std::size_t f = 0; f < grid.triangles.size(); ++f)
+      for (std::size_t k = 0; k < 3; ++k)
+        CHECK(data.soup.triangles[f][k] == welded_index[static_cast<std::size_t>(grid.triangles[f][k])]);
+  }
+}
+
 // ---------------------------------------------------------------- clouds
 
 TEST_CASE("every cloud format round-trips positions at the written precision", "[io]") {

@@ -2,7 +2,8 @@
 // writes it as binary and ascii PLY, OBJ, binary STL and OFF into a temporary
 // folder, reads each of those back, and prints the median MB/s of --repeat
 // runs (MB = 10^6 bytes of the file; the page cache is warm after the first run).
-//   gmnf_bench_io [--repeat R] FILE...
+//   gmnf_bench_io [--repeat R] [--only FORMAT] FILE...
+// (--only ply-binary|ply-ascii|obj|stl-binary|off: that written format alone)
 #include <unistd.h>
 
 #include <algorithm>
@@ -36,16 +37,19 @@ double median_seconds(int repeat, F&& run) {
 
 int main(int argc, char** argv) {
   int repeat = 5;
+  std::string only;
   std::vector<std::string> files;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--repeat" && i + 1 < argc)
       repeat = std::max(1, std::atoi(argv[++i]));
+    else if (arg == "--only" && i + 1 < argc)
+      only = argv[++i];
     else
       files.push_back(arg);
   }
   if (files.empty()) {
-    std::fprintf(stderr, "usage: gmnf_bench_io [--repeat R] FILE...\n");
+    std::fprintf(stderr, "usage: gmnf_bench_io [--repeat R] [--only FORMAT] FILE...\n");
     return 2;
   }
   const fs::path folder = fs::temp_directory_path() / ("gmnf_bench_io." + std::to_string(getpid()));
@@ -67,7 +71,7 @@ int main(int argc, char** argv) {
           std::printf("| %s | %s (input) | %.1f | %.4f | %.0f | | |\n", stem.c_str(), format.c_str(), mb, read_seconds,
                       mb / read_seconds);
       };
-      report(read_mesh_file(file).format, file, 0.0);
+      if (only.empty()) report(read_mesh_file(file).format, file, 0.0);
       struct Target {
         const char* format;
         const char* extension;
@@ -76,6 +80,7 @@ int main(int argc, char** argv) {
       for (const Target& t :
            {Target{"ply-binary", "ply", true}, Target{"ply-ascii", "ply", false}, Target{"obj", "obj", false},
             Target{"stl-binary", "stl", true}, Target{"off", "off", false}}) {
+        if (!only.empty() && only != t.format) continue;
         const fs::path out = folder / (std::string("mesh_") + t.format + "." + t.extension);
         WriteOptions options;
         options.binary = t.binary;

@@ -196,25 +196,42 @@ void write_off(const TriangleSoup& soup, std::ostream& stream, const WriteOption
   for (const Triangle& t : soup.triangles) out << "3 " << t[0] << ' ' << t[1] << ' ' << t[2] << '\n';
 }
 
-void write_stl(const TriangleSoup& soup, std::ostream& stream, const WriteOptions& options) {
-  BlockWriter out(stream);
-  if (options.binary) {
-    char header[80] = {};
-    std::snprintf(header, sizeof header, "binary STL written by gmnf");
-    out << std::string_view(header, 80);
-    out.put(static_cast<std::uint32_t>(soup.triangles.size()));
-    for (const Triangle& t : soup.triangles) {
-      const Vec3& a = soup.positions[t[0]];
-      const Vec3& b = soup.positions[t[1]];
-      const Vec3& c = soup.positions[t[2]];
+// Binary STL: 50-byte records (normal, three corners as float32, a zero
+// attribute word) packed into a block of records and written a block at a time.
+void write_stl_binary(const TriangleSoup& soup, std::ostream& stream) {
+  char header[84] = {};
+  std::snprintf(header, 80, "binary STL written by gmnf");
+  const auto count = static_cast<std::uint32_t>(soup.triangles.size());
+  std::memcpy(header + 80, &count, 4);
+  stream.write(header, sizeof header);
+  constexpr std::size_t kRecord = 50, kBlockRecords = 1 << 14;
+  std::vector<char> block(kRecord * std::min<std::size_t>(kBlockRecords, soup.triangles.size()));
+  for (std::size_t first = 0; first < soup.triangles.size(); first += kBlockRecords) {
+    const std::size_t last = std::min(soup.triangles.size(), first + kBlockRecords);
+    char* record = block.data();
+    for (std::size_t f = first; f < last; ++f, record += kRecord) {
+      const Triangle& t = soup.triangles[f];
+      const Vec3& a = soup.positions[static_cast<std::size_t>(t[0])];
+      const Vec3& b = soup.positions[static_cast<std::size_t>(t[1])];
+      const Vec3& c = soup.positions[static_cast<std::size_t>(t[2])];
       Vec3 n = (b - a).cross(c - a);
-      if (n.norm() > 0) n.normalize();
-      for (const Vec3* p : {static_cast<const Vec3*>(&n), &a, &b, &c})
-        for (int k = 0; k < 3; ++k) out.put(static_cast<float>((*p)[k]));
-      out.put(static_cast<std::uint16_t>(0));
+      const double length = n.norm();
+      if (length > 0) n /= length;
+      const float values[12] = {float(n.x()), float(n.y()), float(n.z()), float(a.x()), float(a.y()), float(a.z()),
+                                float(b.x()), float(b.y()), float(b.z()), float(c.x()), float(c.y()), float(c.z())};
+      std::memcpy(record, values, sizeof values);
+      record[48] = record[49] = 0;
     }
+    stream.write(block.data(), static_cast<std::streamsize>(kRecord * (last - first)));
+  }
+}
+
+void write_stl(const TriangleSoup& soup, std::ostream& stream, const WriteOptions& options) {
+  if (options.binary) {
+    write_stl_binary(soup, stream);
     return;
   }
+  BlockWriter out(stream);
   out << "solid gmnf\n";
   for (const Triangle& t : soup.triangles) {
     const Vec3& a = soup.positions[t[0]];
