@@ -5,6 +5,8 @@
 
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/console/print.h>
+#include <flann/flann.hpp>
+#include <pcl/features/normal_3d.h>
 #include <pcl/features/normal_3d_omp.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_cloud.h>
@@ -12,7 +14,9 @@
 #include <pcl/search/kdtree.h>
 #include <pcl/surface/gp3.h>
 
+#include <algorithm>
 #include <cmath>
+#include <omp.h>
 #include <exception>
 #include <limits>
 
@@ -62,6 +66,64 @@ bool read_pcd(const std::string& path, PcdBlob& out, std::string& error) try {
   return false;
 }
 
+// The k nearest neighbours of every point by one batch search of the k-d tree
+// that pcl::search::KdTree builds (FLANN's single k-d tree, leaves of 15,
+// exact, sorted), then each point's normal as pcl::NormalEstimationOMP
+// computes it: computePointNormal over those neighbours, flipped towards the
+// origin. The same neighbours in the same order give the same normals as
+// NormalEstimationOMP, whose per-point search opens an OpenMP region of its
+// own inside FLANN for every point (about three futex calls per point).
+void normals_by_batch_knn(const pcl::PointCloud<pcl::PointXYZ>& cloud, int k, int threads,
+                          pcl::PointCloud<pcl::Normal>& normals) {
+  if (threads <= 0) threads = omp_get_max_threads();  // 0: the default, as NormalEstimationOMP has it
+  const std::size_t n = cloud.size();
+  std::vector<float> xyz(3 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    xyz[3 * i] = cloud[i].x;
+    xyz[3 * i + 1] = cloud[i].y;
+    xyz[3 * i + 2] = cloud[i].z;
+  }
+  const flann::Matrix<float> points(xyz.data(), n, 3);
+  flann::KDTreeSingleIndex<flann::L2_Simple<float>> index(points, flann::KDTreeSingleIndexParams(15));
+  index.buildIndex();
+  const std::size_t neighbours = std::min<std::size_t>(static_cast<std::size_t>(k), n);
+  flann::SearchParams search(-1, 0.0f, true);
+  search.cores = threads;
+  normals.resize(n);
+  // Blocks of queries bound the memory of the neighbour lists.
+  constexpr std::size_t kBlock = std::size_t{1} << 16;
+  std::vector<std::size_t> found(std::min(n, kBlock) * neighbours);
+  std::vector<float> distances(found.size());
+  for (std::size_t first = 0; first < n; first += kBlock) {
+    const std::size_t rows = std::min(kBlock, n - first);
+    const flann::Matrix<float> queries(xyz.data() + 3 * first, rows, 3);
+    flann::Matrix<std::size_t> found_matrix(found.data(), rows, neighbours);
+    flann::Matrix<float> distance_matrix(distances.data(), rows, neighbours);
+    index.knnSearch(queries, found_matrix, distance_matrix, neighbours, search);
+    const long long count = static_cast<long long>(rows);
+#pragma omp parallel num_threads(threads)
+    {
+      pcl::Indices indices(neighbours);
+#pragma omp for schedule(dynamic, 256)
+      for (long long r = 0; r < count; ++r) {
+        const std::size_t rs = static_cast<std::size_t>(r);
+        for (std::size_t j = 0; j < neighbours; ++j) indices[j] = static_cast<pcl::index_t>(found[rs * neighbours + j]);
+        pcl::Normal& out = normals[first + rs];
+        Eigen::Vector4f plane;
+        if (!pcl::computePointNormal(cloud, indices, plane, out.curvature)) {
+          out.normal_x = out.normal_y = out.normal_z = out.curvature = std::numeric_limits<float>::quiet_NaN();
+          continue;
+        }
+        out.normal_x = plane[0];
+        out.normal_y = plane[1];
+        out.normal_z = plane[2];
+        pcl::flipNormalTowardsViewpoint(cloud[first + rs], 0.0f, 0.0f, 0.0f, out.normal_x, out.normal_y,
+                                        out.normal_z);
+      }
+    }
+  }
+}
+
 bool estimate_normals(const std::vector<Vec3>& points, int k, double radius, int threads, std::vector<Vec3>& result,
                       std::string& error) try {
   const Vec3 origin = float_origin(points);
@@ -71,15 +133,16 @@ bool estimate_normals(const std::vector<Vec3>& points, int k, double radius, int
     const Vec3 p = points[i] - origin;
     (*cloud)[i] = pcl::PointXYZ(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
   }
-  pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> estimation(static_cast<unsigned>(threads));
-  estimation.setInputCloud(cloud);
-  estimation.setSearchMethod(pcl::make_shared<pcl::search::KdTree<pcl::PointXYZ>>());
-  if (radius > 0.0)
-    estimation.setRadiusSearch(radius);
-  else
-    estimation.setKSearch(k);
   pcl::PointCloud<pcl::Normal> normals;
-  estimation.compute(normals);
+  if (radius > 0.0) {
+    pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> estimation(static_cast<unsigned>(threads));
+    estimation.setInputCloud(cloud);
+    estimation.setSearchMethod(pcl::make_shared<pcl::search::KdTree<pcl::PointXYZ>>());
+    estimation.setRadiusSearch(radius);
+    estimation.compute(normals);
+  } else {
+    normals_by_batch_knn(*cloud, k, threads, normals);
+  }
   if (normals.size() != points.size()) {
     error = "normal estimation returned " + std::to_string(normals.size()) + " normals for " +
             std::to_string(points.size()) + " points";

@@ -4,8 +4,6 @@
 #include <algorithm>
 #include <cstdint>
 #include <numeric>
-#include <queue>
-#include <tuple>
 
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/geometry.hpp"
@@ -18,6 +16,81 @@ namespace {
 /// A centroid vote decides only when the mean of n . (p - c) / |p - c| is at
 /// least this far from 0 (a flat patch gives about 0 and keeps its sign).
 constexpr double kDecisiveCentroidVote = 0.05;
+
+/// The vertices waiting to join Prim's tree, each once, keyed by (weight,
+/// from, vertex) in lexicographic order: a binary heap with positions.
+class PrimHeap {
+ public:
+  explicit PrimHeap(std::size_t n) : position_(n, kNever), weight_(n), from_(n) {}
+  bool empty() const { return heap_.empty(); }
+  int from(int v) const { return from_[static_cast<std::size_t>(v)]; }
+  /// Keys v with (weight, from) if v is new or that key is smaller than its own.
+  void offer(int v, double weight, int from) {
+    const std::size_t vs = static_cast<std::size_t>(v);
+    if (position_[vs] == kTaken) return;
+    if (position_[vs] == kNever) {
+      position_[vs] = static_cast<int>(heap_.size());
+      heap_.push_back(v);
+    } else if (!(weight < weight_[vs] || (weight == weight_[vs] && from < from_[vs]))) {
+      return;
+    }
+    weight_[vs] = weight;
+    from_[vs] = from;
+    up(static_cast<std::size_t>(position_[vs]));
+  }
+  int pop_min() {
+    const int top = heap_.front();
+    position_[static_cast<std::size_t>(top)] = kTaken;
+    const int last = heap_.back();
+    heap_.pop_back();
+    if (!heap_.empty()) {
+      heap_.front() = last;
+      position_[static_cast<std::size_t>(last)] = 0;
+      down(0);
+    }
+    return top;
+  }
+
+ private:
+  static constexpr int kNever = -1, kTaken = -2;  // not offered yet; popped (in the tree)
+  bool less(int a, int b) const {
+    const std::size_t as = static_cast<std::size_t>(a), bs = static_cast<std::size_t>(b);
+    if (weight_[as] != weight_[bs]) return weight_[as] < weight_[bs];
+    if (from_[as] != from_[bs]) return from_[as] < from_[bs];
+    return a < b;
+  }
+  void place(std::size_t i, int v) {
+    heap_[i] = v;
+    position_[static_cast<std::size_t>(v)] = static_cast<int>(i);
+  }
+  void up(std::size_t i) {
+    const int v = heap_[i];
+    while (i > 0) {
+      const std::size_t parent = (i - 1) / 2;
+      if (!less(v, heap_[parent])) break;
+      place(i, heap_[parent]);
+      i = parent;
+    }
+    place(i, v);
+  }
+  void down(std::size_t i) {
+    const int v = heap_[i];
+    const std::size_t size = heap_.size();
+    while (true) {
+      std::size_t child = 2 * i + 1;
+      if (child >= size) break;
+      if (child + 1 < size && less(heap_[child + 1], heap_[child])) ++child;
+      if (!less(heap_[child], v)) break;
+      place(i, heap_[child]);
+      i = child;
+    }
+    place(i, v);
+  }
+  std::vector<int> heap_;
+  std::vector<int> position_;  // index in heap_, or kNever, or kTaken
+  std::vector<double> weight_;
+  std::vector<int> from_;
+};
 
 }  // namespace
 
@@ -82,8 +155,10 @@ std::size_t orient_normals_by_propagation(const std::vector<Vec3>& points, std::
 
   // Prim's algorithm over weights 1 - |n_i . n_j|: the sign travels along the
   // edges between nearly parallel normals first, where flipping is unambiguous.
-  using Entry = std::tuple<double, int, int>;  // weight, from, to
-  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
+  // Each vertex outside the tree waits in the heap once, keyed by its best
+  // (weight, tree neighbour); the tree grows by the smallest (weight, from, to),
+  // ties broken by the lower `from`, then the lower `to`.
+  PrimHeap heap(n);
   std::vector<char> done(n, 0);
   std::size_t components = 0;
   if (component_of_point) component_of_point->assign(n, -1);
@@ -91,18 +166,16 @@ std::size_t orient_normals_by_propagation(const std::vector<Vec3>& points, std::
     if (done[seed]) continue;
     ++components;
     if (normals[seed].z() < 0.0) normals[seed] = -normals[seed];
-    queue.emplace(0.0, seed, seed);
-    while (!queue.empty()) {
-      const auto [weight, from, to] = queue.top();
-      (void)weight;
-      queue.pop();
-      if (done[to]) continue;
+    heap.offer(seed, 0.0, seed);
+    while (!heap.empty()) {
+      const int to = heap.pop_min();
+      const int from = heap.from(to);
       done[to] = 1;
       if (component_of_point) (*component_of_point)[to] = static_cast<int>(components - 1);
       if (normals[from].dot(normals[to]) < 0.0) normals[to] = -normals[to];
       for (std::size_t e = offsets[to]; e < offsets[to + 1]; ++e) {
         const int next = adjacency[e];
-        if (!done[next]) queue.emplace(1.0 - std::abs(normals[to].dot(normals[next])), to, next);
+        if (!done[next]) heap.offer(next, 1.0 - std::abs(normals[to].dot(normals[next])), to);
       }
     }
   }
