@@ -1010,6 +1010,46 @@ TEST_CASE("residual_correlation: a half-removed spike is negative by value thoug
   CHECK(c.by_value < -0.3);
 }
 
+TEST_CASE("auto: the evidence agrees with the adjacency's definitions (boundary, one-ring, edges)", "[filter]") {
+  // An open, jittered grid with a hole and a folded-over triangle, and a closed shape.
+  TriangleSoup open = test::grid(12);
+  test::jitter(open, 0.02, 5);
+  open.triangles.erase(open.triangles.begin() + 60, open.triangles.begin() + 64);
+  const Triangle fold = open.triangles[10];
+  open.triangles.push_back({fold[0], fold[2], fold[1]});  // a third face on two edges of `fold`
+  TriangleSoup closed = make_shape(Shape::Fandisk, 3000);
+  test::jitter(closed, 0.1 * mean_edge_length(closed.positions, closed.triangles), 3);
+  for (const TriangleSoup* mesh : {&open, &closed}) {
+    const AutoParameters chosen = choose_parameters(mesh->positions, mesh->triangles);
+    // The same quantities from mesh_adjacency, vertex_neighbors, vertex_normals and mean_edge_length.
+    const MeshAdjacency adjacency = mesh_adjacency(mesh->triangles, mesh->positions.size());
+    const CsrLists rings = vertex_neighbors(mesh->triangles, adjacency);
+    const std::vector<Vec3> normal = vertex_normals(mesh->positions, mesh->triangles);
+    std::size_t used = 0, boundary = 0;
+    std::vector<double> distances;
+    for (std::size_t v = 0; v < mesh->positions.size(); ++v) {
+      if (rings.count(v) == 0) continue;
+      ++used;
+      if (adjacency.boundary_vertex[v]) {
+        ++boundary;
+        continue;
+      }
+      Vec3 centroid = Vec3::Zero();
+      for (const int* w = rings.begin(v); w != rings.end(v); ++w) centroid += mesh->positions[static_cast<std::size_t>(*w)];
+      centroid /= static_cast<double>(rings.count(v));
+      distances.push_back(std::abs(normal[v].dot(mesh->positions[v] - centroid)));
+    }
+    std::nth_element(distances.begin(), distances.begin() + static_cast<std::ptrdiff_t>(distances.size() / 2),
+                     distances.end());
+    const double edge = mean_edge_length(mesh->positions, mesh->triangles);
+    INFO((mesh == &open ? "open grid" : "closed fandisk"));
+    CHECK(chosen.boundary_vertex_fraction == static_cast<double>(boundary) / static_cast<double>(used));
+    CHECK(chosen.mean_edge_length == Approx(edge).epsilon(1e-12));
+    CHECK(chosen.noise_estimate == Approx(1.4826 * distances[distances.size() / 2] / edge).epsilon(1e-12));
+  }
+  CHECK(choose_parameters(open.positions, open.triangles).boundary_vertex_fraction > 0.0);
+}
+
 TEST_CASE("auto: choose_parameters measures the input and the filter stops when the residual is white",
           "[filter]") {
   TriangleSoup truth = make_shape(Shape::Fandisk, 4000);

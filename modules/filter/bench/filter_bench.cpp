@@ -100,15 +100,17 @@ std::string model_name(const std::string& file, int subdivide) {
 // --auto: what choosing costs. For each mesh: choose_parameters, the filter
 // with the chosen parameters (the whiteness test each iteration), then the
 // same parameters without the test for the iteration count that ran. The
-// cost is the choice plus the difference of the two runs, also in units of
-// the fixed run's time per iteration.
+// cost is the choice plus the test's own seconds (FilterReport::
+// residual_test_seconds), also in units of the fixed run's time per
+// iteration; "difference" is the choice plus the difference of the two runs,
+// the same cost measured the other way (noisier: two runs' spread).
 int bench_auto(const std::vector<std::string>& files, const GuidedFilterParams& base, int repeat, int subdivide) {
-  std::printf("| mesh | faces | threads | iterations run | choose (s) | auto filter (s) | fixed filter (s) | cost (s) | cost (iterations) | delta auto (deg) |\n");
-  std::printf("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
+  std::printf("| mesh | faces | threads | iterations run | choose (s) | test (s) | auto filter (s) | fixed filter (s) | cost (s) | cost (iterations) | difference (iterations) | delta auto (deg) |\n");
+  std::printf("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
   for (std::size_t k = 0; k < files.size(); k += 2) {
     const TriangleSoup noisy = subdivided(read_mesh_file(files[k]).soup, subdivide);
     const TriangleSoup original = subdivided(read_mesh_file(files[k + 1]).soup, subdivide);
-    std::vector<double> choose_s, auto_s, fixed_s;
+    std::vector<double> choose_s, test_s, auto_s, fixed_s;
     int run_iterations = 0;
     double delta = 0.0;
     for (int r = 0; r < repeat; ++r) {
@@ -118,6 +120,7 @@ int bench_auto(const std::vector<std::string>& files, const GuidedFilterParams& 
       TriangleSoup work = noisy;
       const FilterReport a = guided_filter(work.positions, work.triangles, chosen.params);
       auto_s.push_back(a.total_seconds);
+      test_s.push_back(a.residual_test_seconds);
       delta = mean_angle_degrees(work, original);
       run_iterations = a.normal_iterations_run;
       GuidedFilterParams fixed = chosen.params;
@@ -126,12 +129,15 @@ int bench_auto(const std::vector<std::string>& files, const GuidedFilterParams& 
       TriangleSoup again = noisy;
       fixed_s.push_back(guided_filter(again.positions, again.triangles, fixed).total_seconds);
     }
-    const double cost = median(choose_s) + median(auto_s) - median(fixed_s);
+    const double cost = median(choose_s) + median(test_s);
+    const double difference = median(choose_s) + median(auto_s) - median(fixed_s);
     const double per_iteration = run_iterations > 0 ? median(fixed_s) / run_iterations : 0.0;
     const std::string name = model_name(files[k], subdivide);
-    std::printf("| %s | %zu | %d | %d | %.3f | %.3f | %.3f | %.3f | %.2f | %.3f |\n", name.c_str(), noisy.triangles.size(),
-                base.threads > 0 ? base.threads : omp_get_max_threads(), run_iterations, median(choose_s),
-                median(auto_s), median(fixed_s), cost, per_iteration > 0 ? cost / per_iteration : 0.0, delta);
+    std::printf("| %s | %zu | %d | %d | %.4f | %.4f | %.3f | %.3f | %.4f | %.2f | %.2f | %.3f |\n", name.c_str(),
+                noisy.triangles.size(), base.threads > 0 ? base.threads : omp_get_max_threads(), run_iterations,
+                median(choose_s), median(test_s), median(auto_s), median(fixed_s), cost,
+                per_iteration > 0 ? cost / per_iteration : 0.0, per_iteration > 0 ? difference / per_iteration : 0.0,
+                delta);
     std::fflush(stdout);
   }
   return 0;

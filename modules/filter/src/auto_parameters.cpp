@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 
 #include "denoise_common.hpp"
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/geometry.hpp"
-#include "gmnf/neighbors/mesh_adjacency.hpp"
 
 namespace gmnf {
 namespace {
@@ -16,6 +16,102 @@ std::string number_text(double value) {
   char text[32];
   std::snprintf(text, sizeof text, "%g", value);
   return text;
+}
+
+struct MeshEvidence {
+  double mean_edge_length = 0.0;
+  double noise_estimate = 0.0;  // in mean edge lengths
+  double boundary_vertex_fraction = 0.0;
+};
+
+// The evidence auto reports, in one pass over each vertex's faces (no edge
+// table, no sort of the whole mesh): per vertex, its neighbours from its
+// faces with how often each occurs. An edge at the vertex is interior when
+// exactly two of its faces hold it, so a vertex is on the boundary when some
+// neighbour occurs other than twice (an open fan, a fold-over edge). The
+// residual of an interior vertex is its distance from its neighbours'
+// centroid along its area-weighted normal (the faces' area vectors summed in
+// face order); the noise estimate is their median / 0.6745 (= 1.4826 x the
+// median absolute value), in mean edge lengths, each undirected edge counted
+// once (from its lower vertex).
+MeshEvidence mesh_evidence(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles) {
+  const std::size_t n = positions.size();
+  std::vector<int> offsets(n + 1, 0);
+  for (const Triangle& t : triangles)
+    for (int v : t) ++offsets[static_cast<std::size_t>(v) + 1];
+  for (std::size_t v = 0; v < n; ++v) offsets[v + 1] += offsets[v];
+  std::vector<int> faces_of(static_cast<std::size_t>(offsets[n]));
+  {
+    std::vector<int> cursor(offsets.begin(), offsets.end() - 1);
+    for (std::size_t f = 0; f < triangles.size(); ++f)
+      for (int v : triangles[f]) faces_of[static_cast<std::size_t>(cursor[static_cast<std::size_t>(v)]++)] = static_cast<int>(f);
+  }
+  std::vector<double> residual(n, -1.0), edge_sum(n, 0.0);  // residual -1: none (boundary, unused, no normal)
+  std::vector<int> edge_count(n, 0);
+  std::vector<std::uint8_t> used(n, 0), boundary(n, 0);
+  const long long count = static_cast<long long>(n);
+#pragma omp parallel
+  {
+    std::vector<int> around;
+#pragma omp for schedule(dynamic, 1024)
+    for (long long i = 0; i < count; ++i) {
+      const std::size_t v = static_cast<std::size_t>(i);
+      if (offsets[v] == offsets[v + 1]) continue;
+      used[v] = 1;
+      around.clear();
+      Vec3 normal = Vec3::Zero();
+      for (int k = offsets[v]; k < offsets[v + 1]; ++k) {
+        const Triangle& t = triangles[static_cast<std::size_t>(faces_of[static_cast<std::size_t>(k)])];
+        normal += triangle_area_vector(positions[t[0]], positions[t[1]], positions[t[2]]);
+        for (int u : t)
+          if (u != static_cast<int>(v)) around.push_back(u);
+      }
+      std::sort(around.begin(), around.end());
+      Vec3 centroid = Vec3::Zero();
+      std::size_t distinct = 0;
+      bool open = false;
+      for (std::size_t a = 0; a < around.size();) {
+        std::size_t b = a + 1;
+        while (b < around.size() && around[b] == around[a]) ++b;
+        const std::size_t u = static_cast<std::size_t>(around[a]);
+        open = open || b - a != 2;
+        centroid += positions[u];
+        ++distinct;
+        if (u > v) {
+          edge_sum[v] += (positions[v] - positions[u]).norm();
+          ++edge_count[v];
+        }
+        a = b;
+      }
+      boundary[v] = open;
+      const double length = normal.norm();
+      if (open || !(length > 0.0)) continue;
+      centroid /= static_cast<double>(distinct);
+      residual[v] = std::abs((normal / length).dot(positions[v] - centroid));
+    }
+  }
+  MeshEvidence e;
+  double length_sum = 0.0;
+  long long edges = 0;
+  std::size_t used_count = 0, boundary_count = 0;
+  std::vector<double> distances;
+  distances.reserve(n);
+  for (std::size_t v = 0; v < n; ++v) {
+    length_sum += edge_sum[v];
+    edges += edge_count[v];
+    used_count += used[v];
+    boundary_count += boundary[v];
+    if (residual[v] >= 0.0) distances.push_back(residual[v]);
+  }
+  if (edges > 0) e.mean_edge_length = length_sum / static_cast<double>(edges);
+  if (!distances.empty() && e.mean_edge_length > 0.0) {
+    auto middle = distances.begin() + static_cast<std::ptrdiff_t>(distances.size() / 2);
+    std::nth_element(distances.begin(), middle, distances.end());
+    e.noise_estimate = 1.4826 * *middle / e.mean_edge_length;
+  }
+  e.boundary_vertex_fraction =
+      used_count > 0 ? static_cast<double>(boundary_count) / static_cast<double>(used_count) : 0.0;
+  return e;
 }
 
 }  // namespace
@@ -28,31 +124,10 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
     throw Error("auto parameters: " + e.reason(), "", e.element());
   }
   AutoParameters out;
-  out.mean_edge_length = mean_edge_length(positions, triangles);
-  const MeshAdjacency adjacency = mesh_adjacency(triangles, positions.size());
-  const CsrLists rings = vertex_neighbors(triangles, adjacency);
-  const std::vector<Vec3> normal = vertex_normals(positions, triangles);  // area-weighted, unit
-  std::vector<double> distances;
-  std::size_t boundary = 0, used = 0;
-  for (std::size_t v = 0; v < positions.size(); ++v) {
-    if (rings.count(v) == 0) continue;
-    ++used;
-    if (adjacency.boundary_vertex[v]) {
-      ++boundary;
-      continue;
-    }
-    if (normal[v].squaredNorm() == 0.0) continue;
-    Vec3 centroid = Vec3::Zero();
-    for (const int* w = rings.begin(v); w != rings.end(v); ++w) centroid += positions[static_cast<std::size_t>(*w)];
-    centroid /= static_cast<double>(rings.count(v));
-    distances.push_back(std::abs(normal[v].dot(positions[v] - centroid)));
-  }
-  if (!distances.empty() && out.mean_edge_length > 0.0) {
-    auto middle = distances.begin() + static_cast<std::ptrdiff_t>(distances.size() / 2);
-    std::nth_element(distances.begin(), middle, distances.end());
-    out.noise_estimate = 1.4826 * *middle / out.mean_edge_length;
-  }
-  out.boundary_vertex_fraction = used > 0 ? static_cast<double>(boundary) / static_cast<double>(used) : 0.0;
+  const MeshEvidence evidence = mesh_evidence(positions, triangles);
+  out.mean_edge_length = evidence.mean_edge_length;
+  out.noise_estimate = evidence.noise_estimate;
+  out.boundary_vertex_fraction = evidence.boundary_vertex_fraction;
 
   GuidedFilterParams& p = out.params;
   p = base;

@@ -143,8 +143,10 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
   if (limit_drift) vertex_params.drift_origin = &input_positions;
 
   // The whiteness test's edges (vertex pairs).
+  Clock::time_point test_start = Clock::now();
   const CsrLists white_neighbors = params.stop_when_residual_white ? vertex_neighbors(triangles, adjacency) : CsrLists();
   ResidualWorkspace white_workspace;
+  if (params.stop_when_residual_white) report.residual_test_seconds += seconds_since(test_start);
 
   const long long faces = static_cast<long long>(face_count);
   for (int iteration = 1; iteration <= params.normal_iterations; ++iteration) {
@@ -304,7 +306,9 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
       break;
     }
     if (params.stop_when_residual_white) {
+      test_start = Clock::now();
       const ResidualCorrelation c = residual_correlation(input_positions, positions, triangles, adjacency.vertex_faces, white_neighbors, &white_workspace);
+      report.residual_test_seconds += seconds_since(test_start);
       report.residual_correlation.push_back(c.by_sign);
       report.residual_value_correlation.push_back(c.by_value);
       if (c.by_sign >= params.residual_white_threshold && c.by_value >= params.residual_white_value_threshold &&
