@@ -64,6 +64,32 @@ TEST_CASE("degenerate and duplicate faces are counted", "[core]") {
   CHECK(report.faces_added == 2);
 }
 
+TEST_CASE("duplicate faces are found among many, whatever their vertex order", "[core]") {
+  // Every third face of a 40 x 40 grid again, its corners rotated or reversed;
+  // the first occurrence is kept and every face after it is a duplicate. Every
+  // fifth face also gets a near twin: its two lowest corners with a new vertex,
+  // not a duplicate (OpenMesh refuses or adds it; either way it is not counted
+  // as one).
+  TriangleSoup soup = test::grid(40);
+  const std::size_t original = soup.triangles.size();
+  std::size_t repeated = 0, twins = 0;
+  for (std::size_t f = 0; f < original; f += 3, ++repeated) {
+    const Triangle t = soup.triangles[f];
+    soup.triangles.push_back(f % 2 ? Triangle{t[1], t[2], t[0]} : Triangle{t[2], t[1], t[0]});
+  }
+  for (std::size_t f = 0; f < original; f += 5, ++twins) {
+    Triangle t = soup.triangles[f];
+    std::sort(t.begin(), t.end());
+    soup.positions.push_back(soup.positions[static_cast<std::size_t>(t[2])] + Vec3(0.1, 0.2, 1.0));
+    soup.triangles.push_back({t[0], t[1], static_cast<int>(soup.positions.size() - 1)});
+  }
+  FaceInsertionReport report;
+  const Mesh mesh = make_mesh(soup, &report);
+  CHECK(report.faces_duplicate == repeated);
+  CHECK(report.faces_added + report.faces_refused == original + twins);
+  CHECK(mesh.n_faces() == report.faces_added);
+}
+
 TEST_CASE("an out-of-range vertex index names the face", "[core]") {
   TriangleSoup soup = test::grid(1);
   soup.triangles.push_back({0, 1, 9});

@@ -5,7 +5,8 @@
 #include <algorithm>
 #include <limits>
 #include <numeric>
-#include <unordered_set>
+#include <array>
+#include <cstdint>
 
 #include <OpenMesh/Core/System/omstream.hh>
 
@@ -15,13 +16,35 @@
 namespace gmnf {
 namespace {
 
-struct TriangleKeyHash {
-  std::size_t operator()(const std::array<int, 3>& key) const {
-    std::size_t h = static_cast<std::size_t>(key[0]) * 0x9E3779B97F4A7C15ULL;
-    h ^= static_cast<std::size_t>(key[1]) + 0x9E3779B97F4A7C15ULL + (h << 6) + (h >> 2);
-    h ^= static_cast<std::size_t>(key[2]) + 0x9E3779B97F4A7C15ULL + (h << 6) + (h >> 2);
-    return h;
+// The faces seen so far, by their sorted vertex triple: open addressing with
+// linear probing, the triple stored in the slot (a std::unordered_set of
+// triples cost one allocation per face, a third of make_mesh on large meshes).
+// Sized for `most` insertions at a load of at most one half.
+class TriangleSet {
+ public:
+  explicit TriangleSet(std::size_t most) {
+    std::size_t capacity = 16;
+    while (capacity < 2 * most) capacity *= 2;
+    slots_.assign(capacity, {-1, -1, -1});
+    mask_ = capacity - 1;
   }
+  /// False when `key` (sorted, non-negative) was inserted before.
+  bool insert(const std::array<int, 3>& key) {
+    std::uint64_t h = static_cast<std::uint64_t>(key[0]) * 0x9E3779B97F4A7C15ULL;
+    h = (h ^ static_cast<std::uint64_t>(key[1])) * 0xBF58476D1CE4E5B9ULL;
+    h = (h ^ static_cast<std::uint64_t>(key[2])) * 0x94D049BB133111EBULL;
+    std::size_t slot = static_cast<std::size_t>(h ^ (h >> 31)) & mask_;
+    while (slots_[slot][0] >= 0) {
+      if (slots_[slot] == key) return false;
+      slot = (slot + 1) & mask_;
+    }
+    slots_[slot] = key;
+    return true;
+  }
+
+ private:
+  std::vector<std::array<int, 3>> slots_;
+  std::size_t mask_ = 0;
 };
 
 }  // namespace
@@ -41,8 +64,7 @@ Mesh make_mesh(const TriangleSoup& soup, FaceInsertionReport* report) {
   for (const Vec3& p : soup.positions) handles.push_back(mesh.add_vertex(to_openmesh(p)));
 
   const int vertex_count = static_cast<int>(soup.positions.size());
-  std::unordered_set<std::array<int, 3>, TriangleKeyHash> seen;
-  seen.reserve(soup.triangles.size());
+  TriangleSet seen(soup.triangles.size());
   for (std::size_t f = 0; f < soup.triangles.size(); ++f) {
     const Triangle& t = soup.triangles[f];
     for (int index : t) {
@@ -58,7 +80,7 @@ Mesh make_mesh(const TriangleSoup& soup, FaceInsertionReport* report) {
     }
     std::array<int, 3> key = t;
     std::sort(key.begin(), key.end());
-    if (!seen.insert(key).second) {
+    if (!seen.insert(key)) {
       ++r.faces_duplicate;
       continue;
     }
