@@ -1048,6 +1048,15 @@ TEST_CASE("auto: the evidence agrees with the adjacency's definitions (boundary,
     CHECK(chosen.noise_estimate == Approx(1.4826 * distances[distances.size() / 2] / edge).epsilon(1e-12));
   }
   CHECK(choose_parameters(open.positions, open.triangles).boundary_vertex_fraction > 0.0);
+  // Faces with a repeated corner are left out of the evidence.
+  TriangleSoup with_degenerate = closed;
+  with_degenerate.triangles.push_back({3, 3, 7});
+  with_degenerate.triangles.push_back({5, 5, 5});
+  const AutoParameters a = choose_parameters(closed.positions, closed.triangles);
+  const AutoParameters b = choose_parameters(with_degenerate.positions, with_degenerate.triangles);
+  CHECK(b.noise_estimate == a.noise_estimate);
+  CHECK(b.mean_edge_length == a.mean_edge_length);
+  CHECK(b.boundary_vertex_fraction == a.boundary_vertex_fraction);
 }
 
 TEST_CASE("auto: choose_parameters measures the input and the filter stops when the residual is white",

@@ -333,6 +333,24 @@ TEST_CASE("STL welding numbers vertices in order of first use, -0 as +0, ascii a
   CHECK(ascii.soup.positions[4] == Vec3(0, -1, 0));
   CHECK(ascii.soup.triangles == std::vector<Triangle>{{0, 1, 2}, {1, 0, 3}, {2, 4, 0}});
   CHECK(ascii.vertices_welded == 4);
+  // The same three faces as binary STL (float32 corners, -0.0f with its sign bit).
+  {
+    std::string bytes(80, ' ');
+    auto put = [&bytes](auto value) { bytes.append(reinterpret_cast<const char*>(&value), sizeof value); };
+    put(std::uint32_t{3});
+    const float corners[3][9] = {{1, 0, 0, 0, 1, 0, 0, 0, 0}, {0, 1, 0, 1, 0, 0, 1, 1, 0}, {-0.0f, 0, -0.0f, 0, -1, 0, 1, 0, 0}};
+    for (const auto& face : corners) {
+      for (int k = 0; k < 3; ++k) put(0.0f);
+      for (float c : face) put(c);
+      put(std::uint16_t{0});
+    }
+    write_text(dir / "zb.stl", bytes);
+  }
+  const MeshFileData binary = read_mesh_file(dir / "zb.stl");
+  CHECK(binary.format == "stl-binary");
+  CHECK(binary.soup.positions == ascii.soup.positions);
+  CHECK(binary.soup.triangles == ascii.soup.triangles);
+  CHECK(binary.vertices_welded == 4);
 
   // A mesh large enough to grow the ascii table several times: both forms
   // weld to the writer's vertices, in the writer's order of first use.

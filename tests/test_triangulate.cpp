@@ -1,10 +1,15 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <random>
+#include <functional>
+#include <numeric>
+#include <queue>
 #include <set>
+#include <tuple>
 #include <utility>
 
 #include <nlohmann/json.hpp>
@@ -13,6 +18,7 @@
 #include "gmnf/core/geometry.hpp"
 #include "gmnf/io/cloud_io.hpp"
 #include "gmnf/io/mesh_io.hpp"
+#include "gmnf/neighbors/point_index.hpp"
 #include "gmnf/triangulate/triangulate.hpp"
 #include "test_meshes.hpp"
 #include "test_support.hpp"
@@ -278,6 +284,97 @@ TEST_CASE("normal propagation orients sphere normals outwards", "[triangulate]")
   for (const Vec3& p : sphere.points) normals.push_back((rng() % 2 ? 1.0 : -1.0) * p.normalized());
   CHECK(orient_normals_by_propagation(sphere.points, normals, 10) == 1);
   for (std::size_t i = 0; i < normals.size(); ++i) REQUIRE(normals[i].dot(sphere.points[i]) > 0.0);
+}
+
+namespace {
+
+// Prim's propagation as it was written first, a lazy queue of (weight, from,
+// to) tuples over the same symmetric k-NN graph: the reference the indexed
+// heap of orient_normals_by_propagation must follow, ties included.
+std::vector<Vec3> propagated_by_lazy_queue(const std::vector<Vec3>& points, std::vector<Vec3> normals, int k,
+                                           std::vector<int>& component) {
+  const std::size_t n = points.size();
+  const PointIndex index(points);
+  std::vector<int> found;
+  std::vector<double> squared;
+  std::vector<std::vector<int>> knn(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    index.nearest(points[i], k + 1, found, squared);
+    for (int j : found)
+      if (j != static_cast<int>(i) && static_cast<int>(knn[i].size()) < k) knn[i].push_back(j);
+  }
+  // The library's CSR fills both ends of each k-NN pair in this order.
+  std::vector<std::vector<int>> csr(n);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int j : knn[i]) csr[i].push_back(j), csr[static_cast<std::size_t>(j)].push_back(static_cast<int>(i));
+  std::vector<int> by_height(n);
+  std::iota(by_height.begin(), by_height.end(), 0);
+  std::sort(by_height.begin(), by_height.end(), [&](int a, int b) {
+    return points[a].z() != points[b].z() ? points[a].z() > points[b].z() : a < b;
+  });
+  using Entry = std::tuple<double, int, int>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
+  std::vector<char> done(n, 0);
+  component.assign(n, -1);
+  int components = 0;
+  for (int seed : by_height) {
+    if (done[seed]) continue;
+    ++components;
+    if (normals[seed].z() < 0.0) normals[seed] = -normals[seed];
+    queue.emplace(0.0, seed, seed);
+    while (!queue.empty()) {
+      const auto [weight, from, to] = queue.top();
+      (void)weight;
+      queue.pop();
+      if (done[to]) continue;
+      done[to] = 1;
+      component[to] = components - 1;
+      if (normals[from].dot(normals[to]) < 0.0) normals[to] = -normals[to];
+      for (int next : csr[static_cast<std::size_t>(to)])
+        if (!done[next]) queue.emplace(1.0 - std::abs(normals[to].dot(normals[next])), to, next);
+    }
+  }
+  return normals;
+}
+
+}  // namespace
+
+TEST_CASE("normal propagation follows the lazy Prim queue exactly, ties included", "[triangulate]") {
+  // Two clouds: a wavy sheet in two pieces whose normals are drawn from five
+  // fixed directions, unrelated to the surface, with random signs (many equal
+  // weights, exact zeros among them, and cycles whose signs disagree, so the
+  // result depends on which tree is taken); and a noisy sphere, random signs.
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const std::array<Vec3, 5> directions = {Vec3(0, 0, 1), Vec3(1, 0, 0), Vec3(0.6, 0, 0.8), Vec3(0, 0.8, 0.6),
+                                          Vec3(0.48, 0.6, 0.64)};
+  std::vector<Vec3> sheet, sheet_normals;
+  for (int piece = 0; piece < 2; ++piece)
+    for (int i = 0; i < 900; ++i) {
+      const double x = unit(rng) * 3.0 + 5.0 * piece, y = unit(rng) * 3.0;
+      sheet.emplace_back(x, y, 0.2 * std::sin(2.0 * x));
+      sheet_normals.push_back((rng() % 2 ? 1.0 : -1.0) * directions[rng() % directions.size()]);
+    }
+  const PointCloud sphere = sampled_sphere(1500, 1.0);
+  std::vector<Vec3> sphere_normals;
+  for (const Vec3& p : sphere.points)
+    sphere_normals.push_back((rng() % 2 ? 1.0 : -1.0) * (p + 0.05 * Vec3(unit(rng), unit(rng), unit(rng))).normalized());
+  for (const auto& [points, normals] : {std::make_pair(sheet, sheet_normals), std::make_pair(sphere.points, sphere_normals)}) {
+    for (int k : {4, 10}) {
+      std::vector<int> expected_component, component;
+      const std::vector<Vec3> expected = propagated_by_lazy_queue(points, normals, k, expected_component);
+      std::vector<Vec3> oriented = normals;
+      orient_normals_by_propagation(points, oriented, k, 2, &component);
+      INFO("points " << points.size() << ", k " << k);
+      CHECK(component == expected_component);
+      std::size_t differing = 0;
+      for (std::size_t i = 0; i < points.size(); ++i) differing += oriented[i] != expected[i];
+      CHECK(differing == 0);
+    }
+  }
+  std::vector<Vec3> bad = sheet_normals;
+  bad[7] = Vec3(std::numeric_limits<double>::quiet_NaN(), 0, 1);
+  CHECK_THROWS_WITH(orient_normals_by_propagation(sheet, bad, 10), Catch::Contains("point 7"));
 }
 
 TEST_CASE("boundary loops of a grid and a tetrahedron", "[triangulate]") {

@@ -33,18 +33,23 @@ struct MeshEvidence {
 // centroid along its area-weighted normal (the faces' area vectors summed in
 // face order); the noise estimate is their median / 0.6745 (= 1.4826 x the
 // median absolute value), in mean edge lengths, each undirected edge counted
-// once (from its lower vertex).
+// once (from its lower vertex; the sum grouped by vertex, so it agrees with
+// mean_edge_length() to round-off). Faces with a repeated corner have no edges
+// or area to measure and are left out.
 MeshEvidence mesh_evidence(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles) {
   const std::size_t n = positions.size();
+  auto degenerate = [](const Triangle& t) { return t[0] == t[1] || t[1] == t[2] || t[0] == t[2]; };
   std::vector<int> offsets(n + 1, 0);
   for (const Triangle& t : triangles)
-    for (int v : t) ++offsets[static_cast<std::size_t>(v) + 1];
+    if (!degenerate(t))
+      for (int v : t) ++offsets[static_cast<std::size_t>(v) + 1];
   for (std::size_t v = 0; v < n; ++v) offsets[v + 1] += offsets[v];
   std::vector<int> faces_of(static_cast<std::size_t>(offsets[n]));
   {
     std::vector<int> cursor(offsets.begin(), offsets.end() - 1);
     for (std::size_t f = 0; f < triangles.size(); ++f)
-      for (int v : triangles[f]) faces_of[static_cast<std::size_t>(cursor[static_cast<std::size_t>(v)]++)] = static_cast<int>(f);
+      if (!degenerate(triangles[f]))
+        for (int v : triangles[f]) faces_of[static_cast<std::size_t>(cursor[static_cast<std::size_t>(v)]++)] = static_cast<int>(f);
   }
   std::vector<double> residual(n, -1.0), edge_sum(n, 0.0);  // residual -1: none (boundary, unused, no normal)
   std::vector<int> edge_count(n, 0);

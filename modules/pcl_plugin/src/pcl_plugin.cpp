@@ -72,11 +72,16 @@ bool read_pcd(const std::string& path, PcdBlob& out, std::string& error) try {
 // computes it: computePointNormal over those neighbours, flipped towards the
 // origin. The same neighbours in the same order give the same normals as
 // NormalEstimationOMP, whose per-point search opens an OpenMP region of its
-// own inside FLANN for every point (about three futex calls per point).
+// own inside FLANN for every point (about three futex calls per point). Bit
+// for bit only while this file and PCL's libraries compile
+// computeMeanAndCovarianceMatrix and eigen33 alike (no -march or -mfma of
+// our own here). The points must be finite (PCL's tree leaves out the others).
 void normals_by_batch_knn(const pcl::PointCloud<pcl::PointXYZ>& cloud, int k, int threads,
                           pcl::PointCloud<pcl::Normal>& normals) {
-  if (threads <= 0) threads = omp_get_max_threads();  // 0: the default, as NormalEstimationOMP has it
+  if (threads <= 0) threads = omp_get_max_threads();
   const std::size_t n = cloud.size();
+  normals.clear();
+  if (n == 0) return;
   std::vector<float> xyz(3 * n);
   for (std::size_t i = 0; i < n; ++i) {
     xyz[3 * i] = cloud[i].x;
@@ -134,11 +139,19 @@ bool estimate_normals(const std::vector<Vec3>& points, int k, double radius, int
     (*cloud)[i] = pcl::PointXYZ(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
   }
   pcl::PointCloud<pcl::Normal> normals;
-  if (radius > 0.0) {
+  // A finite double beyond float's range becomes an infinite float: PCL's own
+  // search leaves such points out (they get no normal), the batch one cannot.
+  const bool finite = std::all_of(cloud->begin(), cloud->end(), [](const pcl::PointXYZ& p) {
+    return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+  });
+  if (radius > 0.0 || !finite) {
     pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> estimation(static_cast<unsigned>(threads));
     estimation.setInputCloud(cloud);
     estimation.setSearchMethod(pcl::make_shared<pcl::search::KdTree<pcl::PointXYZ>>());
-    estimation.setRadiusSearch(radius);
+    if (radius > 0.0)
+      estimation.setRadiusSearch(radius);
+    else
+      estimation.setKSearch(k);
     estimation.compute(normals);
   } else {
     normals_by_batch_knn(*cloud, k, threads, normals);

@@ -108,6 +108,9 @@ std::size_t orient_normals_by_propagation(const std::vector<Vec3>& points, std::
   const std::size_t n = points.size();
   if (n == 0) return 0;
   if (threads <= 0) threads = omp_get_max_threads();
+  for (std::size_t i = 0; i < n; ++i)
+    if (!points[i].allFinite() || !normals[i].allFinite())
+      throw Error("orient_normals_by_propagation: point " + std::to_string(i) + " or its normal is not finite");
 
   // Riemannian graph (Hoppe et al. 1992, Sec. 3.3): the k nearest neighbours
   // of each point, made symmetric, stored as CSR.

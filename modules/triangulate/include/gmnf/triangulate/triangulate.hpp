@@ -137,6 +137,7 @@ void orient_normals_towards(const std::vector<Vec3>& points, const Vec3& viewpoi
 /// Each connected part of the graph is seeded at its highest point (largest z),
 /// whose normal is made to point to +z. Returns the number of graph components;
 /// `component_of_point`, when given, gets each point's component (0-based).
+/// Points and normals must be finite (gmnf::Error names the first that is not).
 std::size_t orient_normals_by_propagation(const std::vector<Vec3>& points, std::vector<Vec3>& normals, int k = 10,
                                           int threads = 0, std::vector<int>* component_of_point = nullptr);
 
