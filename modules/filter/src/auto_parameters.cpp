@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "denoise_common.hpp"
+#include "gmnf/neighbors/mesh_adjacency.hpp"
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/geometry.hpp"
 
@@ -39,18 +40,7 @@ struct MeshEvidence {
 MeshEvidence mesh_evidence(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles) {
   const std::size_t n = positions.size();
   auto degenerate = [](const Triangle& t) { return t[0] == t[1] || t[1] == t[2] || t[0] == t[2]; };
-  std::vector<int> offsets(n + 1, 0);
-  for (const Triangle& t : triangles)
-    if (!degenerate(t))
-      for (int v : t) ++offsets[static_cast<std::size_t>(v) + 1];
-  for (std::size_t v = 0; v < n; ++v) offsets[v + 1] += offsets[v];
-  std::vector<int> faces_of(static_cast<std::size_t>(offsets[n]));
-  {
-    std::vector<int> cursor(offsets.begin(), offsets.end() - 1);
-    for (std::size_t f = 0; f < triangles.size(); ++f)
-      if (!degenerate(triangles[f]))
-        for (int v : triangles[f]) faces_of[static_cast<std::size_t>(cursor[static_cast<std::size_t>(v)]++)] = static_cast<int>(f);
-  }
+  const CsrLists faces_of = vertex_face_lists(triangles, n);
   std::vector<double> residual(n, -1.0), edge_sum(n, 0.0);  // residual -1: none (boundary, unused, no normal)
   std::vector<int> edge_count(n, 0);
   std::vector<std::uint8_t> used(n, 0), boundary(n, 0);
@@ -61,16 +51,17 @@ MeshEvidence mesh_evidence(const std::vector<Vec3>& positions, const std::vector
 #pragma omp for schedule(dynamic, 1024)
     for (long long i = 0; i < count; ++i) {
       const std::size_t v = static_cast<std::size_t>(i);
-      if (offsets[v] == offsets[v + 1]) continue;
-      used[v] = 1;
       around.clear();
       Vec3 normal = Vec3::Zero();
-      for (int k = offsets[v]; k < offsets[v + 1]; ++k) {
-        const Triangle& t = triangles[static_cast<std::size_t>(faces_of[static_cast<std::size_t>(k)])];
+      for (const int* f = faces_of.begin(v); f != faces_of.end(v); ++f) {
+        const Triangle& t = triangles[static_cast<std::size_t>(*f)];
+        if (degenerate(t)) continue;
         normal += triangle_area_vector(positions[t[0]], positions[t[1]], positions[t[2]]);
         for (int u : t)
           if (u != static_cast<int>(v)) around.push_back(u);
       }
+      if (around.empty()) continue;  // no face with three corners: unused
+      used[v] = 1;
       std::sort(around.begin(), around.end());
       Vec3 centroid = Vec3::Zero();
       std::size_t distinct = 0;

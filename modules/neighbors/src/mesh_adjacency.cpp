@@ -62,27 +62,31 @@ void merge_corner_lists(const CsrLists& vertex_faces, const Triangle& t, int f, 
 
 }  // namespace
 
+CsrLists vertex_face_lists(const std::vector<Triangle>& triangles, std::size_t vertex_count) {
+  // Counting sort; filling in face order keeps each list ascending.
+  CsrLists lists;
+  assign_huge(lists.offsets, vertex_count + 1, 0);
+  for (const Triangle& t : triangles)
+    for (int v : t) {
+      if (v < 0 || static_cast<std::size_t>(v) >= vertex_count)
+        throw Error("mesh_adjacency: vertex index " + std::to_string(v) + " out of range");
+      ++lists.offsets[static_cast<std::size_t>(v) + 1];
+    }
+  for (std::size_t v = 0; v < vertex_count; ++v) lists.offsets[v + 1] += lists.offsets[v];
+  resize_huge(lists.indices, static_cast<std::size_t>(lists.offsets.back()));
+  std::vector<int> cursor(lists.offsets.begin(), lists.offsets.end() - 1);
+  for (std::size_t f = 0; f < triangles.size(); ++f)
+    for (int v : triangles[f]) lists.indices[static_cast<std::size_t>(cursor[v]++)] = static_cast<int>(f);
+  return lists;
+}
+
 MeshAdjacency mesh_adjacency(const std::vector<Triangle>& triangles, std::size_t vertex_count) {
   MeshAdjacency a;
   a.vertex_count = vertex_count;
   a.face_count = triangles.size();
   const long long face_count = static_cast<long long>(triangles.size());
 
-  // Vertex -> faces by counting sort; filling in face order keeps each list ascending.
-  assign_huge(a.vertex_faces.offsets, vertex_count + 1, 0);
-  for (const Triangle& t : triangles)
-    for (int v : t) {
-      if (v < 0 || static_cast<std::size_t>(v) >= vertex_count)
-        throw Error("mesh_adjacency: vertex index " + std::to_string(v) + " out of range");
-      ++a.vertex_faces.offsets[static_cast<std::size_t>(v) + 1];
-    }
-  for (std::size_t v = 0; v < vertex_count; ++v) a.vertex_faces.offsets[v + 1] += a.vertex_faces.offsets[v];
-  resize_huge(a.vertex_faces.indices, static_cast<std::size_t>(a.vertex_faces.offsets.back()));
-  {
-    std::vector<int> cursor(a.vertex_faces.offsets.begin(), a.vertex_faces.offsets.end() - 1);
-    for (std::size_t f = 0; f < triangles.size(); ++f)
-      for (int v : triangles[f]) a.vertex_faces.indices[static_cast<std::size_t>(cursor[v]++)] = static_cast<int>(f);
-  }
+  a.vertex_faces = vertex_face_lists(triangles, vertex_count);
 
   // Face -> faces sharing a vertex (the ring of Eq. 5) and face -> face across
   // each edge, from one merge of the corners' ascending face lists.

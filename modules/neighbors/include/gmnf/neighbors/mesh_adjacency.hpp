@@ -29,6 +29,10 @@ struct MeshAdjacency {
   std::vector<std::uint8_t> boundary_vertex;
 };
 
+/// Each vertex's faces, ascending (a counting sort over `triangles`; the
+/// vertex_faces of mesh_adjacency). Throws gmnf::Error for an index out of range.
+CsrLists vertex_face_lists(const std::vector<Triangle>& triangles, std::size_t vertex_count);
+
 /// Builds the adjacency of `triangles` over `vertex_count` vertices. Edges
 /// shared by more than two faces count as boundary. OpenMP-parallel.
 MeshAdjacency mesh_adjacency(const std::vector<Triangle>& triangles, std::size_t vertex_count);
