@@ -277,6 +277,48 @@ TEST_CASE("triangle orientation repair makes a scrambled grid consistent", "[tri
   for (const Vec3& n : face_normals(grid.positions, grid.triangles)) CHECK(n.z() < -0.99);
 }
 
+TEST_CASE("triangle orientation repair leaves an odd cycle open at its fold, not where propagation meets", "[triangulate]") {
+  // A flat annulus of 24 quads (48 triangles) in z = 0, closed through one
+  // quad with a half twist: a Moebius band whose twist is a single fold (the
+  // closing quad's two triangles lie turned over against each other). No
+  // choice of orderings is consistent everywhere, so one edge must stay in
+  // conflict. The right one is at the fold: then every face of the flat part
+  // faces the same way. Propagating breadth first from face 0 meets itself
+  // half way round instead and turns over the faces between the twist and
+  // that meeting point (a quarter of the band).
+  constexpr int kColumns = 24;
+  TriangleSoup band;
+  for (int i = 0; i < kColumns; ++i) {
+    const double angle = 2.0 * 3.14159265358979323846 * i / kColumns;
+    band.positions.emplace_back(1.2 * std::cos(angle), 1.2 * std::sin(angle), 0.0);  // outer, 2i
+    band.positions.emplace_back(1.0 * std::cos(angle), 1.0 * std::sin(angle), 0.0);  // inner, 2i + 1
+  }
+  std::mt19937 rng(5);
+  std::vector<int> twisted;  // the closing quad's faces
+  for (int i = 0; i < kColumns; ++i) {
+    const int a = 2 * i, b = 2 * i + 1;
+    const bool closing = i + 1 == kColumns;
+    const int c = closing ? 1 : 2 * (i + 1), d = closing ? 0 : 2 * (i + 1) + 1;  // the twist swaps the last column
+    for (Triangle t : {Triangle{a, b, d}, Triangle{a, d, c}}) {
+      if (rng() % 2) std::swap(t[1], t[2]);  // scrambled orderings
+      if (closing) twisted.push_back(static_cast<int>(band.triangles.size()));
+      band.triangles.push_back(t);
+    }
+  }
+  const OrientationRepairReport report = repair_triangle_orientation(band.positions, band.triangles, nullptr);
+  CHECK(report.components == 1);
+  CHECK(report.conflicts == 1);
+  const std::vector<Vec3> normals = face_normals(band.positions, band.triangles);
+  std::size_t up = 0, down = 0;
+  for (std::size_t f = 0; f < normals.size(); ++f) {
+    if (std::find(twisted.begin(), twisted.end(), static_cast<int>(f)) != twisted.end()) continue;
+    REQUIRE(std::abs(normals[f].z()) > 0.99);
+    (normals[f].z() > 0.0 ? up : down) += 1;
+  }
+  INFO(up << " flat faces up, " << down << " down");
+  CHECK(std::min(up, down) == 0);
+}
+
 TEST_CASE("normal propagation orients sphere normals outwards", "[triangulate]") {
   const PointCloud sphere = sampled_sphere(2000, 2.0);
   std::vector<Vec3> normals;

@@ -271,27 +271,73 @@ OrientationRepairReport repair_triangle_orientation(const std::vector<Vec3>& pos
     i = j;
   }
 
-  // Breadth-first propagation per component: flip[g] = flip[f] xor same(f, g).
+  // Propagation per component along a maximum spanning tree of the agreement
+  // of neighbours: flip[g] = flip[f] xor same(f, g), taking first the edges
+  // across which the two faces, once made consistent, are closest to
+  // parallel. An edge that closes an odd cycle (a fold of greedy projection
+  // laid over its neighbour) then stays off the tree where it agrees least,
+  // instead of wherever a breadth-first order happens to meet it; breadth
+  // first could carry a fold's turn across a third of a noisy scan.
+  // Agreement of a link: c = +-n_f . n_g (minus when both faces run the edge
+  // the same way), zero-area faces giving 0. Prim's algorithm with the weight
+  // 1 - c in [0, 2] rounded down to kAgreementBuckets levels: a bucket queue,
+  // first in first out within a level (a heap cost three times as much on
+  // a 400,000-face scan, for a tree that differs only among near-equal edges).
+  constexpr int kAgreementBuckets = 64;
+  std::vector<Vec3> unit_normals(face_count);
+  for (std::size_t f = 0; f < face_count; ++f) {
+    const Triangle& t = triangles[f];
+    unit_normals[f] = triangle_normal(positions[t[0]], positions[t[1]], positions[t[2]]);
+  }
+  auto bucket_of = [&](int f, const Link& link) {
+    const double c = unit_normals[static_cast<std::size_t>(f)].dot(unit_normals[static_cast<std::size_t>(link.face)]);
+    const double weight = 1.0 - (link.same ? -c : c);
+    return std::clamp(static_cast<int>(weight * (kAgreementBuckets / 2)), 0, kAgreementBuckets - 1);
+  };
+  struct Offer {
+    int face;
+    int from;
+    bool same;
+  };
+  std::vector<std::vector<Offer>> buckets(kAgreementBuckets);
+  std::vector<std::size_t> bucket_head(kAgreementBuckets, 0);
   std::vector<std::int8_t> flip(face_count, -1);
   std::vector<int> component(face_count, -1);
-  std::vector<int> queue;
-  queue.reserve(face_count);
   std::vector<double> agreement;  // per component: area-weighted face normal . point normals
   for (std::size_t seed = 0; seed < face_count; ++seed) {
     if (flip[seed] >= 0) continue;
     const int id = static_cast<int>(report.components++);
     flip[seed] = 0;
     component[seed] = id;
-    queue.assign(1, static_cast<int>(seed));
-    for (std::size_t head = 0; head < queue.size(); ++head) {
-      const int f = queue[head];
+    int f = static_cast<int>(seed);
+    int lowest = 0;  // no bucket below holds an offer
+    while (true) {
       for (int l = 0; l < link_count[f]; ++l) {
         const Link& link = links[f][l];
         if (flip[link.face] >= 0) continue;
-        flip[link.face] = static_cast<std::int8_t>(flip[f] ^ (link.same ? 1 : 0));
-        component[link.face] = id;
-        queue.push_back(link.face);
+        const int b = bucket_of(f, link);
+        buckets[static_cast<std::size_t>(b)].push_back({link.face, f, link.same});
+        lowest = std::min(lowest, b);
       }
+      // The next face: the first offer of the lowest bucket still unplaced.
+      int next = -1;
+      while (lowest < kAgreementBuckets && next < 0) {
+        std::vector<Offer>& bucket = buckets[static_cast<std::size_t>(lowest)];
+        std::size_t& head = bucket_head[static_cast<std::size_t>(lowest)];
+        while (head < bucket.size() && flip[bucket[head].face] >= 0) ++head;
+        if (head == bucket.size()) {
+          bucket.clear();
+          head = 0;
+          ++lowest;
+          continue;
+        }
+        const Offer& offer = bucket[head++];
+        flip[offer.face] = static_cast<std::int8_t>(flip[offer.from] ^ (offer.same ? 1 : 0));
+        component[offer.face] = id;
+        next = offer.face;
+      }
+      if (next < 0) break;
+      f = next;
     }
   }
 

@@ -159,8 +159,11 @@ struct OrientationRepairReport {
 };
 
 /// Makes triangle orderings consistent within each component connected over
-/// edges shared by exactly two triangles: breadth-first propagation that flips
-/// a neighbour using the shared edge in the same direction. When `normals`
+/// edges shared by exactly two triangles: propagation that flips a neighbour
+/// using the shared edge in the same direction, along a maximum spanning tree
+/// of the neighbours' agreement (+-n_f . n_g once consistent), so that where
+/// no ordering is consistent (a fold closing an odd cycle) the edge left in
+/// conflict is the one whose faces agree least. When `normals`
 /// (one per point) is given, each component is then reversed as a whole if its
 /// area-weighted face normals disagree with the point normals.
 /// `component_of_face`, when given, gets each face's component (0-based).
