@@ -174,6 +174,33 @@ TEST_CASE("orient_components_outward: each rule turns an inverted component outw
     CHECK(r.by_centroid == 1);
     CHECK(inward_faces(cap, truth) == 0);
   }
+  SECTION("in an open view, a sliver's rays do not decide the sheet they cross") {
+    // The cap above (a view of a convex object: the rays from it cross
+    // nothing) and, over it, a 128-face sliver facing down at it: its rays
+    // along its normal cross the cap once, a parity majority for "inward"
+    // that says nothing, since nothing encloses. Before the group's share of
+    // decisive rays was asked for, that majority reversed the sliver and,
+    // through the group, the cap (all 128 faces of it).
+    TriangleSoup scene = test::grid(8, 0.25);
+    for (Vec3& p : scene.positions) p.z() = -0.3 * ((p.x() - 1.0) * (p.x() - 1.0) + (p.y() - 1.0) * (p.y() - 1.0));
+    const std::size_t cap_faces = scene.triangles.size();
+    const TriangleSoup cap_truth = scene;
+    TriangleSoup sliver = test::grid(8, 0.05);
+    reverse_all(sliver);  // facing -z, down at the cap
+    const int base = static_cast<int>(scene.positions.size());
+    for (const Vec3& p : sliver.positions) scene.positions.push_back(p + Vec3(0.8, 0.8, 0.5));
+    for (const Triangle& t : sliver.triangles) scene.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+    std::vector<int> labels(scene.triangles.size(), 0);
+    for (std::size_t f = cap_faces; f < labels.size(); ++f) labels[f] = 1;
+    const OutwardOrientationReport r = orient_components_outward(scene.positions, scene.triangles, labels);
+    CHECK(r.by_ray_parity == 0);
+    CHECK(r.by_centroid == 1);
+    CHECK(r.components_reversed == 0);
+    TriangleSoup cap = scene;
+    cap.triangles.resize(cap_faces);
+    cap.positions.resize(cap_truth.positions.size());
+    CHECK(inward_faces(cap, cap_truth) == 0);
+  }
   SECTION("small components follow the decided ones of their group") {
     TriangleSoup cube = test::cube(4);
     const std::size_t main_faces = cube.triangles.size();

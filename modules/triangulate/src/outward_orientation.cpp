@@ -78,12 +78,24 @@ OutwardOrientationReport orient_components_outward(const std::vector<Vec3>& posi
     }
   }
 
+  int groups = 1;
+  if (group_of_vertex) {
+    if (group_of_vertex->size() != positions.size())
+      throw Error("orient_components_outward: one group label per vertex needed");
+    for (int g : *group_of_vertex) groups = std::max(groups, g + 1);
+  }
+  auto group_of = [&](std::size_t c) {
+    return group_of_vertex ? std::max(0, (*group_of_vertex)[triangles[faces_of[c].front()][0]]) : 0;
+  };
   // Rule 2 for the open components: parity of the crossings on either side.
   const BoundingBox box = bounding_box(positions);
   const double t_min = 1e-9 * std::max(box.diagonal(), 1e-300);
   TriangleBVH bvh;
   bool bvh_built = false;
   std::vector<int> decision(count, 0);  // +1 keep, -1 reverse, 0 small: decided by its group below
+  std::vector<int> by_parity(count, 0);  // the parity majority of each large open component, if any
+  // Per group: the area of its large open components, and that area times the share of decisive rays.
+  std::vector<double> open_area(groups, 0.0), decisive_area(groups, 0.0);
   for (std::size_t c = 0; c < count; ++c) {
     if (faces_of[c].size() < params.min_component_faces) continue;
     if (!open[c]) {
@@ -110,39 +122,63 @@ OutwardOrientationReport orient_components_outward(const std::vector<Vec3>& posi
       else if (front % 2 == 1 && back % 2 == 0) ++inward;
     }
     const long decisive = outward + inward;
+    const int g = group_of(c);
+    open_area[g] += area[c];
+    decisive_area[g] += area[c] * static_cast<double>(decisive) / static_cast<double>(samples);
     if (decisive >= 1 && static_cast<double>(decisive) >= params.min_decisive_share * static_cast<double>(samples) &&
-        static_cast<double>(std::max(outward, inward)) >= params.min_agreement * static_cast<double>(decisive)) {
-      decision[c] = outward >= inward ? 1 : -1;
-      ++report.by_ray_parity;
-    }
+        static_cast<double>(std::max(outward, inward)) >= params.min_agreement * static_cast<double>(decisive))
+      by_parity[c] = outward >= inward ? 1 : -1;
+  }
+  // Parity means inside and outside only where a surface encloses: in a group
+  // whose open sheets leave most rays undecided (a view of an object, whose
+  // back was never scanned) a ray that crosses the far wall of a notch says
+  // nothing, so none of its parity votes count.
+  for (std::size_t c = 0; c < count; ++c) {
+    const int g = group_of(c);
+    if (by_parity[c] == 0 || decisive_area[g] < params.min_decisive_share * open_area[g]) continue;
+    decision[c] = by_parity[c];
+    ++report.by_ray_parity;
   }
 
   // The others follow their group: reversed when most of the area decided
   // above in their group was reversed (the sign they share with it came from
-  // the same point normals). Where nothing in the group was decided, large
-  // open components take the centroid rule and small ones stay as they are.
-  int groups = 1;
-  if (group_of_vertex) {
-    if (group_of_vertex->size() != positions.size())
-      throw Error("orient_components_outward: one group label per vertex needed");
-    for (int g : *group_of_vertex) groups = std::max(groups, g + 1);
-  }
-  auto group_of = [&](std::size_t c) {
-    return group_of_vertex ? std::max(0, (*group_of_vertex)[triangles[faces_of[c].front()][0]]) : 0;
-  };
+  // the same point normals). A large open component follows only a decided
+  // area at least its own: otherwise the centroid rule decides it when its
+  // vote is clear (a view of an object whose main sheet the rays leave
+  // undecided once had its sign set by a 97-face sliver under an overhang,
+  // whose rays crossed the main sheet), and the group, if anything, when not.
+  // Where nothing in the group was decided, small components stay as they are.
   std::vector<double> reversed_area(groups, 0.0), kept_area(groups, 0.0);
   for (std::size_t c = 0; c < count; ++c)
     if (decision[c] != 0) (decision[c] < 0 ? reversed_area : kept_area)[group_of(c)] += area[c];
+  auto follow_group = [&](std::size_t c) {
+    const int g = group_of(c);
+    decision[c] = reversed_area[g] > kept_area[g] ? -1 : 1;
+    ++report.by_group;
+  };
+  // First the large components, whose centroid votes then count in their
+  // group's decided area as the volume and parity decisions do.
+  std::vector<double> centroid_reversed(groups, 0.0), centroid_kept(groups, 0.0);
+  for (std::size_t c = 0; c < count; ++c) {
+    if (decision[c] != 0 || faces_of[c].size() < params.min_component_faces) continue;
+    const int g = group_of(c);
+    const double decided_area = reversed_area[g] + kept_area[g];
+    if (decided_area > 0.0 && decided_area >= area[c]) {
+      follow_group(c);
+    } else if (std::abs(away[c]) > params.min_centroid_vote * spread[c]) {
+      decision[c] = away[c] < 0.0 ? -1 : 1;
+      (decision[c] < 0 ? centroid_reversed : centroid_kept)[g] += area[c];
+      ++report.by_centroid;
+    } else if (decided_area > 0.0) {
+      follow_group(c);
+    }
+  }
+  for (int g = 0; g < groups; ++g) reversed_area[g] += centroid_reversed[g], kept_area[g] += centroid_kept[g];
   for (std::size_t c = 0; c < count; ++c) {
     if (decision[c] != 0 || faces_of[c].empty()) continue;  // labels need not be contiguous
     const int g = group_of(c);
     if (reversed_area[g] + kept_area[g] > 0.0) {
-      decision[c] = reversed_area[g] > kept_area[g] ? -1 : 1;
-      ++report.by_group;
-    } else if (faces_of[c].size() >= params.min_component_faces &&
-               std::abs(away[c]) > params.min_centroid_vote * spread[c]) {
-      decision[c] = away[c] < 0.0 ? -1 : 1;
-      ++report.by_centroid;
+      follow_group(c);
     } else {
       decision[c] = 1;
       ++report.as_given;

@@ -33,7 +33,7 @@ struct OutwardOrientationReport {
   std::size_t by_signed_volume = 0;  ///< closed components (no boundary edge): sign of the enclosed volume
   std::size_t by_ray_parity = 0;     ///< open ones inside a (nearly) closed surface: parity of ray crossings
   std::size_t by_group = 0;          ///< as the components decided by volume or parity in their group
-  std::size_t by_centroid = 0;       ///< large open patches in an undecided group: away from their centroid
+  std::size_t by_centroid = 0;       ///< large open patches not outweighed by their group's decided area: away from their centroid
   std::size_t as_given = 0;          ///< small components in an undecided group: unchanged
   std::size_t components_reversed = 0;
   std::size_t faces_reversed = 0;
@@ -52,12 +52,16 @@ struct OutwardOrientationReport {
 /// with the point normals of their group (`group_of_vertex`: e.g. the
 /// propagation graph's component of each vertex; all one group when null):
 /// 3. reversed when most of the area decided by 1 and 2 in their group was
-///    reversed, kept when most was kept;
-/// 4. where nothing in the group was decided (an open patch that nothing
-///    encloses, e.g. one view of an object), a large component's area-weighted
-///    normals must point away from its centroid, sum A_f n_f . (c_f - c) > 0,
-///    the outside of a cap seen from its convex side, when that sum is clear
-///    of 0 (params.min_centroid_vote); a small or flat one stays as it is.
+///    reversed, kept when most was kept; a large component follows only when
+///    that decided area is at least its own (a sliver's rays do not decide the
+///    sheet it lies against);
+/// 4. otherwise (an open patch that nothing encloses, e.g. one view of an
+///    object) a large component's area-weighted normals must point away from
+///    its centroid, sum A_f n_f . (c_f - c) > 0, the outside of a cap seen
+///    from its convex side, when that sum is clear of 0
+///    (params.min_centroid_vote); when it is not, the group's decided area
+///    decides after all if there is any; a small or flat one in an undecided
+///    group stays as it is.
 OutwardOrientationReport orient_components_outward(const std::vector<Vec3>& positions,
                                                    std::vector<Triangle>& triangles,
                                                    const std::vector<int>& component_of_face,
