@@ -595,9 +595,11 @@ TEST_CASE("demo.yaml runs end to end into a temporary folder", "[pipeline]") {
   const auto& metrics = r.report["metrics"];
   REQUIRE(metrics.contains("noisy_error"));
   REQUIRE(metrics.contains("denoised_error"));
-  // Measured 11.077 deg (11.371 with ear-clip hole filling, 11.691 before folds were removed and holes
-  // closed in the truth), the same with 1 and 2 threads; 1 % leaves room for round-off only.
-  CHECK(metrics["denoised_error"]["mean_angle_deg"].get<double>() == Approx(11.077).epsilon(0.01));
+  // Measured 11.537 deg (11.077 before greedy projection trusted the normal signs: 3 triangles fewer
+  // in the truth renumber the vertices, so the seeded noise differs; 11.371 with ear-clip hole filling,
+  // 11.691 before folds were removed and holes closed in the truth), the same with 1 and 2 threads;
+  // 1 % leaves room for round-off only.
+  CHECK(metrics["denoised_error"]["mean_angle_deg"].get<double>() == Approx(11.537).epsilon(0.01));
   const nlohmann::json table = nlohmann::json::parse(read_text(out / "demo_metrics.json"));
   REQUIRE(table.size() == 2);
   CHECK(table[1]["stage"] == "denoised_error");

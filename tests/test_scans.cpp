@@ -143,6 +143,26 @@ TEST_CASE("a uniform scan of a closed shape saved as PCD comes out facing outwar
   }
 }
 
+TEST_CASE("a noise-free scan of a plate three spacings thick comes out with both sides facing out", "[scans][triangulate]") {
+  // A 2 x 2 x 0.08 box, 8,000 points (mean spacing about 0.03). Neighbours
+  // across the plate have parallel normals, so propagation by 1 - |n_i . n_j|
+  // alone carried one side's sign to the other (848 to 1,782 faces inwards of
+  // 7,500 to 7,800 for these seeds), and greedy projection, not trusting the
+  // signs, bridged the two sides.
+  TriangleSoup plate = make_shape(Shape::Cube, 5000);
+  for (Vec3& p : plate.positions) p.z() *= 0.04;
+  for (const std::uint64_t seed : {1u, 2u, 3u}) {
+    ScanParams sp;
+    sp.points = 8000;
+    sp.seed = seed;
+    const TriangleSoup mesh = to_soup(triangulate(simulate_scan(plate, sp)).mesh);
+    const std::size_t inward = inward_faces(mesh, plate);
+    INFO("seed " << seed << ": " << inward << " of " << mesh.triangles.size() << " faces inward");
+    CHECK(static_cast<double>(inward) <= 0.01 * static_cast<double>(mesh.triangles.size()));
+    CHECK(mesh.triangles.size() >= 10000);  // 2 x 8,000 for a closed surface, less the holes
+  }
+}
+
 TEST_CASE("orient_components_outward: each rule turns an inverted component outwards", "[scans][triangulate]") {
   SECTION("closed: the signed volume") {
     TriangleSoup cube = test::cube(4);

@@ -373,7 +373,12 @@ std::vector<Vec3> propagated_by_lazy_queue(const std::vector<Vec3>& points, std:
       component[to] = components - 1;
       if (normals[from].dot(normals[to]) < 0.0) normals[to] = -normals[to];
       for (int next : csr[static_cast<std::size_t>(to)])
-        if (!done[next]) queue.emplace(1.0 - std::abs(normals[to].dot(normals[next])), to, next);
+        if (!done[next]) {
+          const Vec3 d = (points[static_cast<std::size_t>(next)] - points[static_cast<std::size_t>(to)]).normalized();
+          queue.emplace(1.0 - std::abs(normals[to].dot(normals[next])) +
+                            std::abs(normals[to].dot(d)) * std::abs(normals[next].dot(d)),
+                        to, next);
+        }
     }
   }
   return normals;

@@ -156,8 +156,11 @@ std::size_t orient_normals_by_propagation(const std::vector<Vec3>& points, std::
     return points[a].z() != points[b].z() ? points[a].z() > points[b].z() : a < b;
   });
 
-  // Prim's algorithm over weights 1 - |n_i . n_j|: the sign travels along the
-  // edges between nearly parallel normals first, where flipping is unambiguous.
+  // Prim's algorithm over weights 1 - |n_i . n_j| + |n_i . d| |n_j . d| (d the
+  // unit offset p_j - p_i): the sign travels along the edges between nearly
+  // parallel normals of the same surface first, where flipping is
+  // unambiguous; an edge across a thin sheet, whose offset runs along both
+  // normals, comes last.
   // Each vertex outside the tree waits in the heap once, keyed by its best
   // (weight, tree neighbour); the tree grows by the smallest (weight, from, to),
   // ties broken by the lower `from`, then the lower `to`.
@@ -178,7 +181,10 @@ std::size_t orient_normals_by_propagation(const std::vector<Vec3>& points, std::
       if (normals[from].dot(normals[to]) < 0.0) normals[to] = -normals[to];
       for (std::size_t e = offsets[to]; e < offsets[to + 1]; ++e) {
         const int next = adjacency[e];
-        if (!done[next]) heap.offer(next, 1.0 - std::abs(normals[to].dot(normals[next])), to);
+        if (done[next]) continue;
+        const Vec3 d = (points[next] - points[to]).normalized();
+        const double across = std::abs(normals[to].dot(d)) * std::abs(normals[next].dot(d));
+        heap.offer(next, 1.0 - std::abs(normals[to].dot(normals[next])) + across, to);
       }
     }
   }

@@ -37,7 +37,7 @@ struct TriangulateParams {
   double max_surface_angle = 45.0; ///< neighbours whose normal deviates more are ignored (degrees)
   double min_angle = 10.0;         ///< smallest triangle angle aimed for (degrees)
   double max_angle = 120.0;        ///< largest triangle angle allowed (degrees)
-  bool normal_consistency = false; ///< trust the normal signs (true) or let PCL flip them as it goes
+  bool normal_consistency = true;  ///< trust the normal signs (true) or let PCL flip them as it goes
   bool consistent_vertex_ordering = true;  ///< ask PCL to order triangle vertices consistently
 
   // --- mesh repair
@@ -133,7 +133,11 @@ TriangulateResult triangulate(const PointCloud& cloud, const TriangulateParams& 
 void orient_normals_towards(const std::vector<Vec3>& points, const Vec3& viewpoint, std::vector<Vec3>& normals);
 
 /// Consistent normal signs by propagation along a minimum spanning tree of
-/// the k-NN graph with weights 1 - |n_i . n_j| (Hoppe et al. 1992, Sec. 3.3).
+/// the k-NN graph with weights 1 - |n_i . n_j| (Hoppe et al. 1992, Sec. 3.3)
+/// plus |n_i . d| |n_j . d|, d the unit vector from p_i to p_j: neighbours
+/// across a thin sheet (a plate two or three spacings thick) have parallel
+/// normals too, but their offset runs along both, so the sign goes round
+/// through the sheet's own surface instead of jumping across it.
 /// Each connected part of the graph is seeded at its highest point (largest z),
 /// whose normal is made to point to +z. Returns the number of graph components;
 /// `component_of_point`, when given, gets each point's component (0-based).
