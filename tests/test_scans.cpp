@@ -221,6 +221,34 @@ TEST_CASE("orient_components_outward: each rule turns an inverted component outw
     cap.positions.resize(cap_truth.positions.size());
     CHECK(inward_faces(cap, cap_truth) == 0);
   }
+  SECTION("a large open patch follows its group only when the decided area is at least its own") {
+    // One group: a closed cube of area 96 (decided by its volume, kept) and,
+    // far from it, an inverted cap of area about 256 that no ray decides.
+    // The cube's sign says nothing about the cap's: the centroid rule turns
+    // the cap outwards. Following the group kept it inverted.
+    TriangleSoup scene = test::cube(4);
+    const std::size_t cube_faces = scene.triangles.size();
+    TriangleSoup cap = test::grid(16, 1.0);
+    for (Vec3& p : cap.positions) p = Vec3(p.x() + 20.0, p.y(), -0.02 * ((p.x() - 8) * (p.x() - 8) + (p.y() - 8) * (p.y() - 8)));
+    const TriangleSoup cap_truth = cap;  // facing +z, the outside of the bulge
+    reverse_all(cap);
+    const int base = static_cast<int>(scene.positions.size());
+    scene.positions.insert(scene.positions.end(), cap.positions.begin(), cap.positions.end());
+    for (const Triangle& t : cap.triangles) scene.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+    std::vector<int> labels(scene.triangles.size(), 0);
+    for (std::size_t f = cube_faces; f < labels.size(); ++f) labels[f] = 1;
+    const OutwardOrientationReport r = orient_components_outward(scene.positions, scene.triangles, labels);
+    CHECK(r.by_signed_volume == 1);
+    CHECK(r.by_centroid == 1);
+    CHECK(r.components_reversed == 1);
+    TriangleSoup cap_result;
+    cap_result.positions.assign(scene.positions.begin() + base, scene.positions.end());
+    for (std::size_t f = cube_faces; f < scene.triangles.size(); ++f) {
+      const Triangle& t = scene.triangles[f];
+      cap_result.triangles.push_back({t[0] - base, t[1] - base, t[2] - base});
+    }
+    CHECK(inward_faces(cap_result, cap_truth) == 0);
+  }
   SECTION("small components follow the decided ones of their group") {
     TriangleSoup cube = test::cube(4);
     const std::size_t main_faces = cube.triangles.size();

@@ -164,7 +164,7 @@ const RegisterCommand registration(40, "triangulate", [](CLI::App& app) {
   sub->add_option_function<std::string>(
          "--normal-consistency",
          [o](const std::string& v) { o->params.normal_consistency = parse_bool(v, "--normal-consistency"); },
-         "true: trust the normal signs; false: PCL may flip them (default false)")
+         "true: trust the normal signs, oriented before greedy projection; false: PCL may flip them (default true)")
       ->type_name("true|false");
   sub->add_option_function<std::string>(
          "--consistent-vertex-ordering",

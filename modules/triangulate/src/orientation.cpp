@@ -290,14 +290,11 @@ OrientationRepairReport repair_triangle_orientation(const std::vector<Vec3>& pos
   // first in first out within a level (a heap cost three times as much on
   // a 400,000-face scan, for a tree that differs only among near-equal edges).
   constexpr int kAgreementBuckets = 64;
-  std::vector<Vec3> unit_normals(face_count);
-  for (std::size_t f = 0; f < face_count; ++f) {
-    const Triangle& t = triangles[f];
-    unit_normals[f] = triangle_normal(positions[t[0]], positions[t[1]], positions[t[2]]);
-  }
+  const std::vector<Vec3> unit_normals = face_normals(positions, triangles);
   auto bucket_of = [&](int f, const Link& link) {
     const double c = unit_normals[static_cast<std::size_t>(f)].dot(unit_normals[static_cast<std::size_t>(link.face)]);
-    const double weight = 1.0 - (link.same ? -c : c);
+    double weight = 1.0 - (link.same ? -c : c);
+    if (!(weight >= 0.0)) weight = 1.0;  // NaN from non-finite corners: as a zero-area face
     return std::clamp(static_cast<int>(weight * (kAgreementBuckets / 2)), 0, kAgreementBuckets - 1);
   };
   struct Offer {

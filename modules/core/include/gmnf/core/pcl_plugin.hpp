@@ -47,7 +47,7 @@ struct GreedyProjectionOptions {
   double max_surface_angle_rad = 0.0;
   double min_angle_rad = 0.0;
   double max_angle_rad = 0.0;
-  bool normal_consistency = false;
+  bool normal_consistency = true;
   bool consistent_vertex_ordering = true;
 };
 

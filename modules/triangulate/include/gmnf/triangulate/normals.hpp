@@ -18,6 +18,7 @@ enum class NormalOrientation {
               ///< triangulation orient_components_outward() decides per mesh component)
   Viewpoint,  ///< flip every normal towards the viewpoint origin (the origin when none is stated)
   Propagate,  ///< minimum spanning tree over the k-NN graph, weights 1 - |n_i . n_j| (Hoppe et al. 1992)
+              ///< plus |n_i . d| |n_j . d| (d the unit offset; see orient_normals_by_propagation())
 };
 
 /// Parameters of estimate_normals(); lengths in the cloud's unit.
