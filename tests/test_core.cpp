@@ -13,6 +13,7 @@
 #include "gmnf/core/address_table.hpp"
 #include "gmnf/core/batch_math.hpp"
 #include "gmnf/core/clean_soup.hpp"
+#include "gmnf/core/orientation_repair.hpp"
 #include "gmnf/core/threads.hpp"
 #include "gmnf/core/min_pairwise_dot.hpp"
 #include "gmnf/core/huge_pages.hpp"
@@ -325,17 +326,21 @@ TEST_CASE("min_pairwise_dot equals the double loop over pairs, with every kernel
 }
 
 namespace {
-// make_clean_soup must give what to_soup(make_mesh(...)) gives, with the same report.
+// make_clean_soup must give what to_soup(make_mesh(...)) gives after
+// make_orderings_consistent (not needed on a clean soup), with the same report.
 void check_clean_soup_matches_openmesh(const TriangleSoup& soup, bool expect_clean) {
   CHECK(is_clean_oriented_manifold(soup) == expect_clean);
   FaceInsertionReport via_openmesh, via_check;
-  const TriangleSoup expected = to_soup(make_mesh(soup, &via_openmesh));
+  TriangleSoup consistent = soup;
+  const std::size_t reoriented = expect_clean ? 0 : make_orderings_consistent(consistent);
+  const TriangleSoup expected = to_soup(make_mesh(consistent, &via_openmesh));
   const TriangleSoup got = make_clean_soup(soup, &via_check);
   CHECK(got.positions == expected.positions);
   CHECK(got.triangles == expected.triangles);
   CHECK(via_check.faces_added == via_openmesh.faces_added);
   CHECK(via_check.faces_lost() == via_openmesh.faces_lost());
   CHECK(via_check.faces_zero_area == via_openmesh.faces_zero_area);
+  CHECK(via_check.faces_reoriented == reoriented);
 }
 }  // namespace
 
@@ -359,9 +364,13 @@ TEST_CASE("make_clean_soup skips OpenMesh only where OpenMesh would add every fa
     TriangleSoup reversed = base;  // same three vertices, other orientation
     reversed.triangles.push_back({base.triangles[3][0], base.triangles[3][2], base.triangles[3][1]});
     check_clean_soup_matches_openmesh(reversed, false);
-    TriangleSoup flipped = base;  // one face against its neighbours
+    TriangleSoup flipped = base;  // one face against its neighbours: turned back, none lost
     std::swap(flipped.triangles[5][1], flipped.triangles[5][2]);
     check_clean_soup_matches_openmesh(flipped, false);
+    FaceInsertionReport flipped_report;
+    CHECK(make_clean_soup(flipped, &flipped_report).triangles == base.triangles);
+    CHECK(flipped_report.faces_reoriented == 1);
+    CHECK(flipped_report.faces_lost() == 0);
     TriangleSoup degenerate = base;
     degenerate.triangles.push_back({0, 0, 1});
     check_clean_soup_matches_openmesh(degenerate, false);

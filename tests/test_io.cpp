@@ -16,6 +16,7 @@
 #include "gmnf/io/atomic_file.hpp"
 #include "gmnf/io/cloud_io.hpp"
 #include "gmnf/io/mesh_io.hpp"
+#include "gmnf/io/mesh_soup_io.hpp"
 #include "test_meshes.hpp"
 #include "test_support.hpp"
 
@@ -305,6 +306,42 @@ TEST_CASE("a non-manifold face in a file is read and counted as refused", "[io]"
   CHECK(read.faces.refused_examples[0] == 2);
   CHECK(read.mesh.n_vertices() == 5);  // the vertex count is the file's
   CHECK(read.mesh.n_faces() == 2);
+}
+
+TEST_CASE("faces wound against their neighbours are turned to agree, not refused", "[io]") {
+  // A closed cube whose faces an exporter wrote with either corner order:
+  // OpenMesh alone refused the faces that run a shared edge the same way as
+  // a neighbour, leaving holes. Each part keeps the order most of its faces had.
+  const TriangleSoup cube = test::cube(4);
+  for (const double share : {0.3, 0.7}) {
+    TriangleSoup scrambled = cube;
+    std::mt19937 rng(9);
+    std::size_t turned = 0;
+    for (Triangle& t : scrambled.triangles)
+      if (std::uniform_real_distribution<double>(0.0, 1.0)(rng) < share) std::swap(t[1], t[2]), ++turned;
+    INFO("share " << share << ": " << turned << " of " << cube.triangles.size() << " faces turned");
+    const bool minority = 2 * turned < cube.triangles.size();
+    REQUIRE(minority == (share < 0.5));
+    test::TempDir dir;
+    write_mesh(scrambled, dir / "mixed.obj");
+    for (int reader = 0; reader < 2; ++reader) {
+      const TriangleSoup read = reader == 0 ? read_mesh_soup(dir / "mixed.obj").soup : to_soup(read_mesh(dir / "mixed.obj").mesh);
+      const FaceInsertionReport faces = reader == 0 ? read_mesh_soup(dir / "mixed.obj").faces : read_mesh(dir / "mixed.obj").faces;
+      CHECK(faces.faces_refused == 0);
+      CHECK(faces.faces_reoriented == (minority ? turned : cube.triangles.size() - turned));
+      REQUIRE(read.triangles.size() == cube.triangles.size());
+      // The cube's own orders, or all of them reversed when most faces were turned.
+      for (std::size_t f = 0; f < cube.triangles.size(); ++f) {
+        Triangle expected = cube.triangles[f];
+        if (!minority) std::swap(expected[1], expected[2]);
+        const Triangle& t = read.triangles[f];
+        const bool same_cycle = (t[0] == expected[0] && t[1] == expected[1] && t[2] == expected[2]) ||
+                                (t[0] == expected[1] && t[1] == expected[2] && t[2] == expected[0]) ||
+                                (t[0] == expected[2] && t[1] == expected[0] && t[2] == expected[1]);
+        CHECK(same_cycle);
+      }
+    }
+  }
 }
 
 TEST_CASE("binary STL welds identical corners into shared vertices", "[io]") {

@@ -347,7 +347,11 @@ std::vector<BadInput> corpus() {
     CHECK(o.mesh.mesh.n_vertices() == 6);
   }));
   c.push_back(handled("flipped.obj", obj(kTetraPoints, "f 1 2 3\nf 1 2 4\n"), [](const Outcome& o) {
-    CHECK(o.mesh.faces.faces_refused == 1);  // same edge direction twice: inconsistent orientation
+    // Same edge direction twice (inconsistent orientation): the second face is
+    // turned to agree with the first (ties keep the first face's order), not refused.
+    CHECK(o.mesh.faces.faces_refused == 0);
+    CHECK(o.mesh.faces.faces_reoriented == 1);
+    CHECK(o.mesh.mesh.n_faces() == 2);
   }));
   const std::vector<Vec3> bowtie = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {-1, 0, 0}, {-1, -1, 0}, {0, 1, 1}, {1, 0, 1}};
   c.push_back(handled("bowtie.obj", obj(bowtie, "f 1 2 3\nf 1 4 5\nf 1 6 7\n"), [](const Outcome& o) {

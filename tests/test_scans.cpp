@@ -57,6 +57,23 @@ void reverse_all(TriangleSoup& soup) {
   for (Triangle& t : soup.triangles) std::swap(t[1], t[2]);
 }
 
+/// Two components in one soup: `first` (label 0), then `second` (label 1) moved by `offset`.
+struct TwoParts {
+  TriangleSoup soup;
+  std::vector<int> labels;
+  int second_base = 0;          // index of the second part's first vertex
+  std::size_t first_faces = 0;  // the second part's faces follow these
+};
+TwoParts two_parts(const TriangleSoup& first, const TriangleSoup& second, const Vec3& offset) {
+  TwoParts parts{first, {}, static_cast<int>(first.positions.size()), first.triangles.size()};
+  for (const Vec3& p : second.positions) parts.soup.positions.push_back(p + offset);
+  for (const Triangle& t : second.triangles)
+    parts.soup.triangles.push_back({t[0] + parts.second_base, t[1] + parts.second_base, t[2] + parts.second_base});
+  parts.labels.assign(parts.soup.triangles.size(), 0);
+  for (std::size_t f = parts.first_faces; f < parts.labels.size(); ++f) parts.labels[f] = 1;
+  return parts;
+}
+
 }  // namespace
 
 TEST_CASE("PCL's default VIEWPOINT line is read as no viewpoint, a real one as stated", "[scans][io]") {
@@ -201,23 +218,17 @@ TEST_CASE("orient_components_outward: each rule turns an inverted component outw
     // that says nothing, since nothing encloses. Before the group's share of
     // decisive rays was asked for, that majority reversed the sliver and,
     // through the group, the cap (all 128 faces of it).
-    TriangleSoup scene = test::grid(8, 0.25);
-    for (Vec3& p : scene.positions) p.z() = -0.3 * ((p.x() - 1.0) * (p.x() - 1.0) + (p.y() - 1.0) * (p.y() - 1.0));
-    const std::size_t cap_faces = scene.triangles.size();
-    const TriangleSoup cap_truth = scene;
+    TriangleSoup cap_truth = test::grid(8, 0.25);
+    for (Vec3& p : cap_truth.positions) p.z() = -0.3 * ((p.x() - 1.0) * (p.x() - 1.0) + (p.y() - 1.0) * (p.y() - 1.0));
     TriangleSoup sliver = test::grid(8, 0.05);
     reverse_all(sliver);  // facing -z, down at the cap
-    const int base = static_cast<int>(scene.positions.size());
-    for (const Vec3& p : sliver.positions) scene.positions.push_back(p + Vec3(0.8, 0.8, 0.5));
-    for (const Triangle& t : sliver.triangles) scene.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
-    std::vector<int> labels(scene.triangles.size(), 0);
-    for (std::size_t f = cap_faces; f < labels.size(); ++f) labels[f] = 1;
-    const OutwardOrientationReport r = orient_components_outward(scene.positions, scene.triangles, labels);
+    TwoParts scene = two_parts(cap_truth, sliver, Vec3(0.8, 0.8, 0.5));
+    const OutwardOrientationReport r = orient_components_outward(scene.soup.positions, scene.soup.triangles, scene.labels);
     CHECK(r.by_ray_parity == 0);
     CHECK(r.by_centroid == 1);
     CHECK(r.components_reversed == 0);
-    TriangleSoup cap = scene;
-    cap.triangles.resize(cap_faces);
+    TriangleSoup cap = scene.soup;
+    cap.triangles.resize(scene.first_faces);
     cap.positions.resize(cap_truth.positions.size());
     CHECK(inward_faces(cap, cap_truth) == 0);
   }
@@ -226,26 +237,21 @@ TEST_CASE("orient_components_outward: each rule turns an inverted component outw
     // far from it, an inverted cap of area about 256 that no ray decides.
     // The cube's sign says nothing about the cap's: the centroid rule turns
     // the cap outwards. Following the group kept it inverted.
-    TriangleSoup scene = test::cube(4);
-    const std::size_t cube_faces = scene.triangles.size();
     TriangleSoup cap = test::grid(16, 1.0);
-    for (Vec3& p : cap.positions) p = Vec3(p.x() + 20.0, p.y(), -0.02 * ((p.x() - 8) * (p.x() - 8) + (p.y() - 8) * (p.y() - 8)));
+    for (Vec3& p : cap.positions) p.z() = -0.02 * ((p.x() - 8) * (p.x() - 8) + (p.y() - 8) * (p.y() - 8));
     const TriangleSoup cap_truth = cap;  // facing +z, the outside of the bulge
     reverse_all(cap);
-    const int base = static_cast<int>(scene.positions.size());
-    scene.positions.insert(scene.positions.end(), cap.positions.begin(), cap.positions.end());
-    for (const Triangle& t : cap.triangles) scene.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
-    std::vector<int> labels(scene.triangles.size(), 0);
-    for (std::size_t f = cube_faces; f < labels.size(); ++f) labels[f] = 1;
-    const OutwardOrientationReport r = orient_components_outward(scene.positions, scene.triangles, labels);
+    TwoParts scene = two_parts(test::cube(4), cap, Vec3(20, 0, 0));
+    const OutwardOrientationReport r = orient_components_outward(scene.soup.positions, scene.soup.triangles, scene.labels);
     CHECK(r.by_signed_volume == 1);
     CHECK(r.by_centroid == 1);
     CHECK(r.components_reversed == 1);
     TriangleSoup cap_result;
-    cap_result.positions.assign(scene.positions.begin() + base, scene.positions.end());
-    for (std::size_t f = cube_faces; f < scene.triangles.size(); ++f) {
-      const Triangle& t = scene.triangles[f];
-      cap_result.triangles.push_back({t[0] - base, t[1] - base, t[2] - base});
+    for (std::size_t v = static_cast<std::size_t>(scene.second_base); v < scene.soup.positions.size(); ++v)
+      cap_result.positions.push_back(scene.soup.positions[v] - Vec3(20, 0, 0));
+    for (std::size_t f = scene.first_faces; f < scene.soup.triangles.size(); ++f) {
+      const Triangle& t = scene.soup.triangles[f];
+      cap_result.triangles.push_back({t[0] - scene.second_base, t[1] - scene.second_base, t[2] - scene.second_base});
     }
     CHECK(inward_faces(cap_result, cap_truth) == 0);
   }

@@ -20,6 +20,16 @@
 namespace gmnf::cli {
 namespace {
 
+// What the reader changed or left out of the input's faces.
+void warn_about_faces(const std::string& input, const FaceInsertionReport& faces) {
+  if (faces.faces_reoriented > 0)
+    log::warning(input + ": " + std::to_string(faces.faces_reoriented) +
+                 " faces were turned to agree with their neighbours' corner order");
+  if (faces.faces_lost() > 0)
+    log::warning(input + ": " + std::to_string(faces.faces_lost()) +
+                 " faces could not be used (refused, degenerate or duplicate)");
+}
+
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
@@ -83,9 +93,7 @@ void run_registered(const DenoiseOptions& o, CLI::App* sub) {
   if (sub->count("--threads") > 0) values.emplace_back("threads", std::to_string(o.params.threads));
   method.check(values);  // before reading anything
   MeshSoupReadResult read = read_mesh_soup(o.input);
-  if (read.faces.faces_lost() > 0)
-    log::warning(o.input + ": " + std::to_string(read.faces.faces_lost()) +
-                 " faces could not be used (refused, degenerate or duplicate)");
+  warn_about_faces(o.input, read.faces);
   TriangleSoup& soup = read.soup;
   DenoiseReport report;
   try {
@@ -294,9 +302,7 @@ const RegisterCommand registration(30, "denoise", [](CLI::App& app) {
     const auto read_start = std::chrono::steady_clock::now();
     MeshSoupReadResult read = read_mesh_soup(o->input);
     const double read_seconds = seconds_since(read_start);
-    if (read.faces.faces_lost() > 0)
-      log::warning(o->input + ": " + std::to_string(read.faces.faces_lost()) +
-                   " faces could not be used (refused, degenerate or duplicate)");
+    warn_about_faces(o->input, read.faces);
     FilterReport report;
     nlohmann::json auto_json;
     try {

@@ -32,6 +32,7 @@ nlohmann::json mesh_info(const std::string& file) {
           {"faces_in_file", read.file.polygons_in},
           {"polygons_triangulated", read.file.polygons_triangulated},
           {"faces_refused", f.faces_refused},
+          {"faces_reoriented", f.faces_reoriented},
           {"faces_degenerate", f.faces_degenerate + read.file.faces_too_small},
           {"faces_duplicate", f.faces_duplicate},
           {"faces_zero_area", s.zero_area_faces},
@@ -83,6 +84,7 @@ void print_text(const nlohmann::json& j) {
               << "  faces in file      " << j["faces_in_file"] << " (" << j["polygons_triangulated"]
               << " polygons split into triangles)\n"
               << "  faces refused      " << j["faces_refused"] << " (non-manifold)\n"
+              << "  faces reoriented   " << j["faces_reoriented"] << " (turned to agree with their neighbours)\n"
               << "  faces degenerate   " << j["faces_degenerate"] << "\n"
               << "  faces duplicate    " << j["faces_duplicate"] << "\n"
               << "  faces zero area    " << j["faces_zero_area"] << "\n"

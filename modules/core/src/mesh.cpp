@@ -1,6 +1,7 @@
 #include "gmnf/core/mesh.hpp"
 
 #include "gmnf/core/clean_soup.hpp"
+#include "gmnf/core/orientation_repair.hpp"
 
 #include <algorithm>
 #include <limits>
@@ -182,7 +183,12 @@ bool is_clean_oriented_manifold(const TriangleSoup& soup) {
 }
 
 TriangleSoup make_clean_soup(TriangleSoup soup, FaceInsertionReport* report) {
-  if (!is_clean_oriented_manifold(soup)) return to_soup(make_mesh(soup, report));
+  if (!is_clean_oriented_manifold(soup)) {
+    const std::size_t reoriented = make_orderings_consistent(soup);
+    TriangleSoup result = to_soup(make_mesh(soup, report));
+    if (report) report->faces_reoriented = reoriented;
+    return result;
+  }
   if (report) {
     *report = FaceInsertionReport{};
     report->faces_in = report->faces_added = soup.triangles.size();

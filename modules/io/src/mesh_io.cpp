@@ -13,6 +13,7 @@
 
 #include "detail/text.hpp"
 #include "gmnf/core/clean_soup.hpp"
+#include "gmnf/core/orientation_repair.hpp"
 
 namespace fs = std::filesystem;
 
@@ -44,7 +45,10 @@ MeshReadResult read_mesh(const fs::path& path) {
   MeshReadResult result;
   result.file = read_mesh_file(path);
   try {
+    const std::size_t reoriented =
+        is_clean_oriented_manifold(result.file.soup) ? 0 : make_orderings_consistent(result.file.soup);
     result.mesh = make_mesh(result.file.soup, &result.faces);
+    result.faces.faces_reoriented = reoriented;
   } catch (const Error& e) {
     throw Error(e.reason(), path.string(), e.element());
   }

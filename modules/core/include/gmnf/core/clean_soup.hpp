@@ -12,7 +12,8 @@ namespace gmnf {
 /// O(faces), parallel over vertices; no halfedge mesh is built.
 bool is_clean_oriented_manifold(const TriangleSoup& soup);
 
-/// to_soup(make_mesh(soup, report)), but without building the halfedge mesh
+/// to_soup(make_mesh(soup, report)) after make_orderings_consistent(soup)
+/// (the faces it turned in report->faces_reoriented), but without either
 /// when `soup` is a clean oriented manifold (the common case: then the result
 /// is `soup` itself and the report the one make_mesh would give).
 TriangleSoup make_clean_soup(TriangleSoup soup, FaceInsertionReport* report = nullptr);

@@ -40,6 +40,7 @@ struct FaceInsertionReport {
   std::size_t faces_degenerate = 0;  ///< a vertex index repeated within the face
   std::size_t faces_duplicate = 0;   ///< same three vertices as an earlier face
   std::size_t faces_zero_area = 0;   ///< added, but with zero area
+  std::size_t faces_reoriented = 0;  ///< turned to agree with their edge neighbours before insertion (readers)
   std::vector<std::size_t> refused_examples;  ///< indices (in the soup) of the first refused faces
 
   std::size_t faces_lost() const { return faces_refused + faces_degenerate + faces_duplicate; }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "gmnf/core/mesh.hpp"
+#include "gmnf/core/orientation_repair.hpp"
 #include "gmnf/core/point_cloud.hpp"
 #include "gmnf/core/progress.hpp"
 #include "gmnf/triangulate/mesh_repair.hpp"
@@ -153,28 +154,6 @@ std::size_t orient_normals_by_propagation(const std::vector<Vec3>& points, std::
 /// decides again after triangulation. Returns the components reversed.
 std::size_t orient_point_components_outward(const std::vector<Vec3>& points, std::vector<Vec3>& normals,
                                             const std::vector<int>& component_of_point);
-
-/// What repair_triangle_orientation() did.
-struct OrientationRepairReport {
-  std::size_t faces_flipped = 0;
-  std::size_t conflicts = 0;  ///< edges shared by two faces using it in the same direction after repair
-  std::size_t components = 0; ///< components over edges shared by exactly two faces
-  std::size_t nonmanifold_edges = 0;  ///< edges used by more than two faces (not propagated across)
-};
-
-/// Makes triangle orderings consistent within each component connected over
-/// edges shared by exactly two triangles: propagation that flips a neighbour
-/// using the shared edge in the same direction, along a maximum spanning tree
-/// of the neighbours' agreement (+-n_f . n_g once consistent), so that where
-/// no ordering is consistent (a fold closing an odd cycle) the edge left in
-/// conflict is the one whose faces agree least. When `normals`
-/// (one per point) is given, each component is then reversed as a whole if its
-/// area-weighted face normals disagree with the point normals.
-/// `component_of_face`, when given, gets each face's component (0-based).
-OrientationRepairReport repair_triangle_orientation(const std::vector<Vec3>& positions,
-                                                    std::vector<Triangle>& triangles,
-                                                    const std::vector<Vec3>* normals = nullptr,
-                                                    std::vector<int>* component_of_face = nullptr);
 
 /// The closed loops of boundary halfedges of `mesh`, each in traversal order
 /// (next_halfedge_handle), and their number.
