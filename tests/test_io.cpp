@@ -324,9 +324,22 @@ TEST_CASE("faces wound against their neighbours are turned to agree, not refused
     REQUIRE(minority == (share < 0.5));
     test::TempDir dir;
     write_mesh(scrambled, dir / "mixed.obj");
-    for (int reader = 0; reader < 2; ++reader) {
-      const TriangleSoup read = reader == 0 ? read_mesh_soup(dir / "mixed.obj").soup : to_soup(read_mesh(dir / "mixed.obj").mesh);
-      const FaceInsertionReport faces = reader == 0 ? read_mesh_soup(dir / "mixed.obj").faces : read_mesh(dir / "mixed.obj").faces;
+    // read_mesh_soup (gmnf denoise), read_mesh (gmnf info, readers.mesh) and
+    // read_oriented_mesh_file (gmnf evaluate, compare, noise, render) agree.
+    for (int reader = 0; reader < 3; ++reader) {
+      INFO("reader " << reader);
+      TriangleSoup read;
+      FaceInsertionReport faces;
+      if (reader == 0) {
+        const MeshSoupReadResult r = read_mesh_soup(dir / "mixed.obj");
+        read = r.soup, faces = r.faces;
+      } else if (reader == 1) {
+        const MeshReadResult r = read_mesh(dir / "mixed.obj");
+        read = to_soup(r.mesh), faces = r.faces;
+      } else {
+        const MeshFileData r = read_oriented_mesh_file(dir / "mixed.obj");
+        read = r.soup, faces.faces_reoriented = r.faces_reoriented;
+      }
       CHECK(faces.faces_refused == 0);
       CHECK(faces.faces_reoriented == (minority ? turned : cube.triangles.size() - turned));
       REQUIRE(read.triangles.size() == cube.triangles.size());

@@ -421,9 +421,9 @@ void run_compare(const CompareOptions& o) {
     m.name = model_name(noisy);
     m.noisy_path = noisy;
     m.truth_path = truth;
-    m.noisy = read_mesh_file(noisy).soup;
+    m.noisy = read_oriented_mesh_file(noisy).soup;
     register_input(noisy);
-    m.truth = read_mesh_file(truth).soup;
+    m.truth = read_oriented_mesh_file(truth).soup;
     register_input(truth);
     const bool same_faces =
         m.noisy.triangles == m.truth.triangles && m.noisy.positions.size() == m.truth.positions.size();

@@ -80,9 +80,9 @@ const RegisterCommand registration(50, "evaluate", [](CLI::App& app) {
       ->transform(CLI::CheckedTransformer(modes, CLI::ignore_case))
       ->default_str("auto");
   sub->callback([o] {
-    const MeshFileData result = read_mesh_file(o->result);
+    const MeshFileData result = read_oriented_mesh_file(o->result);
     register_input(o->result);
-    const MeshFileData truth = read_mesh_file(o->truth);
+    const MeshFileData truth = read_oriented_mesh_file(o->truth);
     register_input(o->truth);
     EvaluationReport report;
     try {

@@ -39,7 +39,7 @@ const RegisterCommand registration(40, "noise", [](CLI::App& app) {
   sub->add_option("--seed", o->params.seed, "64-bit seed; the same seed gives the same file")->default_val(0);
   sub->add_flag("--ascii", o->ascii, "text encoding for PLY");
   sub->callback([o] {
-    MeshFileData data = read_mesh_file(o->input);
+    MeshFileData data = read_oriented_mesh_file(o->input);
     register_input(o->input);
     NoiseReport report;
     try {

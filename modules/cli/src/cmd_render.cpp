@@ -53,12 +53,12 @@ void render_command(const RenderOptions& o) {
     image = render_points(cloud.points, p, cloud.has_normals() ? &cloud.normals : nullptr);
     render_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   } else {
-    const MeshFileData mesh = read_mesh_file(o.input);
+    const MeshFileData mesh = read_oriented_mesh_file(o.input);
     register_input(o.input);
     if (mesh.soup.triangles.empty()) throw Error("the mesh has no faces to render", o.input);
     std::vector<Rgb> colors;
     if (!o.truth.empty()) {
-      const MeshFileData truth = read_mesh_file(o.truth);
+      const MeshFileData truth = read_oriented_mesh_file(o.truth);
       register_input(o.truth);
       EvaluationReport report;
       try {

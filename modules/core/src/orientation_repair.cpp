@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "gmnf/core/clean_soup.hpp"
 #include "gmnf/core/geometry.hpp"
 
 namespace gmnf {
@@ -81,7 +82,7 @@ OrientationRepairReport repair_triangle_orientation(const std::vector<Vec3>& pos
   auto bucket_of = [&](int f, const Link& link) {
     const double c = unit_normals[static_cast<std::size_t>(f)].dot(unit_normals[static_cast<std::size_t>(link.face)]);
     double weight = 1.0 - (link.same ? -c : c);
-    if (!(weight >= 0.0)) weight = 1.0;  // NaN from non-finite corners: as a zero-area face
+    if (std::isnan(weight)) weight = 1.0;  // non-finite corners: as a zero-area face
     return std::clamp(static_cast<int>(weight * (kAgreementBuckets / 2)), 0, kAgreementBuckets - 1);
   };
   struct Offer {
@@ -168,6 +169,7 @@ OrientationRepairReport repair_triangle_orientation(const std::vector<Vec3>& pos
 }
 
 std::size_t make_orderings_consistent(TriangleSoup& soup) {
+  if (is_clean_oriented_manifold(soup)) return 0;
   const long long n = static_cast<long long>(soup.positions.size());
   for (const Triangle& t : soup.triangles)
     for (int v : t)

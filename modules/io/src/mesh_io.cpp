@@ -41,14 +41,18 @@ MeshFileData read_mesh_file(const fs::path& path) {
   throw Error("unknown mesh format '." + ext + "' (expected .obj, .ply, .off or .stl)", path.string());
 }
 
+MeshFileData read_oriented_mesh_file(const fs::path& path) {
+  MeshFileData file = read_mesh_file(path);
+  file.faces_reoriented = make_orderings_consistent(file.soup);
+  return file;
+}
+
 MeshReadResult read_mesh(const fs::path& path) {
   MeshReadResult result;
-  result.file = read_mesh_file(path);
+  result.file = read_oriented_mesh_file(path);
   try {
-    const std::size_t reoriented =
-        is_clean_oriented_manifold(result.file.soup) ? 0 : make_orderings_consistent(result.file.soup);
     result.mesh = make_mesh(result.file.soup, &result.faces);
-    result.faces.faces_reoriented = reoriented;
+    result.faces.faces_reoriented = result.file.faces_reoriented;
   } catch (const Error& e) {
     throw Error(e.reason(), path.string(), e.element());
   }

@@ -370,7 +370,7 @@ PYBIND11_MODULE(gmnf, m) {
         "evaluate(V, F, V_truth, F_truth, **params) -> dict\n\n"
         "Normal error, distance to the truth surface and flips (the stage filters.evaluate).");
   m.def("read_mesh", &read_mesh_file, py::arg("path"),
-        "read_mesh(path) -> (V, F): PLY, OBJ, OFF or STL; faces that would be non-manifold are left out.");
+        "read_mesh(path) -> (V, F): PLY, OBJ, OFF or STL; faces wound against their neighbours are turned to agree, faces that would still be non-manifold are left out.");
   m.def("write_mesh", &write_mesh_file, py::arg("path"), py::arg("V"), py::arg("F"), py::arg("overwrite") = false,
         "write_mesh(path, V, F, overwrite=False): the format from the extension (.ply binary, .obj, .off, .stl); "
         "atomic; an existing file is replaced only with overwrite=True.");

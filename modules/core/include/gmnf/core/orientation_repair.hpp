@@ -1,6 +1,7 @@
 #pragma once
-/// Consistent triangle orderings for a triangle soup: used on every mesh read
-/// from a file (gmnf/io/mesh_io.hpp) and on greedy projection's triangles
+/// Consistent triangle orderings for a triangle soup: used on the meshes the
+/// readers and the commands read from files (gmnf/io/mesh_io.hpp; gmnf
+/// evaluate, compare, noise, render) and on greedy projection's triangles
 /// (gmnf/triangulate/triangulate.hpp).
 #include <cstddef>
 #include <vector>
@@ -25,7 +26,8 @@ struct OrientationRepairReport {
 /// conflict is the one whose faces agree least. When `normals`
 /// (one per point) is given, each component is then reversed as a whole if its
 /// area-weighted face normals disagree with the point normals; without them,
-/// if more than half of its faces were flipped (the majority's ordering stays).
+/// if more than half of its faces were flipped (the majority's ordering stays;
+/// on a tie, that of the component's first face).
 /// `component_of_face`, when given, gets each face's component (0-based).
 OrientationRepairReport repair_triangle_orientation(const std::vector<Vec3>& positions,
                                                     std::vector<Triangle>& triangles,
@@ -33,11 +35,13 @@ OrientationRepairReport repair_triangle_orientation(const std::vector<Vec3>& pos
                                                     std::vector<int>* component_of_face = nullptr);
 
 /// For meshes read from files, whose exporter may have written each
-/// triangle's corners in either order: repair_triangle_orientation() without
-/// point normals (each part keeps the order most of its faces had), so that
-/// make_mesh does not refuse the faces that run a shared edge the same way
-/// as a neighbour. Returns the faces turned; does nothing (returns 0) when an
-/// index is out of range, which make_mesh then reports.
+/// triangle's corners in either order: unless the soup is a clean oriented
+/// manifold already (is_clean_oriented_manifold(), the common case),
+/// repair_triangle_orientation() without point normals (each part keeps the
+/// order most of its faces had), so that make_mesh does not refuse the faces
+/// that run a shared edge the same way as a neighbour. Returns the faces
+/// turned; does nothing (returns 0) when an index is out of range, which
+/// make_mesh then reports.
 std::size_t make_orderings_consistent(TriangleSoup& soup);
 
 }  // namespace gmnf

@@ -23,21 +23,29 @@ struct MeshFileData {
   std::size_t polygons_triangulated = 0;  ///< faces with more than three vertices, split into a fan
   std::size_t faces_too_small = 0;        ///< faces with fewer than three vertices, skipped
   std::size_t vertices_welded = 0;        ///< STL only: repeated corners merged into one vertex
+  std::size_t faces_reoriented = 0;       ///< read_oriented_mesh_file only: faces turned to agree with their neighbours
 };
 
 /// Reads the polygon soup of a mesh file (format from the extension). Throws
 /// gmnf::Error naming the file, the line or element, and the reason.
 MeshFileData read_mesh_file(const std::filesystem::path& path);
 
+/// read_mesh_file, then make_orderings_consistent() on the soup (faces that
+/// run a shared edge the same way as their neighbour turned to agree; counted
+/// in faces_reoriented): what every command reads a mesh with, so that a
+/// result and its truth, or a mesh and its noisy copy, get the same orders.
+MeshFileData read_oriented_mesh_file(const std::filesystem::path& path);
+
 /// A mesh read from a file and what happened to its faces.
 struct MeshReadResult {
   Mesh mesh;
   FaceInsertionReport faces;
-  MeshFileData file;  ///< the soup as read (file.soup holds every face offered)
+  MeshFileData file;  ///< the soup as read_oriented_mesh_file gives it (every face offered)
 };
 
-/// Reads a mesh file into a halfedge mesh. Non-manifold, degenerate and
-/// duplicate faces are counted in `faces`, not silently dropped. Non-finite
+/// Reads a mesh file into a halfedge mesh (read_oriented_mesh_file, then
+/// make_mesh). Reoriented, non-manifold, degenerate and duplicate faces are
+/// counted in `faces`, not silently dropped. Non-finite
 /// coordinates, coordinates beyond +-1e38 and out-of-range indices are errors.
 /// Registers `path` as an input.
 MeshReadResult read_mesh(const std::filesystem::path& path);
