@@ -2,7 +2,7 @@
 file(GLOB_RECURSE GMNF_FILTER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 gmnf_module(NAME filter
   SOURCES ${GMNF_FILTER_SOURCES}
-  DEPENDS gmnf::core gmnf::neighbors OpenMP::OpenMP_CXX)
+  DEPENDS gmnf::core gmnf::neighbors gmnf::noise OpenMP::OpenMP_CXX)
 
 add_executable(gmnf_bench_filter bench/filter_bench.cpp)
 target_link_libraries(gmnf_bench_filter PRIVATE gmnf_filter gmnf_io OpenMeshTools)

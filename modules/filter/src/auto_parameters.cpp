@@ -1,6 +1,7 @@
 #include "gmnf/filter/auto_parameters.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -9,6 +10,7 @@
 #include "gmnf/neighbors/mesh_adjacency.hpp"
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/geometry.hpp"
+#include "gmnf/noise/random.hpp"
 
 namespace gmnf {
 namespace {
@@ -22,7 +24,9 @@ std::string number_text(double value) {
 struct MeshEvidence {
   double mean_edge_length = 0.0;
   double noise_estimate = 0.0;  // in mean edge lengths
+  double noise_rms = 0.0;       // in mean edge lengths
   double boundary_vertex_fraction = 0.0;
+  std::vector<Vec3> vertex_normals;  // unit area-weighted normals; zero where a vertex has none
 };
 
 // The evidence auto reports, in one pass over each vertex's faces (no edge
@@ -35,13 +39,18 @@ struct MeshEvidence {
 // face order); the noise estimate is their median / 0.6745 (= 1.4826 x the
 // median absolute value), in mean edge lengths, each undirected edge counted
 // once (from its lower vertex; the sum grouped by vertex, so it agrees with
-// mean_edge_length() to round-off). Faces with a repeated corner have no edges
-// or area to measure and are left out.
+// mean_edge_length() to round-off). The noise RMS is the root mean square of
+// the same distances, each squared one divided by 1 + 1 / k (k neighbours:
+// their centroid carries 1 / k of the noise variance). Faces with a repeated
+// corner have no edges or area to measure and are left out.
 MeshEvidence mesh_evidence(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles) {
   const std::size_t n = positions.size();
   auto degenerate = [](const Triangle& t) { return t[0] == t[1] || t[1] == t[2] || t[0] == t[2]; };
   const CsrLists faces_of = vertex_face_lists(triangles, n);
   std::vector<double> residual(n, -1.0), edge_sum(n, 0.0);  // residual -1: none (boundary, unused, no normal)
+  std::vector<double> corrected_square(n, 0.0);              // residual^2 / (1 + 1 / k)
+  MeshEvidence e;
+  e.vertex_normals.assign(n, Vec3::Zero());
   std::vector<int> edge_count(n, 0);
   std::vector<std::uint8_t> used(n, 0), boundary(n, 0);
   const long long count = static_cast<long long>(n);
@@ -81,15 +90,18 @@ MeshEvidence mesh_evidence(const std::vector<Vec3>& positions, const std::vector
       }
       boundary[v] = open;
       const double length = normal.norm();
-      if (open || !(length > 0.0)) continue;
+      if (!(length > 0.0)) continue;
+      e.vertex_normals[v] = normal / length;
+      if (open) continue;
       centroid /= static_cast<double>(distinct);
-      residual[v] = std::abs((normal / length).dot(positions[v] - centroid));
+      residual[v] = std::abs(e.vertex_normals[v].dot(positions[v] - centroid));
+      corrected_square[v] = residual[v] * residual[v] / (1.0 + 1.0 / static_cast<double>(distinct));
     }
   }
-  MeshEvidence e;
   double length_sum = 0.0;
   long long edges = 0;
   std::size_t used_count = 0, boundary_count = 0;
+  double square_sum = 0.0;
   std::vector<double> distances;
   distances.reserve(n);
   for (std::size_t v = 0; v < n; ++v) {
@@ -97,10 +109,14 @@ MeshEvidence mesh_evidence(const std::vector<Vec3>& positions, const std::vector
     edges += edge_count[v];
     used_count += used[v];
     boundary_count += boundary[v];
-    if (residual[v] >= 0.0) distances.push_back(residual[v]);
+    if (residual[v] >= 0.0) {
+      distances.push_back(residual[v]);
+      square_sum += corrected_square[v];
+    }
   }
   if (edges > 0) e.mean_edge_length = length_sum / static_cast<double>(edges);
   if (!distances.empty() && e.mean_edge_length > 0.0) {
+    e.noise_rms = std::sqrt(square_sum / static_cast<double>(distances.size())) / e.mean_edge_length;
     auto middle = distances.begin() + static_cast<std::ptrdiff_t>(distances.size() / 2);
     std::nth_element(distances.begin(), middle, distances.end());
     e.noise_estimate = 1.4826 * *middle / e.mean_edge_length;
@@ -110,34 +126,143 @@ MeshEvidence mesh_evidence(const std::vector<Vec3>& positions, const std::vector
   return e;
 }
 
+// The parameters every run of auto shares: the local scheme, the flip-safe
+// update, no stopping rule of the caller's.
+GuidedFilterParams auto_base(const GuidedFilterParams& base, int normal_iterations) {
+  GuidedFilterParams p = base;
+  p.scheme = Scheme::Local;
+  p.normal_iterations = normal_iterations;
+  p.vertex_update = VertexUpdate::FlipSafe;
+  p.stop_change_deg = 0.0;
+  p.stop_when_residual_white = false;
+  return p;
+}
+
+void stop_when_white(GuidedFilterParams& p, const AutoRules& rules) {
+  p.stop_when_residual_white = true;
+  p.residual_white_threshold = rules.white_threshold;
+  p.residual_white_value_threshold = rules.white_value_threshold;
+}
+
+std::string whiteness_text(const AutoRules& rules) {
+  return "until the residual is white (correlation between edge neighbours >= " + number_text(rules.white_threshold) +
+         " by sign and >= " + number_text(rules.white_value_threshold) + " by value), at most " +
+         std::to_string(rules.max_normal_iterations);
+}
+
+// One probe: the filter with `sigma_r` on y1, scored against y2 after every
+// iteration, until probe_patience says the best count is behind it.
+RecorruptionProbe run_probe(const std::vector<Vec3>& y1, const std::vector<Vec3>& y2,
+                            const std::vector<Triangle>& triangles, const std::vector<Vec3>& normals,
+                            double noise_sigma, std::size_t scored, const GuidedFilterParams& base, double sigma_r,
+                            const AutoRules& rules) {
+  RecorruptionProbe probe;
+  probe.sigma_r = sigma_r;
+  const int probe_iterations = std::min(rules.max_probe_iterations, rules.max_normal_iterations);
+  GuidedFilterParams p = auto_base(base, probe_iterations);
+  p.sigma_r = sigma_r;
+  std::vector<Vec3> work = y1;
+  const double scale = 1.0 / (noise_sigma * noise_sigma * static_cast<double>(scored));
+  guided_filter(work, triangles, p, {}, [&](const IterationState& state) {
+    // Serial, in vertex order: the same sum for any thread count.
+    double sum = 0.0;
+    const std::vector<Vec3>& x = *state.positions;
+    for (std::size_t v = 0; v < x.size(); ++v) {
+      const double along = normals[v].dot(x[v] - y2[v]);
+      sum += along * along;
+    }
+    const double score = sum * scale;
+    probe.scores.push_back(score);
+    if (probe.best_iterations == 0 || score < probe.best_score) {
+      probe.best_score = score;
+      probe.best_iterations = state.iteration;
+    }
+    if (state.iteration >= 2 * probe.best_iterations + rules.probe_patience) *state.stop = true;
+  });
+  probe.still_falling = probe.best_iterations == probe_iterations && probe_iterations < rules.max_normal_iterations;
+  return probe;
+}
+
 }  // namespace
 
 AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
                                  const GuidedFilterParams& base, const AutoRules& rules) {
+  const auto start = std::chrono::steady_clock::now();
   try {
     detail::check_mesh(positions, triangles);  // faces, finite coordinates, indices in range
   } catch (const Error& e) {
     throw Error("auto parameters: " + e.reason(), "", e.element());
   }
+  if (rules.max_normal_iterations < 1 || rules.max_probe_iterations < 1)
+    throw Error("auto parameters: max_normal_iterations and max_probe_iterations must be at least 1");
+  if (rules.method == AutoMethod::Recorrupted) {
+    if (rules.sigma_r_candidates.empty()) throw Error("auto parameters: no candidate sigma_r");
+    for (std::size_t i = 0; i < rules.sigma_r_candidates.size(); ++i)
+      if (!(rules.sigma_r_candidates[i] > 0.0) || (i > 0 && !(rules.sigma_r_candidates[i] > rules.sigma_r_candidates[i - 1])))
+        throw Error("auto parameters: the candidate sigma_r must be positive and ascending");
+  }
   AutoParameters out;
-  const MeshEvidence evidence = mesh_evidence(positions, triangles);
+  out.method = rules.method;
+  MeshEvidence evidence = mesh_evidence(positions, triangles);
   out.mean_edge_length = evidence.mean_edge_length;
   out.noise_estimate = evidence.noise_estimate;
+  out.noise_rms = evidence.noise_rms;
   out.boundary_vertex_fraction = evidence.boundary_vertex_fraction;
-
   GuidedFilterParams& p = out.params;
-  p = base;
-  p.scheme = Scheme::Local;
-  p.normal_iterations = rules.max_normal_iterations;
-  p.stop_when_residual_white = true;
-  p.residual_white_threshold = rules.white_threshold;
-  p.residual_white_value_threshold = rules.white_value_threshold;
-  p.sigma_r = rules.sigma_r;
-  p.vertex_update = VertexUpdate::FlipSafe;
-  out.reason = "normal iterations: until the residual is white (correlation between edge neighbours >= " +
-               number_text(rules.white_threshold) + " by sign and >= " + number_text(rules.white_value_threshold) +
-               " by value), at most " + std::to_string(rules.max_normal_iterations) +
-               "; sigma_r " + number_text(rules.sigma_r) + "; flip-safe vertex update; other parameters as given";
+  const double noise_sigma = evidence.noise_rms * evidence.mean_edge_length;
+
+  if (rules.method == AutoMethod::Whiteness || !(noise_sigma > 0.0)) {
+    p = auto_base(base, rules.max_normal_iterations);
+    stop_when_white(p, rules);
+    p.sigma_r = rules.sigma_r;
+    out.count_by_whiteness = true;
+    out.reason = std::string(rules.method == AutoMethod::Recorrupted ? "no noise measured, so no probes; " : "") +
+                 "normal iterations: " + whiteness_text(rules) + "; sigma_r " + number_text(rules.sigma_r) +
+                 "; flip-safe vertex update; other parameters as given";
+    out.choose_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return out;
+  }
+
+  // y1 = y + z and y2 = y - z, z ~ N(0, s^2) along the vertex normals.
+  RandomStream random(rules.seed);
+  std::vector<Vec3> y1 = positions, y2 = positions;
+  std::size_t scored = 0;
+  for (std::size_t v = 0; v < positions.size(); ++v) {
+    if (evidence.vertex_normals[v].squaredNorm() == 0.0) continue;  // unused, or no area: not recorrupted, not scored
+    const Vec3 z = noise_sigma * random.normal() * evidence.vertex_normals[v];
+    y1[v] += z;
+    y2[v] -= z;
+    ++scored;
+  }
+  for (double sigma_r : rules.sigma_r_candidates) {
+    out.probes.push_back(run_probe(y1, y2, triangles, evidence.vertex_normals, noise_sigma, scored, base, sigma_r, rules));
+    const std::size_t n = out.probes.size();
+    if (n >= 2 && out.probes[n - 1].best_score > out.probes[n - 2].best_score) break;  // past the minimum over sigma_r
+  }
+  const RecorruptionProbe& best = *std::min_element(
+      out.probes.begin(), out.probes.end(),
+      [](const RecorruptionProbe& a, const RecorruptionProbe& b) { return a.best_score < b.best_score; });
+  p = auto_base(base, best.still_falling ? rules.max_normal_iterations : best.best_iterations);
+  p.sigma_r = best.sigma_r;
+  std::string count_text = best.still_falling
+                               ? std::to_string(rules.max_normal_iterations) + ", the most (the probe's score was still falling at its last iteration)"
+                               : std::to_string(best.best_iterations) + ", the probe's best count";
+  if (best.sigma_r == rules.sigma_r_candidates.front()) {
+    // The narrowest kernel won: a CAD-like shape, whose normals keep improving
+    // after its positions do; the whiteness test decides the count.
+    p.normal_iterations = rules.max_normal_iterations;
+    stop_when_white(p, rules);
+    out.count_by_whiteness = true;
+    count_text = whiteness_text(rules) + " (the narrowest sigma_r won)";
+  }
+  std::string tried;
+  for (const RecorruptionProbe& probe : out.probes)
+    tried += (tried.empty() ? "" : ", ") + number_text(probe.sigma_r) + ": " + number_text(probe.best_score) + " at " +
+             std::to_string(probe.best_iterations);
+  out.reason = "recorrupted probes (noise RMS " + number_text(evidence.noise_rms) +
+               " mean edge lengths; best score per sigma_r " + tried + "): sigma_r " + number_text(best.sigma_r) +
+               "; normal iterations " + count_text + "; flip-safe vertex update; other parameters as given";
+  out.choose_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }
 

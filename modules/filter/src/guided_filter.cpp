@@ -299,8 +299,13 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
 
     report.iterations.push_back(timing);
     report.normal_iterations_run = iteration;
-    if (observer) observer(IterationState{iteration, &positions, &triangles, &filtered});
+    bool observer_stop = false;
+    if (observer) observer(IterationState{iteration, &positions, &triangles, &filtered, &observer_stop});
     progress(static_cast<double>(iteration) / params.normal_iterations, "guided filter");
+    if (observer_stop) {
+      report.stopped_by_observer = iteration < params.normal_iterations;
+      break;
+    }
     if (params.stop_change_deg > 0.0 && change_deg < params.stop_change_deg) {
       report.converged = true;
       break;
@@ -369,7 +374,7 @@ FilterReport guided_filter(std::vector<Vec3>& positions, const std::vector<Trian
       observed_normals.resize(triangles.size());
       for (std::size_t f = 0; f < triangles.size(); ++f)
         observed_normals[static_cast<std::size_t>(order.face_of[f])] = (*state.filtered_normals)[f];
-      observer(IterationState{state.iteration, &positions, &triangles, &observed_normals});
+      observer(IterationState{state.iteration, &positions, &triangles, &observed_normals, state.stop});
     };
   filter_in_place(local, order.triangles, team, progress, local_observer, start, report);
 #pragma omp parallel for schedule(static)

@@ -2,15 +2,35 @@
 /// Parameters of the guided filter chosen from the noisy mesh alone (no
 /// ground truth): `gmnf denoise --auto`, `filters.guided` `auto: true`.
 ///
-/// The choice that matters most is the number of normal iterations. The best
-/// count runs from about 5 for detailed organic shapes to 75 and more for
-/// piecewise-flat CAD shapes, and a wrong count costs degrees either way
-/// (docs/auto_parameters.md has the measurements). `auto` does not guess it
-/// up front. It runs up to `max_normal_iterations` and stops at the first
-/// iteration where what the filter has removed from the input stops looking
-/// like noise (the whiteness test of residual_whiteness.hpp). The other
-/// choices are fixed or follow the mesh's measurements, as listed on
-/// AutoParameters.
+/// Two choices matter: the range kernel sigma_r (narrow for piecewise-flat
+/// CAD shapes, wide for smooth and organic ones) and the number of normal
+/// iterations (about 5 for detailed organic shapes, 75 and more for CAD). A
+/// wrong choice costs degrees either way (docs/auto_parameters.md has the
+/// measurements).
+///
+/// The default method, AutoMethod::Recorrupted, measures them on the input
+/// with the recorrupted-to-recorrupted principle (Pang, Zheng, Quan, Ji,
+/// "Recorrupted-to-Recorrupted: Unsupervised Deep Learning for Image
+/// Denoising", CVPR 2021, Sec. 3): with y = x + e the noisy input and z
+/// fresh Gaussian noise of e's strength, y1 = y + z and y2 = y - z carry
+/// noises that are uncorrelated (independent when e is Gaussian), so for a
+/// denoiser f the expected |f(y1) - y2|^2 is the expected |f(y1) - x|^2 plus
+/// a constant. Ranking the candidates by |f(y1) - y2|^2 ranks them by their
+/// error against the unknown clean positions. Here e and z are taken along
+/// the vertex normals and so is the error measured. The strength of z is the
+/// noise RMS estimated from the input (AutoParameters::noise_rms). Each
+/// candidate sigma_r is one filter run on y1 scored after every iteration,
+/// so every count is tried in the same run.
+///
+/// The score measures positions. On triangulated scans of CAD shapes the
+/// filter keeps lowering the normal error for many iterations after the
+/// positions stop improving (faces that straddle a crease straighten as
+/// their vertices slide onto it), so when the narrowest candidate sigma_r
+/// wins, the count is left to the whiteness test (residual_whiteness.hpp),
+/// which stops where what the filter removes from the input stops looking
+/// like noise. AutoMethod::Whiteness is that test alone with
+/// AutoRules::sigma_r (cheaper: no probe runs).
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -19,11 +39,36 @@
 
 namespace gmnf {
 
+/// How choose_parameters() chooses.
+enum class AutoMethod {
+  Recorrupted,  ///< probe runs on a recorrupted copy pick sigma_r and the count (see above)
+  Whiteness,    ///< sigma_r fixed (AutoRules::sigma_r), the whiteness test stops the count
+};
+
 /// Rules of choose_parameters(), with their defaults.
 struct AutoRules {
-  int max_normal_iterations = 75;  ///< upper bound of the count; the whiteness test stops earlier
-  double sigma_r = 0.2;            ///< range kernel width: narrow, so that creases stay sharp over many iterations
-  /// Sign correlation at which the residual counts as white. Slightly above
+  AutoMethod method = AutoMethod::Recorrupted;
+  int max_normal_iterations = 75;  ///< upper bound of the count
+  /// Recorrupted: the sigma_r tried, in ascending order. They are tried until
+  /// one scores worse than the one before (the score is taken to have one
+  /// minimum over sigma_r). Narrowest first, so CAD shapes stop after two.
+  std::vector<double> sigma_r_candidates = {0.2, 0.35, 0.5, 0.6};
+  /// Recorrupted: a probe stops once it has run 2 x its best count + this
+  /// many iterations without scoring lower (organic shapes, best at about 5,
+  /// stop after about 15).
+  int probe_patience = 5;
+  /// Recorrupted: a probe runs at most this many iterations. When its score
+  /// is still falling at the last one, its best count is taken to be
+  /// max_normal_iterations (smooth shapes want many iterations of a wide
+  /// kernel; CAD shapes, whose count the whiteness test decides, are told
+  /// apart from the others well before).
+  int max_probe_iterations = 30;
+  std::uint64_t seed = 1;  ///< Recorrupted: of the recorrupting noise
+  /// Whiteness: sigma_r of the run the whiteness test stops; narrow, so that
+  /// creases stay sharp over many iterations.
+  double sigma_r = 0.2;
+  /// Whiteness, and Recorrupted when the narrowest candidate wins: the sign
+  /// correlation at which the residual counts as white. Slightly above
   /// 0: creases on CAD shapes keep a small positive correlation (vertices
   /// sliding onto them) long before the filter stops helping there.
   double white_threshold = 0.04;
@@ -33,24 +78,57 @@ struct AutoRules {
   double white_value_threshold = 0.0;
 };
 
+/// One probe run of AutoMethod::Recorrupted: the filter with one sigma_r on
+/// the recorrupted input y1, scored after every iteration.
+struct RecorruptionProbe {
+  double sigma_r = 0.0;
+  /// Per iteration (index 0: after the first): mean over vertices of
+  /// (m_v . (f(y1)_v - y2_v))^2 / s^2, m_v the input's vertex normal and s
+  /// the recorrupting noise's sigma. Its expectation is 2 (the two noises)
+  /// plus the error against the clean positions in units of s^2.
+  std::vector<double> scores;
+  int best_iterations = 0;  ///< the count with the lowest score
+  double best_score = 0.0;
+  /// The lowest score was the probe's last (AutoRules::max_probe_iterations),
+  /// before max_normal_iterations.
+  bool still_falling = false;
+};
+
 /// What choose_parameters() measured on the input and chose.
 struct AutoParameters {
   GuidedFilterParams params;             ///< the parameters to filter with
+  AutoMethod method = AutoMethod::Recorrupted;
   double mean_edge_length = 0.0;         ///< of the input
   double noise_estimate = 0.0;           ///< robust noise sigma along the normals, in mean edge lengths
+  /// Noise RMS along the normals, in mean edge lengths: the root mean square,
+  /// over interior vertices v with k_v neighbours, of d_v^2 / (1 + 1 / k_v),
+  /// d_v the distance of v from the plane through its neighbours' centroid
+  /// normal to its vertex normal (the centroid carries 1 / k_v of the noise
+  /// variance). Unlike the median it counts impulsive noise in full. It is
+  /// the recorrupting noise's sigma.
+  double noise_rms = 0.0;
   double boundary_vertex_fraction = 0.0; ///< vertices on open boundaries / all vertices
+  std::vector<RecorruptionProbe> probes; ///< Recorrupted: in the order run
+  /// Recorrupted: the count comes from the whiteness test (the narrowest
+  /// sigma_r won), not from the probe.
+  bool count_by_whiteness = false;
+  double choose_seconds = 0.0;           ///< the whole call, probes included
   std::string reason;                    ///< one line per choice
 };
 
 /// Measures the mesh given by `positions` and `triangles` and returns the
 /// parameters for it:
-/// - normal iterations: up to rules.max_normal_iterations, with
-///   stop_when_residual_white (thresholds rules.white_threshold and
-///   rules.white_value_threshold);
-/// - sigma_r: rules.sigma_r;
+/// - Recorrupted: sigma_r is the candidate whose probe scored lowest; the
+///   count is that probe's best count, or, when the narrowest candidate won,
+///   up to rules.max_normal_iterations with stop_when_residual_white;
+/// - Whiteness: sigma_r is rules.sigma_r and the count up to
+///   rules.max_normal_iterations with stop_when_residual_white (thresholds
+///   rules.white_threshold and rules.white_value_threshold);
 /// - vertex update: flip-safe (on the scan benchmark it lowers delta on 4 of
-///   4 rows tried, by 0.1 to 0.34 degrees, with this count);
-/// - everything else as in `base`.
+///   4 rows tried, by 0.1 to 0.34 degrees, with the whiteness count);
+/// - everything else as in `base` (the probes run with it too).
+/// The probes cost filter runs: up to one per candidate sigma_r, each of up
+/// to max_normal_iterations (fewer on organic shapes, see probe_patience).
 /// The noise estimate is 1.4826 x the median, over interior vertices, of the
 /// distance of the vertex from the plane through its one-ring neighbours'
 /// centroid, normal to the area-weighted vertex normal. It is reported with the

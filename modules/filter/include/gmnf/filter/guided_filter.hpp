@@ -124,6 +124,7 @@ struct FilterReport {
   std::vector<double> residual_correlation;
   std::vector<double> residual_value_correlation;
   bool residual_white = false;  ///< stopped by stop_when_residual_white before normal_iterations
+  bool stopped_by_observer = false;  ///< an IterationObserver set IterationState::stop
   /// With stop_when_residual_white: seconds spent on the test (its vertex
   /// pairs, built once, and every residual_correlation()); inside total_seconds.
   double residual_test_seconds = 0;
@@ -136,6 +137,9 @@ struct IterationState {
   const std::vector<Vec3>* positions = nullptr;       ///< vertex positions after the vertex update
   const std::vector<Triangle>* triangles = nullptr;
   const std::vector<Vec3>* filtered_normals = nullptr;  ///< nbar of Eq. 4
+  /// Set *stop = true to end the filter after this iteration (the vertex
+  /// update has run; FilterReport::stopped_by_observer says so).
+  bool* stop = nullptr;
 };
 using IterationObserver = std::function<void(const IterationState&)>;
 
