@@ -14,6 +14,7 @@
 #include "gmnf/generate/shapes.hpp"
 #include "gmnf/io/mesh_io.hpp"
 #include "gmnf/neighbors/mesh_adjacency.hpp"
+#include "gmnf/noise/noise.hpp"
 #include "reference_guided_filter.hpp"
 #include "test_meshes.hpp"
 #include "test_support.hpp"
@@ -1059,12 +1060,159 @@ TEST_CASE("auto: the evidence agrees with the adjacency's definitions (boundary,
   CHECK(b.boundary_vertex_fraction == a.boundary_vertex_fraction);
 }
 
+namespace {
+// Mean face-normal angle (degrees) of `mesh` against `truth`, face by face.
+double delta_deg(const TriangleSoup& mesh, const TriangleSoup& truth) {
+  const std::vector<Vec3> a = face_normals(mesh.positions, mesh.triangles);
+  const std::vector<Vec3> b = face_normals(truth.positions, truth.triangles);
+  double sum = 0;
+  for (std::size_t f = 0; f < a.size(); ++f) sum += angle_between(a[f], b[f]);
+  return sum / static_cast<double>(a.size()) * 180.0 / 3.14159265358979323846;
+}
+
+TriangleSoup noisy_copy(const TriangleSoup& truth, double level, std::uint64_t seed) {
+  TriangleSoup noisy = truth;
+  NoiseParams noise;
+  noise.level = level;  // along the vertex normals
+  noise.seed = seed;
+  add_noise(noisy, noise);
+  return noisy;
+}
+
+// Filters `noisy` with the parameters chosen by `method` (which never sees the truth).
+TriangleSoup auto_filtered(const TriangleSoup& noisy, AutoMethod method, AutoParameters* chosen_out = nullptr) {
+  AutoRules rules;
+  rules.method = method;
+  const AutoParameters chosen = choose_parameters(noisy.positions, noisy.triangles, {}, rules);
+  TriangleSoup result = noisy;
+  guided_filter(result.positions, result.triangles, chosen.params);
+  if (chosen_out) *chosen_out = chosen;
+  return result;
+}
+}  // namespace
+
+TEST_CASE("auto (recorrupted): a wide kernel for a smooth sphere, the narrow one and the whiteness count for CAD",
+          "[filter]") {
+  // A coarse sphere at low noise: the whiteness rule's narrow kernel facets
+  // it (docs/auto_parameters.md: 6.0 degrees against 0.6), the probes must
+  // find a wider one.
+  const TriangleSoup sphere = make_shape(Shape::Icosphere, 1280);
+  const TriangleSoup noisy_sphere = noisy_copy(sphere, 0.1, 3);
+  AutoParameters chosen;
+  const TriangleSoup by_probes = auto_filtered(noisy_sphere, AutoMethod::Recorrupted, &chosen);
+  const TriangleSoup by_whiteness = auto_filtered(noisy_sphere, AutoMethod::Whiteness);
+  CHECK(chosen.method == AutoMethod::Recorrupted);
+  CHECK(chosen.params.sigma_r > AutoRules{}.sigma_r_candidates.front());
+  CHECK_FALSE(chosen.count_by_whiteness);
+  CHECK_FALSE(chosen.params.stop_when_residual_white);
+  CHECK(chosen.params.vertex_update == VertexUpdate::FlipSafe);
+  const double probed = delta_deg(by_probes, sphere), whitened = delta_deg(by_whiteness, sphere);
+  INFO("sphere: probes " << probed << " deg, whiteness " << whitened << " deg, noisy " << delta_deg(noisy_sphere, sphere));
+  CHECK(probed < 0.5 * whitened);
+  CHECK(probed < 0.5 * delta_deg(noisy_sphere, sphere));
+
+  // CAD shapes: a narrow kernel, and where the narrowest wins the whiteness
+  // test counts; no worse than the whiteness rule, which was made for them.
+  AutoParameters cad;
+  for (const Shape shape : {Shape::Block, Shape::Fandisk}) {
+    const TriangleSoup truth = make_shape(shape, 6000);
+    const TriangleSoup noisy = noisy_copy(truth, 0.3, 5);
+    const TriangleSoup result = auto_filtered(noisy, AutoMethod::Recorrupted, &cad);
+    const double probed_cad = delta_deg(result, truth);
+    const double whitened_cad = delta_deg(auto_filtered(noisy, AutoMethod::Whiteness), truth);
+    INFO((shape == Shape::Block ? "block" : "fandisk") << ": probes " << probed_cad << " deg (sigma_r "
+         << cad.params.sigma_r << "), whiteness " << whitened_cad << " deg");
+    CHECK(cad.params.sigma_r <= 0.35);
+    CHECK(cad.count_by_whiteness == (cad.params.sigma_r == AutoRules{}.sigma_r_candidates.front()));
+    CHECK(cad.params.stop_when_residual_white == cad.count_by_whiteness);
+    CHECK(probed_cad < 1.1 * whitened_cad);
+  }
+  CHECK(cad.count_by_whiteness);  // fandisk
+
+  // The probes' records: ascending sigma_r, each stopped by the patience rule
+  // or the cap, its best the lowest of its scores, and the second-last probe
+  // better than the last unless every candidate ran.
+  for (const AutoParameters* a : {&chosen, &cad}) {
+    REQUIRE_FALSE(a->probes.empty());
+    const AutoRules rules;
+    for (std::size_t i = 0; i < a->probes.size(); ++i) {
+      const RecorruptionProbe& probe = a->probes[i];
+      CHECK(probe.sigma_r == rules.sigma_r_candidates[i]);
+      REQUIRE_FALSE(probe.scores.empty());
+      CHECK(probe.best_score == *std::min_element(probe.scores.begin(), probe.scores.end()));
+      CHECK(probe.scores[static_cast<std::size_t>(probe.best_iterations - 1)] == probe.best_score);
+      const int ran = static_cast<int>(probe.scores.size());
+      CHECK((ran == rules.max_probe_iterations || ran == 2 * probe.best_iterations + rules.probe_patience));
+      CHECK(probe.still_falling == (probe.best_iterations == rules.max_probe_iterations));
+      // Expectation 2 + error / s^2: two noises of s^2 each along the normal.
+      CHECK(probe.best_score > 1.5);
+      CHECK(probe.best_score < 3.0);
+    }
+    if (a->probes.size() < rules.sigma_r_candidates.size())
+      CHECK(a->probes.back().best_score > a->probes[a->probes.size() - 2].best_score);
+    CHECK(a->choose_seconds > 0.0);
+  }
+}
+
+TEST_CASE("auto (recorrupted): the noise RMS follows the noise added, and the choice is the same for any thread count",
+          "[filter]") {
+  const TriangleSoup sphere = make_shape(Shape::Icosphere, 20000);
+  for (double level : {0.1, 0.3}) {
+    const TriangleSoup noisy = noisy_copy(sphere, level, 7);
+    AutoRules rules;
+    rules.method = AutoMethod::Whiteness;  // the evidence only
+    const AutoParameters a = choose_parameters(noisy.positions, noisy.triangles, {}, rules);
+    // add_noise's sigma is level x the truth's mean edge length; the RMS is in the noisy mesh's.
+    const double sigma = level * mean_edge_length(sphere.positions, sphere.triangles);
+    INFO("level " << level);
+    CHECK(a.noise_rms * a.mean_edge_length == Approx(sigma).epsilon(0.1));
+    CHECK(a.probes.empty());
+  }
+  const TriangleSoup noisy = noisy_copy(make_shape(Shape::Torus, 3000), 0.2, 9);
+  GuidedFilterParams one, two;
+  one.threads = 1;
+  two.threads = 2;
+  const AutoParameters a = choose_parameters(noisy.positions, noisy.triangles, one);
+  const AutoParameters b = choose_parameters(noisy.positions, noisy.triangles, two);
+  REQUIRE(a.probes.size() == b.probes.size());
+  for (std::size_t i = 0; i < a.probes.size(); ++i) CHECK(a.probes[i].scores == b.probes[i].scores);
+  CHECK(a.params.sigma_r == b.params.sigma_r);
+  CHECK(a.params.normal_iterations == b.params.normal_iterations);
+  // Another seed of the recorrupting noise, other scores.
+  AutoRules other;
+  other.seed = 2;
+  CHECK(choose_parameters(noisy.positions, noisy.triangles, one, other).probes.front().scores != a.probes.front().scores);
+}
+
+TEST_CASE("guided filter: an observer can end the run after an iteration", "[filter]") {
+  TriangleSoup mesh = noisy_copy(make_shape(Shape::Fandisk, 2000), 0.3, 1);
+  GuidedFilterParams params;
+  params.normal_iterations = 10;
+  int seen = 0;
+  const FilterReport r = guided_filter(mesh.positions, mesh.triangles, params, {}, [&](const IterationState& state) {
+    seen = state.iteration;
+    REQUIRE(state.stop != nullptr);
+    if (state.iteration == 3) *state.stop = true;
+  });
+  CHECK(seen == 3);
+  CHECK(r.normal_iterations_run == 3);
+  CHECK(r.stopped_by_observer);
+  // The same positions as a run of 3 iterations.
+  TriangleSoup three = noisy_copy(make_shape(Shape::Fandisk, 2000), 0.3, 1);
+  params.normal_iterations = 3;
+  const FilterReport r3 = guided_filter(three.positions, three.triangles, params);
+  CHECK(three.positions == mesh.positions);
+  CHECK_FALSE(r3.stopped_by_observer);
+}
+
 TEST_CASE("auto: choose_parameters measures the input and the filter stops when the residual is white",
           "[filter]") {
   TriangleSoup truth = make_shape(Shape::Fandisk, 4000);
   TriangleSoup noisy = truth;
   test::jitter(noisy, 0.3 * mean_edge_length(truth.positions, truth.triangles), 11);
-  const AutoParameters chosen = choose_parameters(noisy.positions, noisy.triangles);
+  AutoRules whiteness;
+  whiteness.method = AutoMethod::Whiteness;
+  const AutoParameters chosen = choose_parameters(noisy.positions, noisy.triangles, {}, whiteness);
   CHECK(chosen.params.stop_when_residual_white);
   CHECK(chosen.params.normal_iterations == AutoRules{}.max_normal_iterations);
   CHECK(chosen.params.sigma_r == AutoRules{}.sigma_r);

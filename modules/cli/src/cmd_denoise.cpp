@@ -46,6 +46,7 @@ struct DenoiseOptions {
   std::string solver = "cg";
   std::vector<std::string> settings;  ///< --set NAME=VALUE for the comparison methods
   bool auto_parameters = false;
+  std::string auto_method = "recorrupted";
   bool stop_when_converged = false;
   double stop_change_deg = kConvergedChangeDeg;
   bool json = false;
@@ -56,7 +57,7 @@ struct DenoiseOptions {
 const char* const kGuidedOptions[] = {"--normal-iterations", "--vertex-iterations", "--sigma-r",  "--sigma-s",
                                       "--radius",            "--neighborhood",      "--guidance", "--fix-boundary",
                                       "--limit-boundary-drift", "--scheme",         "--smoothness", "--solver",
-                                      "--vertex-update", "--stop-when-converged", "--stop-change", "--auto", "--white-threshold"};
+                                      "--vertex-update", "--stop-when-converged", "--stop-change", "--auto", "--auto-method", "--white-threshold"};
 
 bool is_guided(const std::string& method) { return method == "guided" || method == "bilateral-normal"; }
 
@@ -202,10 +203,22 @@ nlohmann::json auto_report_json(const AutoParameters& chosen, const GuidedFilter
     reason += "; given on the command line, so not chosen:";
     for (const std::string& option : given) reason += " " + option;
   }
-  return {{"noise_estimate", chosen.noise_estimate},
+  nlohmann::json probes = nlohmann::json::array();
+  for (const RecorruptionProbe& probe : chosen.probes)
+    probes.push_back({{"sigma_r", probe.sigma_r},
+                      {"best_iterations", probe.best_iterations},
+                      {"best_score", probe.best_score},
+                      {"still_falling", probe.still_falling},
+                      {"scores", probe.scores}});
+  return {{"method", chosen.method == AutoMethod::Whiteness ? "whiteness" : "recorrupted"},
+          {"noise_estimate", chosen.noise_estimate},
+          {"noise_rms", chosen.noise_rms},
+          {"probes", probes},
+          {"count_by_whiteness", chosen.count_by_whiteness},
+          {"choose_seconds", chosen.choose_seconds},
           {"mean_edge_length", chosen.mean_edge_length},
           {"boundary_vertex_fraction", chosen.boundary_vertex_fraction},
-          {"max_normal_iterations", used.normal_iterations},
+          {used.stop_when_residual_white ? "max_normal_iterations" : "normal_iterations", used.normal_iterations},
           {"sigma_r", used.sigma_r},
           {"limit_boundary_drift", used.limit_boundary_drift},
           {"white_threshold", used.residual_white_threshold},
@@ -262,8 +275,13 @@ const RegisterCommand registration(30, "denoise", [](CLI::App& app) {
       ->check(CLI::IsMember({"paper", "flip-safe"}))
       ->capture_default_str();
   sub->add_flag("--auto", o->auto_parameters,
-                "choose the parameters from the mesh (no ground truth): normal iterations until the residual is "
-                "white, at most 75 (docs/auto_parameters.md); options given as well override the choice");
+                "choose sigma_r and the normal iterations from the mesh (no ground truth; docs/auto_parameters.md); "
+                "--normal-iterations is then the most, other options given as well override the choice");
+  sub->add_option("--auto-method", o->auto_method,
+                  "with --auto: recorrupted (probe runs on the input with extra noise pick sigma_r and the count) "
+                  "or whiteness (sigma_r 0.2, iterate until the residual is white, at most 75; cheaper)")
+      ->check(CLI::IsMember({"recorrupted", "whiteness"}))
+      ->capture_default_str();
   sub->add_option("--white-threshold", o->params.residual_white_threshold,
                   "with --auto: stop once the residual's sign correlation between edge neighbours reaches this "
                   "(and its value correlation reaches 0)")
@@ -307,16 +325,21 @@ const RegisterCommand registration(30, "denoise", [](CLI::App& app) {
     nlohmann::json auto_json;
     try {
       if (o->auto_parameters) {
-        const AutoParameters chosen = choose_parameters(read.soup.positions, read.soup.triangles, o->params);
-        GuidedFilterParams p = chosen.params;
+        AutoRules rules;
+        rules.method = o->auto_method == "whiteness" ? AutoMethod::Whiteness : AutoMethod::Recorrupted;
         // What the user gave explicitly stays as given, and the report says so.
         std::vector<std::string> given;
+        if (sub->count("--normal-iterations") > 0) {
+          rules.max_normal_iterations = o->params.normal_iterations;
+          given.emplace_back("--normal-iterations (as the most)");
+        }
+        const AutoParameters chosen = choose_parameters(read.soup.positions, read.soup.triangles, o->params, rules);
+        GuidedFilterParams p = chosen.params;
         auto keep = [&](const char* option, auto apply) {
           if (sub->count(option) == 0) return;
           apply();
           given.emplace_back(option);
         };
-        keep("--normal-iterations", [&] { p.normal_iterations = o->params.normal_iterations; });
         keep("--sigma-r", [&] { p.sigma_r = o->params.sigma_r; });
         keep("--vertex-update", [&] { p.vertex_update = o->params.vertex_update; });
         keep("--limit-boundary-drift", [&] { p.limit_boundary_drift = true; });

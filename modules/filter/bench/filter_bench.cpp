@@ -97,7 +97,9 @@ std::string model_name(const std::string& file, int subdivide) {
   return name;
 }
 
-// --auto: what choosing costs. For each mesh: choose_parameters, the filter
+// --auto: what choosing costs, for each method of AutoRules (the
+// recorrupted probes are filter runs of their own, inside "choose"). For
+// each mesh: choose_parameters, the filter
 // with the chosen parameters (the whiteness test each iteration), then the
 // same parameters without the test for the iteration count that ran. The
 // cost is the choice plus the test's own seconds (FilterReport::
@@ -105,9 +107,12 @@ std::string model_name(const std::string& file, int subdivide) {
 // iteration; "difference" is the choice plus the difference of the two runs,
 // the same cost measured the other way (noisier: two runs' spread).
 int bench_auto(const std::vector<std::string>& files, const GuidedFilterParams& base, int repeat, int subdivide) {
-  std::printf("| mesh | faces | threads | iterations run | choose (s) | test (s) | auto filter (s) | fixed filter (s) | cost (s) | cost (iterations) | difference (iterations) | delta auto (deg) |\n");
-  std::printf("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
-  for (std::size_t k = 0; k < files.size(); k += 2) {
+  std::printf("| mesh | method | faces | threads | iterations run | choose (s) | test (s) | auto filter (s) | fixed filter (s) | cost (s) | cost (iterations) | difference (iterations) | delta auto (deg) |\n");
+  std::printf("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
+  for (std::size_t k = 0; k < files.size(); k += 2)
+  for (const AutoMethod method : {AutoMethod::Recorrupted, AutoMethod::Whiteness}) {
+    AutoRules rules;
+    rules.method = method;
     const TriangleSoup noisy = subdivided(read_mesh_file(files[k]).soup, subdivide);
     const TriangleSoup original = subdivided(read_mesh_file(files[k + 1]).soup, subdivide);
     std::vector<double> choose_s, test_s, auto_s, fixed_s;
@@ -115,7 +120,7 @@ int bench_auto(const std::vector<std::string>& files, const GuidedFilterParams& 
     double delta = 0.0;
     for (int r = 0; r < repeat; ++r) {
       const auto start = std::chrono::steady_clock::now();
-      const AutoParameters chosen = choose_parameters(noisy.positions, noisy.triangles, base);
+      const AutoParameters chosen = choose_parameters(noisy.positions, noisy.triangles, base, rules);
       choose_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
       TriangleSoup work = noisy;
       const FilterReport a = guided_filter(work.positions, work.triangles, chosen.params);
@@ -133,8 +138,8 @@ int bench_auto(const std::vector<std::string>& files, const GuidedFilterParams& 
     const double difference = median(choose_s) + median(auto_s) - median(fixed_s);
     const double per_iteration = run_iterations > 0 ? median(fixed_s) / run_iterations : 0.0;
     const std::string name = model_name(files[k], subdivide);
-    std::printf("| %s | %zu | %d | %d | %.4f | %.4f | %.3f | %.3f | %.4f | %.2f | %.2f | %.3f |\n", name.c_str(),
-                noisy.triangles.size(), base.threads > 0 ? base.threads : omp_get_max_threads(), run_iterations,
+    std::printf("| %s | %s | %zu | %d | %d | %.4f | %.4f | %.3f | %.3f | %.4f | %.2f | %.2f | %.3f |\n", name.c_str(),
+                method == AutoMethod::Whiteness ? "whiteness" : "recorrupted", noisy.triangles.size(), base.threads > 0 ? base.threads : omp_get_max_threads(), run_iterations,
                 median(choose_s), median(test_s), median(auto_s), median(fixed_s), cost,
                 per_iteration > 0 ? cost / per_iteration : 0.0, per_iteration > 0 ? difference / per_iteration : 0.0,
                 delta);

@@ -234,14 +234,34 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
     y2[v] -= z;
     ++scored;
   }
+  // Narrowest first. When its probe still improves at its last iteration,
+  // the shape takes many iterations of it, unless it is smooth: the narrowest
+  // is kept as soon as a wider kernel scores worse than it (the shape has
+  // features a wide kernel rounds off, so it is piecewise flat); a smooth
+  // shape scores better under every wider kernel. Otherwise the candidates
+  // are tried until one scores worse than the one before (the score is taken
+  // to have one minimum over sigma_r).
+  bool narrowest_kept = false;
   for (double sigma_r : rules.sigma_r_candidates) {
     out.probes.push_back(run_probe(y1, y2, triangles, evidence.vertex_normals, noise_sigma, scored, base, sigma_r, rules));
     const std::size_t n = out.probes.size();
-    if (n >= 2 && out.probes[n - 1].best_score > out.probes[n - 2].best_score) break;  // past the minimum over sigma_r
+    if (n == 1) continue;
+    const RecorruptionProbe& narrowest = out.probes.front();
+    if (narrowest.still_falling) {
+      if (out.probes.back().best_score > narrowest.best_score) {
+        narrowest_kept = true;
+        break;
+      }
+    } else if (out.probes[n - 1].best_score > out.probes[n - 2].best_score) {
+      break;
+    }
   }
-  const RecorruptionProbe& best = *std::min_element(
-      out.probes.begin(), out.probes.end(),
-      [](const RecorruptionProbe& a, const RecorruptionProbe& b) { return a.best_score < b.best_score; });
+  const RecorruptionProbe& best =
+      narrowest_kept ? out.probes.front()
+                     : *std::min_element(out.probes.begin(), out.probes.end(),
+                                         [](const RecorruptionProbe& a, const RecorruptionProbe& b) {
+                                           return a.best_score < b.best_score;
+                                         });
   p = auto_base(base, best.still_falling ? rules.max_normal_iterations : best.best_iterations);
   p.sigma_r = best.sigma_r;
   std::string count_text = best.still_falling
@@ -253,7 +273,10 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
     p.normal_iterations = rules.max_normal_iterations;
     stop_when_white(p, rules);
     out.count_by_whiteness = true;
-    count_text = whiteness_text(rules) + " (the narrowest sigma_r won)";
+    count_text = whiteness_text(rules) +
+                 (narrowest_kept ? " (the narrowest sigma_r still improved at its probe's last iteration and a "
+                                   "wider one scored worse)"
+                                 : " (the narrowest sigma_r scored lowest)");
   }
   std::string tried;
   for (const RecorruptionProbe& probe : out.probes)

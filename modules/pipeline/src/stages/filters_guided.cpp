@@ -1,5 +1,6 @@
 // filters.guided: mesh -> denoised mesh (gmnf::guided_filter, Zhang et al. 2015, Algorithm 1).
 #include <cmath>
+#include <cstdio>
 
 #include "gmnf/core/geometry.hpp"
 #include "gmnf/filter/auto_parameters.hpp"
@@ -83,8 +84,11 @@ void register_filters_guided(StageRegistry& registry) {
                     "with stop_when_converged: area-weighted mean change of the normals per iteration, degrees",
                     true),
       bool_option("auto", false,
-                  "choose sigma_r and the iteration count from the mesh (no ground truth): iterate until the "
-                  "residual is white, at most normal_iterations if given, else 75 (docs/auto_parameters.md)"),
+                  "choose sigma_r and the iteration count from the mesh (no ground truth; docs/auto_parameters.md), "
+                  "at most normal_iterations if given, else 75"),
+      choice_option("auto_method", "recorrupted", {"recorrupted", "whiteness"},
+                    "with auto: recorrupted (probe runs on the input with extra noise pick sigma_r and the count) or "
+                    "whiteness (sigma_r 0.2, iterate until the residual is white; cheaper)"),
       int_option("threads", d.threads, 0, 4096, "OpenMP threads; 0: the default")};
   s.inputs = {{"mesh", kMesh}};
   s.produces = kMesh;
@@ -111,11 +115,25 @@ void register_filters_guided(StageRegistry& registry) {
     GuidedFilterParams params = guided_params(ctx);
     if (ctx.flag("auto")) {
       // The choice sees the input mesh only (never the truth the curve above uses).
-      const AutoParameters chosen = choose_parameters(input.positions, input.triangles, params);
+      AutoRules rules;
+      rules.method = ctx.text("auto_method") == "whiteness" ? AutoMethod::Whiteness : AutoMethod::Recorrupted;
       const long long given_iterations = ctx.integer("normal_iterations");
+      if (given_iterations >= 0) rules.max_normal_iterations = static_cast<int>(given_iterations);
+      const AutoParameters chosen = choose_parameters(input.positions, input.triangles, params, rules);
       params = chosen.params;
-      if (given_iterations >= 0) params.normal_iterations = static_cast<int>(given_iterations);
+      ctx.parameter("auto_method", ctx.text("auto_method"));
       ctx.parameter("auto_noise_estimate", chosen.noise_estimate);
+      ctx.parameter("auto_noise_rms", chosen.noise_rms);
+      ctx.parameter("auto_count_by_whiteness", chosen.count_by_whiteness);
+      ctx.parameter("auto_choose_seconds", chosen.choose_seconds);
+      std::string probes;
+      for (const RecorruptionProbe& probe : chosen.probes) {
+        char text[96];
+        std::snprintf(text, sizeof text, "%s%g: %.5g at %d", probes.empty() ? "" : ", ", probe.sigma_r,
+                      probe.best_score, probe.best_iterations);
+        probes += text;
+      }
+      if (!probes.empty()) ctx.parameter("auto_probes", probes);
       ctx.parameter("auto_boundary_vertex_fraction", chosen.boundary_vertex_fraction);
       ctx.parameter("auto_sigma_r", params.sigma_r);
       ctx.parameter("auto_max_normal_iterations", params.normal_iterations);

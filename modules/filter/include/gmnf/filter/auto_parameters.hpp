@@ -28,7 +28,11 @@
 /// their vertices slide onto it), so when the narrowest candidate sigma_r
 /// wins, the count is left to the whiteness test (residual_whiteness.hpp),
 /// which stops where what the filter removes from the input stops looking
-/// like noise. AutoMethod::Whiteness is that test alone with
+/// like noise. The narrowest sigma_r is also chosen when its probe still
+/// improves at its last iteration and a wider kernel scores worse: a
+/// piecewise-flat shape keeps improving under a narrow kernel and a wide one
+/// rounds its creases, while a smooth shape scores better under every wider
+/// kernel (AutoRules::sigma_r_candidates). AutoMethod::Whiteness is that test alone with
 /// AutoRules::sigma_r (cheaper: no probe runs).
 #include <cstdint>
 #include <string>
@@ -49,9 +53,13 @@ enum class AutoMethod {
 struct AutoRules {
   AutoMethod method = AutoMethod::Recorrupted;
   int max_normal_iterations = 75;  ///< upper bound of the count
-  /// Recorrupted: the sigma_r tried, in ascending order. They are tried until
-  /// one scores worse than the one before (the score is taken to have one
-  /// minimum over sigma_r). Narrowest first, so CAD shapes stop after two.
+  /// Recorrupted: the sigma_r tried, in ascending order. When the first (the
+  /// narrowest) still improves at its probe's last iteration, the others are
+  /// tried until one scores worse than it, which keeps it (a piecewise-flat
+  /// shape: a wide kernel rounds its features off, a narrow one keeps
+  /// improving it); a smooth shape scores better under every wider kernel,
+  /// and the lowest score is chosen. Otherwise they are tried until one
+  /// scores worse than the one before (one minimum over sigma_r).
   std::vector<double> sigma_r_candidates = {0.2, 0.35, 0.5, 0.6};
   /// Recorrupted: a probe stops once it has run 2 x its best count + this
   /// many iterations without scoring lower (organic shapes, best at about 5,
@@ -118,9 +126,12 @@ struct AutoParameters {
 
 /// Measures the mesh given by `positions` and `triangles` and returns the
 /// parameters for it:
-/// - Recorrupted: sigma_r is the candidate whose probe scored lowest; the
-///   count is that probe's best count, or, when the narrowest candidate won,
-///   up to rules.max_normal_iterations with stop_when_residual_white;
+/// - Recorrupted: sigma_r is the candidate whose probe scored lowest, or the
+///   narrowest when its probe was still falling at its last iteration and a
+///   wider candidate scored worse; the
+///   count is that probe's best count (max_normal_iterations when it was
+///   still falling), or, when the narrowest candidate is chosen, up to
+///   rules.max_normal_iterations with stop_when_residual_white;
 /// - Whiteness: sigma_r is rules.sigma_r and the count up to
 ///   rules.max_normal_iterations with stop_when_residual_white (thresholds
 ///   rules.white_threshold and rules.white_value_threshold);
