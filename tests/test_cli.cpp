@@ -357,6 +357,15 @@ TEST_CASE("gmnf denoise --auto: the chooser's parameters, its measurements and t
   const nlohmann::json j = nlohmann::json::parse(output.substr(output.find('{')));
   REQUIRE(j.contains("auto"));
   CHECK(j["auto"]["noise_estimate"].get<double>() > 0.0);
+  CHECK(j["auto"]["noise_rms"].get<double>() > 0.0);
+  CHECK(j["auto"]["method"] == "recorrupted");
+  REQUIRE_FALSE(j["auto"]["probes"].empty());
+  CHECK(j["auto"]["probes"][0]["sigma_r"] == 0.2);
+  CHECK(j["auto"]["probes"][0]["scores"].size() >= j["auto"]["probes"][0]["best_iterations"].get<std::size_t>());
+  CHECK(j["auto"]["probe_faces"] == noisy.triangles.size());  // below the sample's size
+  CHECK(j["auto"]["choose_seconds"].get<double>() > 0.0);
+  // A CAD shape: the narrow kernel, and the whiteness test counts.
+  CHECK(j["auto"]["count_by_whiteness"] == true);
   CHECK(j["auto"]["max_normal_iterations"] == 75);
   CHECK(j["sigma_r"] == 0.2);
   CHECK(j["vertex_update"] == "flip-safe");
@@ -380,6 +389,14 @@ TEST_CASE("gmnf denoise --auto: the chooser's parameters, its measurements and t
   // ... and the auto report says which were given rather than chosen.
   CHECK(k["auto"]["sigma_r"] == 0.5);
   CHECK(k["auto"]["given"] == nlohmann::json::array({"--normal-iterations", "--sigma-r"}));
+  // The cheaper method: no probes.
+  REQUIRE(test::run_command(test::gmnf_binary() + " denoise --auto --auto-method whiteness --json " +
+                                quoted(dir / "in.ply") + " " + quoted(dir / "out3.ply"),
+                            &output) == 0);
+  const nlohmann::json w = nlohmann::json::parse(output.substr(output.find('{')));
+  CHECK(w["auto"]["method"] == "whiteness");
+  CHECK(w["auto"]["probes"].empty());
+  CHECK(w["auto"]["count_by_whiteness"] == true);
   CHECK(k["auto"]["reason"].get<std::string>().find("given on the command line, so not chosen: --normal-iterations --sigma-r") !=
         std::string::npos);
 }

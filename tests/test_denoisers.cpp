@@ -208,10 +208,10 @@ TEST_CASE("every method lowers the normal error of a noisy sphere and a noisy cu
                                                                      {"fleishman03", {5.3334, 12.4608}},
                                                                      {"jones03", {5.1103, 11.6004}},
                                                                      {"l0", {7.3091, 1.6581}},
-                                                                     // auto's narrow sigma_r (0.2) turns this coarse
-                                                                     // sphere (dihedral angles ~12 degrees) into facets:
-                                                                     // a known weakness, docs/auto_parameters.md
-                                                                     {"guided-auto", {9.9567, 1.9404}}};
+                                                                     // auto's probes choose a wide sigma_r for the
+                                                                     // sphere (the whiteness rule alone, sigma_r 0.2,
+                                                                     // faceted it: 9.9567) and keep 0.2 for the cube
+                                                                     {"guided-auto", {1.8728, 1.9404}}};
   struct Shape {
     const char* name;
     TriangleSoup clean;

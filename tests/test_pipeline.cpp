@@ -801,9 +801,11 @@ std::map<std::string, DirectCall> direct_calls() {
     const long long k = o.integer("normal_iterations");  // -1: 20 for the local scheme, 1 for the global one
     p.normal_iterations = k >= 0 ? static_cast<int>(k) : p.scheme == Scheme::Global ? 1 : 20;
     TriangleSoup s = to_soup(make_mesh(options_noisy()));
-    if (o.flag("auto")) {  // the chooser's choice, an explicit iteration count kept as the bound
-      p = choose_parameters(s.positions, s.triangles, p).params;
-      if (k >= 0) p.normal_iterations = static_cast<int>(k);
+    if (o.flag("auto")) {  // the chooser's choice, an explicit iteration count as its bound
+      AutoRules rules;
+      rules.method = o.text("auto_method") == "whiteness" ? AutoMethod::Whiteness : AutoMethod::Recorrupted;
+      if (k >= 0) rules.max_normal_iterations = static_cast<int>(k);
+      p = choose_parameters(s.positions, s.triangles, p, rules).params;
     }
     guided_filter(s.positions, s.triangles, p);
     return digest(s);
@@ -929,6 +931,7 @@ TEST_CASE("every stage option reaches its algorithm: non-default values change t
                                                        {"filters.guided.smoothness", "scheme: global"},
                                                        {"filters.guided.solver", "scheme: global"},
                                                        {"filters.guided.stop_change", "stop_when_converged: true"},
+                                                       {"filters.guided.auto_method", "auto: true"},
                                                        {"filters.bilateral_normal.smoothness", "scheme: global"},
                                                        {"filters.bilateral_normal.solver", "scheme: global"}};
   // Options (or "option=value") that cannot change the output here, and why.

@@ -47,6 +47,7 @@ struct DenoiseOptions {
   std::vector<std::string> settings;  ///< --set NAME=VALUE for the comparison methods
   bool auto_parameters = false;
   std::string auto_method = "recorrupted";
+  std::size_t auto_probe_faces = AutoRules{}.probe_faces;
   bool stop_when_converged = false;
   double stop_change_deg = kConvergedChangeDeg;
   bool json = false;
@@ -57,7 +58,7 @@ struct DenoiseOptions {
 const char* const kGuidedOptions[] = {"--normal-iterations", "--vertex-iterations", "--sigma-r",  "--sigma-s",
                                       "--radius",            "--neighborhood",      "--guidance", "--fix-boundary",
                                       "--limit-boundary-drift", "--scheme",         "--smoothness", "--solver",
-                                      "--vertex-update", "--stop-when-converged", "--stop-change", "--auto", "--auto-method", "--white-threshold"};
+                                      "--vertex-update", "--stop-when-converged", "--stop-change", "--auto", "--auto-method", "--auto-probe-faces", "--white-threshold"};
 
 bool is_guided(const std::string& method) { return method == "guided" || method == "bilateral-normal"; }
 
@@ -214,6 +215,8 @@ nlohmann::json auto_report_json(const AutoParameters& chosen, const GuidedFilter
           {"noise_estimate", chosen.noise_estimate},
           {"noise_rms", chosen.noise_rms},
           {"probes", probes},
+          {"probe_faces", chosen.probe_faces},
+          {"probe_scored_vertices", chosen.probe_scored_vertices},
           {"count_by_whiteness", chosen.count_by_whiteness},
           {"choose_seconds", chosen.choose_seconds},
           {"mean_edge_length", chosen.mean_edge_length},
@@ -282,6 +285,9 @@ const RegisterCommand registration(30, "denoise", [](CLI::App& app) {
                   "or whiteness (sigma_r 0.2, iterate until the residual is white, at most 75; cheaper)")
       ->check(CLI::IsMember({"recorrupted", "whiteness"}))
       ->capture_default_str();
+  sub->add_option("--auto-probe-faces", o->auto_probe_faces,
+                  "with --auto: larger meshes are probed on a sample of this many faces (0: the whole mesh)")
+      ->capture_default_str();
   sub->add_option("--white-threshold", o->params.residual_white_threshold,
                   "with --auto: stop once the residual's sign correlation between edge neighbours reaches this "
                   "(and its value correlation reaches 0)")
@@ -327,11 +333,12 @@ const RegisterCommand registration(30, "denoise", [](CLI::App& app) {
       if (o->auto_parameters) {
         AutoRules rules;
         rules.method = o->auto_method == "whiteness" ? AutoMethod::Whiteness : AutoMethod::Recorrupted;
+        rules.probe_faces = o->auto_probe_faces;
         // What the user gave explicitly stays as given, and the report says so.
         std::vector<std::string> given;
         if (sub->count("--normal-iterations") > 0) {
           rules.max_normal_iterations = o->params.normal_iterations;
-          given.emplace_back("--normal-iterations (as the most)");
+          given.emplace_back("--normal-iterations");
         }
         const AutoParameters chosen = choose_parameters(read.soup.positions, read.soup.triangles, o->params, rules);
         GuidedFilterParams p = chosen.params;

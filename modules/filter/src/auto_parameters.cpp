@@ -8,6 +8,7 @@
 
 #include "denoise_common.hpp"
 #include "gmnf/neighbors/mesh_adjacency.hpp"
+#include "gmnf/neighbors/spatial_order.hpp"
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/geometry.hpp"
 #include "gmnf/noise/random.hpp"
@@ -126,6 +127,79 @@ MeshEvidence mesh_evidence(const std::vector<Vec3>& positions, const std::vector
   return e;
 }
 
+// The mesh the probes run on. Up to `budget` faces it is the whole mesh;
+// beyond, a sample: up to 16 runs of at least 2,500 consecutive faces in the
+// Morton order of their centroids (compact pieces), spread evenly along the
+// curve, budget faces in all. `normals` are the scoring normals, zero where a vertex is not scored:
+// it has no normal, or it lies within two rings of the cut (a vertex with a
+// face outside the sample), where the sample's artificial boundary moves
+// differently from the mesh.
+struct ProbeMesh {
+  std::vector<Triangle> triangles;
+  std::vector<int> vertex_of;  // probe vertex -> input vertex
+  std::vector<Vec3> normals;
+  std::size_t scored = 0;
+};
+
+ProbeMesh probe_sample(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                       const std::vector<Vec3>& vertex_normals, std::size_t budget) {
+  ProbeMesh m;
+  const std::size_t face_count = triangles.size();
+  std::vector<int> faces;  // input faces in the sample, ascending
+  if (budget == 0 || face_count <= budget) {
+    faces.resize(face_count);
+    for (std::size_t f = 0; f < face_count; ++f) faces[f] = static_cast<int>(f);
+  } else {
+    const std::vector<int> along = morton_order(face_centroids(positions, triangles));
+    // At least 2,500 faces a piece: smaller pieces are mostly cut band, and
+    // their boundaries bend the probes' counts (a 20,000-face torus sampled
+    // in 16 pieces of 312 faces chose 7 iterations instead of 75).
+    const std::size_t pieces = std::clamp<std::size_t>(budget / 2500, 1, 16);
+    const std::size_t piece = budget / pieces;
+    for (std::size_t k = 0; k < pieces; ++k) {
+      const std::size_t first = k * face_count / pieces;
+      for (std::size_t i = first; i < std::min(face_count, first + piece); ++i) faces.push_back(along[i]);
+    }
+    std::sort(faces.begin(), faces.end());
+  }
+  std::vector<std::uint8_t> in_sample(face_count, 0);
+  for (int f : faces) in_sample[static_cast<std::size_t>(f)] = 1;
+  // Vertices with a face outside the sample: the cut.
+  std::vector<std::uint8_t> near_cut(positions.size(), 0);
+  for (std::size_t f = 0; f < face_count; ++f)
+    if (!in_sample[f])
+      for (int v : triangles[f]) near_cut[static_cast<std::size_t>(v)] = 1;
+  for (int ring = 0; ring < 2; ++ring) {  // widened by two rings through the sample's faces
+    std::vector<std::uint8_t> wider = near_cut;
+    for (int f : faces) {
+      const Triangle& t = triangles[static_cast<std::size_t>(f)];
+      if (near_cut[static_cast<std::size_t>(t[0])] || near_cut[static_cast<std::size_t>(t[1])] ||
+          near_cut[static_cast<std::size_t>(t[2])])
+        for (int v : t) wider[static_cast<std::size_t>(v)] = 1;
+    }
+    near_cut.swap(wider);
+  }
+  std::vector<int> probe_vertex(positions.size(), -1);
+  m.triangles.reserve(faces.size());
+  for (int f : faces) {
+    Triangle t = triangles[static_cast<std::size_t>(f)];
+    for (int& v : t) {
+      int& mapped = probe_vertex[static_cast<std::size_t>(v)];
+      if (mapped < 0) {
+        mapped = static_cast<int>(m.vertex_of.size());
+        m.vertex_of.push_back(v);
+        const Vec3& n = vertex_normals[static_cast<std::size_t>(v)];
+        const bool scored = !near_cut[static_cast<std::size_t>(v)] && n.squaredNorm() > 0.0;
+        m.normals.push_back(scored ? n : Vec3::Zero());
+        m.scored += scored;
+      }
+      v = mapped;
+    }
+    m.triangles.push_back(t);
+  }
+  return m;
+}
+
 // The parameters every run of auto shares: the local scheme, the flip-safe
 // update, no stopping rule of the caller's.
 GuidedFilterParams auto_base(const GuidedFilterParams& base, int normal_iterations) {
@@ -223,17 +297,26 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
     return out;
   }
 
-  // y1 = y + z and y2 = y - z, z ~ N(0, s^2) along the vertex normals.
+  // y1 = y + z and y2 = y - z, z ~ N(0, s^2) along the vertex normals, drawn
+  // for every vertex in order, then the probes' mesh: the whole mesh or its sample.
   RandomStream random(rules.seed);
-  std::vector<Vec3> y1 = positions, y2 = positions;
-  std::size_t scored = 0;
-  for (std::size_t v = 0; v < positions.size(); ++v) {
-    if (evidence.vertex_normals[v].squaredNorm() == 0.0) continue;  // unused, or no area: not recorrupted, not scored
-    const Vec3 z = noise_sigma * random.normal() * evidence.vertex_normals[v];
-    y1[v] += z;
-    y2[v] -= z;
-    ++scored;
+  std::vector<Vec3> z(positions.size(), Vec3::Zero());
+  for (std::size_t v = 0; v < positions.size(); ++v)
+    if (evidence.vertex_normals[v].squaredNorm() > 0.0)  // unused, or no area: not recorrupted, not scored
+      z[v] = noise_sigma * random.normal() * evidence.vertex_normals[v];
+  ProbeMesh probe_mesh = probe_sample(positions, triangles, evidence.vertex_normals, rules.probe_faces);
+  out.probe_faces = probe_mesh.triangles.size();
+  out.probe_scored_vertices = probe_mesh.scored;
+  std::vector<Vec3> y1(probe_mesh.vertex_of.size()), y2(probe_mesh.vertex_of.size());
+  for (std::size_t v = 0; v < probe_mesh.vertex_of.size(); ++v) {
+    const std::size_t original = static_cast<std::size_t>(probe_mesh.vertex_of[v]);
+    y1[v] = positions[original] + z[original];
+    y2[v] = positions[original] - z[original];
   }
+  if (probe_mesh.scored == 0) throw Error("auto parameters: no vertex to score the probes on");
+  const std::vector<Triangle>& probe_triangles = probe_mesh.triangles;
+  const std::vector<Vec3>& probe_normals = probe_mesh.normals;
+  const std::size_t scored = probe_mesh.scored;
   // Narrowest first. When its probe still improves at its last iteration,
   // the shape takes many iterations of it, unless it is smooth: the narrowest
   // is kept as soon as a wider kernel scores worse than it (the shape has
@@ -243,7 +326,7 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
   // to have one minimum over sigma_r).
   bool narrowest_kept = false;
   for (double sigma_r : rules.sigma_r_candidates) {
-    out.probes.push_back(run_probe(y1, y2, triangles, evidence.vertex_normals, noise_sigma, scored, base, sigma_r, rules));
+    out.probes.push_back(run_probe(y1, y2, probe_triangles, probe_normals, noise_sigma, scored, base, sigma_r, rules));
     const std::size_t n = out.probes.size();
     if (n == 1) continue;
     const RecorruptionProbe& narrowest = out.probes.front();

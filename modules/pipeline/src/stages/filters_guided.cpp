@@ -133,7 +133,10 @@ void register_filters_guided(StageRegistry& registry) {
                       probe.best_score, probe.best_iterations);
         probes += text;
       }
-      if (!probes.empty()) ctx.parameter("auto_probes", probes);
+      if (!probes.empty()) {
+        ctx.parameter("auto_probes", probes);
+        ctx.parameter("auto_probe_faces", chosen.probe_faces);
+      }
       ctx.parameter("auto_boundary_vertex_fraction", chosen.boundary_vertex_fraction);
       ctx.parameter("auto_sigma_r", params.sigma_r);
       ctx.parameter("auto_max_normal_iterations", params.normal_iterations);

@@ -72,6 +72,12 @@ struct AutoRules {
   /// apart from the others well before).
   int max_probe_iterations = 30;
   std::uint64_t seed = 1;  ///< Recorrupted: of the recorrupting noise
+  /// Recorrupted: meshes with more faces are probed on a sample of this many:
+  /// up to 16 compact pieces of at least 2,500 faces (runs of the Morton
+  /// order of the face centroids) spread over the mesh, scored away from
+  /// their cut (two rings); 0: always the whole mesh. Bounds the probes' cost
+  /// on large meshes.
+  std::size_t probe_faces = 50000;
   /// Whiteness: sigma_r of the run the whiteness test stops; narrow, so that
   /// creases stay sharp over many iterations.
   double sigma_r = 0.2;
@@ -117,6 +123,8 @@ struct AutoParameters {
   double noise_rms = 0.0;
   double boundary_vertex_fraction = 0.0; ///< vertices on open boundaries / all vertices
   std::vector<RecorruptionProbe> probes; ///< Recorrupted: in the order run
+  std::size_t probe_faces = 0;           ///< Recorrupted: faces of the mesh the probes ran on
+  std::size_t probe_scored_vertices = 0; ///< Recorrupted: vertices their scores averaged over
   /// Recorrupted: the count comes from the whiteness test (the narrowest
   /// sigma_r won), not from the probe.
   bool count_by_whiteness = false;
