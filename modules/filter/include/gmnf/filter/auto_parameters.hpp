@@ -32,8 +32,8 @@
 /// improves at its last iteration and a wider kernel scores worse: a
 /// piecewise-flat shape keeps improving under a narrow kernel and a wide one
 /// rounds its creases, while a smooth shape scores better under every wider
-/// kernel (AutoRules::sigma_r_candidates). AutoMethod::Whiteness is that test alone with
-/// AutoRules::sigma_r (cheaper: no probe runs).
+/// kernel (AutoRules::sigma_r_candidates). AutoMethod::Whiteness is that
+/// test alone with AutoRules::sigma_r (cheaper: no probe runs).
 #include <cstdint>
 #include <string>
 #include <vector>
