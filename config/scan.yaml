@@ -1,15 +1,16 @@
 # Preset for real scans: meshes from greedy projection have open boundaries and
 # small spurious components, so tiny components are dropped. The guided filter
-# chooses sigma_r and its iteration count from the mesh (auto: it iterates
-# until what it removed looks like noise, docs/auto_parameters.md) and uses
-# the flip-safe vertex update (no face of a greedy-projection mesh turns over
-# during a vertex update).
+# chooses sigma_r and its iteration count from the mesh (auto: probe runs on
+# the input with extra noise, and for CAD-like scans iterating until what it
+# removed looks like noise; docs/auto_parameters.md) and uses the flip-safe
+# vertex update (no face of a greedy-projection mesh turns over during a
+# vertex update).
 # Boundary vertices are neither fixed nor held. limit_boundary_drift: true
 # holds them within 90 % of the interior's displacement, which halves D_max on
 # low-noise scans but costs delta: on the scan benchmark D_max stays at or
-# below the unfiltered mesh's on 20 of 36 rows with it and 10 without, while
-# delta is within 10 % of the best of the sweep on 16 rows with it and 35
-# without. Add it where the largest distance matters more than the normals.
+# below the unfiltered mesh's on 22 of 36 rows with it and 10 without
+# (README, "Scan benchmark"). Add it where the largest distance matters more
+# than the normals.
 # Use with `include: scan`.
 filters.triangulate:
   normal_k: 20

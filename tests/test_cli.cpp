@@ -366,7 +366,7 @@ TEST_CASE("gmnf denoise --auto: the chooser's parameters, its measurements and t
   CHECK(j["auto"]["choose_seconds"].get<double>() > 0.0);
   // A CAD shape: the narrow kernel, and the whiteness test counts.
   CHECK(j["auto"]["count_by_whiteness"] == true);
-  CHECK(j["auto"]["max_normal_iterations"] == 75);
+  CHECK(j["auto"]["normal_iterations"] == 75);
   CHECK(j["sigma_r"] == 0.2);
   CHECK(j["vertex_update"] == "flip-safe");
   CHECK(j["normal_iterations_run"].get<int>() <= 75);
@@ -397,6 +397,11 @@ TEST_CASE("gmnf denoise --auto: the chooser's parameters, its measurements and t
   CHECK(w["auto"]["method"] == "whiteness");
   CHECK(w["auto"]["probes"].empty());
   CHECK(w["auto"]["count_by_whiteness"] == true);
-  CHECK(k["auto"]["reason"].get<std::string>().find("given on the command line, so not chosen: --normal-iterations --sigma-r") !=
-        std::string::npos);
+  CHECK(k["auto"]["reason"].get<std::string>().find(
+            "given on the command line: --normal-iterations (the most the count may be) --sigma-r (the only sigma_r "
+            "probed)") != std::string::npos);
+  REQUIRE(k["auto"]["probes"].size() == 1);  // the given sigma_r alone
+  CHECK(k["auto"]["probes"][0]["sigma_r"] == 0.5);
+  CHECK(k["auto"]["count_by_whiteness"] == false);
+  CHECK(k["auto"]["probes"][0]["scores"].size() <= 3);
 }

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdlib>
 #include <random>
 
 #include "gmnf/core/error.hpp"
@@ -1111,28 +1112,34 @@ TEST_CASE("auto (recorrupted): a wide kernel for a smooth sphere, the narrow one
   CHECK(probed < 0.5 * whitened);
   CHECK(probed < 0.5 * delta_deg(noisy_sphere, sphere));
 
-  // CAD shapes: a narrow kernel, and where the narrowest wins the whiteness
-  // test counts; no worse than the whiteness rule, which was made for them.
-  AutoParameters cad;
+  // CAD shapes: the narrow kernel and the whiteness count, no worse than the
+  // whiteness rule, which was made for them. The block is the case of the
+  // "narrowest kept" rule (docs/auto_parameters.md): its narrowest probe is
+  // still falling at the cap, a wider one scores lower there, the widest
+  // worse; choosing the lowest score gave 1.85 degrees against 1.47.
+  std::vector<AutoParameters> cads;
   for (const Shape shape : {Shape::Block, Shape::Fandisk}) {
     const TriangleSoup truth = make_shape(shape, 6000);
     const TriangleSoup noisy = noisy_copy(truth, 0.3, 5);
+    AutoParameters cad;
     const TriangleSoup result = auto_filtered(noisy, AutoMethod::Recorrupted, &cad);
     const double probed_cad = delta_deg(result, truth);
     const double whitened_cad = delta_deg(auto_filtered(noisy, AutoMethod::Whiteness), truth);
     INFO((shape == Shape::Block ? "block" : "fandisk") << ": probes " << probed_cad << " deg (sigma_r "
          << cad.params.sigma_r << "), whiteness " << whitened_cad << " deg");
-    CHECK(cad.params.sigma_r <= 0.35);
-    CHECK(cad.count_by_whiteness == (cad.params.sigma_r == AutoRules{}.sigma_r_candidates.front()));
-    CHECK(cad.params.stop_when_residual_white == cad.count_by_whiteness);
-    CHECK(probed_cad < 1.1 * whitened_cad);
+    CHECK(cad.params.sigma_r == AutoRules{}.sigma_r_candidates.front());
+    CHECK(cad.count_by_whiteness);
+    CHECK(cad.params.stop_when_residual_white);
+    CHECK(cad.params.normal_iterations == AutoRules{}.max_normal_iterations);
+    CHECK(probed_cad < 1.02 * whitened_cad);
+    cads.push_back(cad);
   }
-  CHECK(cad.count_by_whiteness);  // fandisk
+  REQUIRE(cads.front().probes.size() >= 2);
+  CHECK(cads.front().probes.front().still_falling);
 
   // The probes' records: ascending sigma_r, each stopped by the patience rule
-  // or the cap, its best the lowest of its scores, and the second-last probe
-  // better than the last unless every candidate ran.
-  for (const AutoParameters* a : {&chosen, &cad}) {
+  // or the cap, its best the lowest of its scores.
+  for (const AutoParameters* a : {&chosen, &cads[0], &cads[1]}) {
     REQUIRE_FALSE(a->probes.empty());
     const AutoRules rules;
     for (std::size_t i = 0; i < a->probes.size(); ++i) {
@@ -1148,10 +1155,70 @@ TEST_CASE("auto (recorrupted): a wide kernel for a smooth sphere, the narrow one
       CHECK(probe.best_score > 1.5);
       CHECK(probe.best_score < 3.0);
     }
-    if (a->probes.size() < rules.sigma_r_candidates.size())
-      CHECK(a->probes.back().best_score > a->probes[a->probes.size() - 2].best_score);
     CHECK(a->choose_seconds > 0.0);
   }
+  CHECK(chosen.probe_faces == sphere.triangles.size());  // below the sample's size: the whole mesh
+}
+
+TEST_CASE("auto (recorrupted): a cap at or below the probes' own, one candidate, no iterations", "[filter]") {
+  const TriangleSoup block = make_shape(Shape::Block, 6000);
+  const TriangleSoup noisy = noisy_copy(block, 0.3, 5);
+  // A cap of 20 (below the probes' 30): the block still keeps the narrow kernel.
+  AutoRules capped;
+  capped.max_normal_iterations = 20;
+  const AutoParameters c = choose_parameters(noisy.positions, noisy.triangles, {}, capped);
+  CHECK(c.params.sigma_r == capped.sigma_r_candidates.front());
+  CHECK(c.params.normal_iterations == 20);
+  for (const RecorruptionProbe& probe : c.probes) CHECK(probe.scores.size() <= 20);
+  // One candidate: its probe's count, no whiteness test.
+  AutoRules one;
+  one.sigma_r_candidates = {0.5};
+  const AutoParameters o = choose_parameters(noisy.positions, noisy.triangles, {}, one);
+  REQUIRE(o.probes.size() == 1);
+  CHECK(o.params.sigma_r == 0.5);
+  CHECK_FALSE(o.count_by_whiteness);
+  CHECK_FALSE(o.params.stop_when_residual_white);
+  CHECK(o.params.normal_iterations == (o.probes[0].still_falling ? one.max_normal_iterations : o.probes[0].best_iterations));
+  // No iterations: nothing probed.
+  AutoRules none;
+  none.max_normal_iterations = 0;
+  const AutoParameters z = choose_parameters(noisy.positions, noisy.triangles, {}, none);
+  CHECK(z.params.normal_iterations == 0);
+  CHECK(z.probes.empty());
+  // The caller's convergence stop is kept for the run that follows.
+  GuidedFilterParams converging;
+  converging.stop_change_deg = 0.05;
+  CHECK(choose_parameters(noisy.positions, noisy.triangles, converging, one).params.stop_change_deg == 0.05);
+  AutoRules bad;
+  bad.sigma_r_candidates = {0.5, 0.2};
+  CHECK_THROWS_WITH(choose_parameters(noisy.positions, noisy.triangles, {}, bad), Catch::Matchers::Contains("ascending"));
+}
+
+TEST_CASE("auto (recorrupted): a sampled probe chooses as the whole mesh does, scored away from the cut", "[filter]") {
+  // Two meshes of 20,000 faces probed on 5,000 (two pieces of 2,500): a smooth
+  // torus and a CAD block; the choice must be the whole mesh's.
+  for (const Shape shape : {Shape::Torus, Shape::Block}) {
+    const TriangleSoup noisy = noisy_copy(make_shape(shape, 20000), 0.1, 3);
+    AutoRules whole, sampled;
+    whole.probe_faces = 0;
+    sampled.probe_faces = 5000;
+    const AutoParameters w = choose_parameters(noisy.positions, noisy.triangles, {}, whole);
+    const AutoParameters s = choose_parameters(noisy.positions, noisy.triangles, {}, sampled);
+    INFO((shape == Shape::Torus ? "torus" : "block") << ": whole sigma_r " << w.params.sigma_r << " x "
+         << w.params.normal_iterations << ", sampled " << s.params.sigma_r << " x " << s.params.normal_iterations);
+    CHECK(w.probe_faces == noisy.triangles.size());
+    CHECK(s.probe_faces == 5000);
+    CHECK(s.probe_scored_vertices > 1000);
+    CHECK(s.probe_scored_vertices < 2500);  // about 2,500 vertices in the sample, some near its cut
+    CHECK(s.params.sigma_r == w.params.sigma_r);
+    CHECK(s.count_by_whiteness == w.count_by_whiteness);
+    CHECK(s.params.normal_iterations == w.params.normal_iterations);
+  }
+  // A budget below the smallest piece counts as one piece of 2,500 faces.
+  const TriangleSoup noisy = noisy_copy(make_shape(Shape::Torus, 20000), 0.1, 3);
+  AutoRules tiny;
+  tiny.probe_faces = 10;
+  CHECK(choose_parameters(noisy.positions, noisy.triangles, {}, tiny).probe_faces == 2500);
 }
 
 TEST_CASE("auto (recorrupted): the noise RMS follows the noise added, and the choice is the same for any thread count",
@@ -1169,6 +1236,11 @@ TEST_CASE("auto (recorrupted): the noise RMS follows the noise added, and the ch
     CHECK(a.probes.empty());
   }
   const TriangleSoup noisy = noisy_copy(make_shape(Shape::Torus, 3000), 0.2, 9);
+  // Fixed team sizes: on a loaded machine the adaptive count would give both runs 1 thread.
+  struct FixedThreads {
+    FixedThreads() { ::setenv("GMNF_ADAPTIVE_THREADS", "0", 1); }
+    ~FixedThreads() { ::unsetenv("GMNF_ADAPTIVE_THREADS"); }
+  } fixed_threads;
   GuidedFilterParams one, two;
   one.threads = 1;
   two.threads = 2;

@@ -805,6 +805,7 @@ std::map<std::string, DirectCall> direct_calls() {
       AutoRules rules;
       rules.method = o.text("auto_method") == "whiteness" ? AutoMethod::Whiteness : AutoMethod::Recorrupted;
       if (k >= 0) rules.max_normal_iterations = static_cast<int>(k);
+      rules.probe_faces = static_cast<std::size_t>(o.integer("auto_probe_faces"));
       p = choose_parameters(s.positions, s.triangles, p, rules).params;
     }
     guided_filter(s.positions, s.triangles, p);
@@ -937,6 +938,8 @@ TEST_CASE("every stage option reaches its algorithm: non-default values change t
   // Options (or "option=value") that cannot change the output here, and why.
   const std::map<std::string, std::string> no_effect = {
       {"threads", "the result is the same for every thread count (tested per algorithm)"},
+      {"filters.guided.auto_probe_faces",
+       "read only with auto, and this mesh is smaller than the smallest sample (2,500 faces; test_filter samples one)"},
       {"overwrite", "only decides whether an existing file may be replaced"},
       {"filters.guided.vertex_update=flip-safe",
        "no face folds on this mesh, where flip-safe equals the paper update exactly (test_filter builds one)"},

@@ -201,8 +201,11 @@ nlohmann::json auto_report_json(const AutoParameters& chosen, const GuidedFilter
                                 const std::vector<std::string>& given) {
   std::string reason = chosen.reason;
   if (!given.empty()) {
-    reason += "; given on the command line, so not chosen:";
-    for (const std::string& option : given) reason += " " + option;
+    reason += "; given on the command line:";
+    for (const std::string& option : given)
+      reason += " " + option + (option == "--normal-iterations" ? " (the most the count may be)"
+                                : option == "--sigma-r"          ? " (the only sigma_r probed)"
+                                                                 : " (not chosen)");
   }
   nlohmann::json probes = nlohmann::json::array();
   for (const RecorruptionProbe& probe : chosen.probes)
@@ -221,7 +224,8 @@ nlohmann::json auto_report_json(const AutoParameters& chosen, const GuidedFilter
           {"choose_seconds", chosen.choose_seconds},
           {"mean_edge_length", chosen.mean_edge_length},
           {"boundary_vertex_fraction", chosen.boundary_vertex_fraction},
-          {used.stop_when_residual_white ? "max_normal_iterations" : "normal_iterations", used.normal_iterations},
+          // The count run, or with count_by_whiteness the most the whiteness test may run.
+          {"normal_iterations", used.normal_iterations},
           {"sigma_r", used.sigma_r},
           {"limit_boundary_drift", used.limit_boundary_drift},
           {"white_threshold", used.residual_white_threshold},
@@ -279,14 +283,16 @@ const RegisterCommand registration(30, "denoise", [](CLI::App& app) {
       ->capture_default_str();
   sub->add_flag("--auto", o->auto_parameters,
                 "choose sigma_r and the normal iterations from the mesh (no ground truth; docs/auto_parameters.md); "
-                "--normal-iterations is then the most, other options given as well override the choice");
+                "--normal-iterations is then the most, --sigma-r the only one probed, other options given as well "
+                "override the choice");
   sub->add_option("--auto-method", o->auto_method,
                   "with --auto: recorrupted (probe runs on the input with extra noise pick sigma_r and the count) "
                   "or whiteness (sigma_r 0.2, iterate until the residual is white, at most 75; cheaper)")
       ->check(CLI::IsMember({"recorrupted", "whiteness"}))
       ->capture_default_str();
   sub->add_option("--auto-probe-faces", o->auto_probe_faces,
-                  "with --auto: larger meshes are probed on a sample of this many faces (0: the whole mesh)")
+                  "with --auto (recorrupted): larger meshes are probed on a sample of this many faces, at least "
+                  "2500 (0: the whole mesh)")
       ->capture_default_str();
   sub->add_option("--white-threshold", o->params.residual_white_threshold,
                   "with --auto: stop once the residual's sign correlation between edge neighbours reaches this "
@@ -340,6 +346,11 @@ const RegisterCommand registration(30, "denoise", [](CLI::App& app) {
           rules.max_normal_iterations = o->params.normal_iterations;
           given.emplace_back("--normal-iterations");
         }
+        if (sub->count("--sigma-r") > 0) {  // probed alone (the probe then picks the count)
+          rules.sigma_r_candidates = {o->params.sigma_r};
+          rules.sigma_r = o->params.sigma_r;
+          given.emplace_back("--sigma-r");
+        }
         const AutoParameters chosen = choose_parameters(read.soup.positions, read.soup.triangles, o->params, rules);
         GuidedFilterParams p = chosen.params;
         auto keep = [&](const char* option, auto apply) {
@@ -347,7 +358,6 @@ const RegisterCommand registration(30, "denoise", [](CLI::App& app) {
           apply();
           given.emplace_back(option);
         };
-        keep("--sigma-r", [&] { p.sigma_r = o->params.sigma_r; });
         keep("--vertex-update", [&] { p.vertex_update = o->params.vertex_update; });
         keep("--limit-boundary-drift", [&] { p.limit_boundary_drift = true; });
         keep("--white-threshold", [&] { p.residual_white_threshold = o->params.residual_white_threshold; });

@@ -127,10 +127,10 @@ MeshEvidence mesh_evidence(const std::vector<Vec3>& positions, const std::vector
   return e;
 }
 
-// The mesh the probes run on. Up to `budget` faces it is the whole mesh;
-// beyond, a sample: up to 16 runs of at least 2,500 consecutive faces in the
-// Morton order of their centroids (compact pieces), spread evenly along the
-// curve, budget faces in all. `normals` are the scoring normals, zero where a vertex is not scored:
+// The mesh the probes run on. Up to `budget` faces (at least 2,500; 0: no
+// limit) it is the whole mesh; beyond, a sample: up to 16 runs of at least
+// 2,500 consecutive faces in the Morton order of their centroids (compact
+// pieces), spread evenly along the curve, budget faces in all. `normals` are the scoring normals, zero where a vertex is not scored:
 // it has no normal, or it lies within two rings of the cut (a vertex with a
 // face outside the sample), where the sample's artificial boundary moves
 // differently from the mesh.
@@ -145,6 +145,8 @@ ProbeMesh probe_sample(const std::vector<Vec3>& positions, const std::vector<Tri
                        const std::vector<Vec3>& vertex_normals, std::size_t budget) {
   ProbeMesh m;
   const std::size_t face_count = triangles.size();
+  constexpr std::size_t kSmallestPiece = 2500;
+  if (budget > 0) budget = std::max(budget, kSmallestPiece);
   std::vector<int> faces;  // input faces in the sample, ascending
   if (budget == 0 || face_count <= budget) {
     faces.resize(face_count);
@@ -154,7 +156,7 @@ ProbeMesh probe_sample(const std::vector<Vec3>& positions, const std::vector<Tri
     // At least 2,500 faces a piece: smaller pieces are mostly cut band, and
     // their boundaries bend the probes' counts (a 20,000-face torus sampled
     // in 16 pieces of 312 faces chose 7 iterations instead of 75).
-    const std::size_t pieces = std::clamp<std::size_t>(budget / 2500, 1, 16);
+    const std::size_t pieces = std::clamp<std::size_t>(budget / kSmallestPiece, 1, 16);
     const std::size_t piece = budget / pieces;
     for (std::size_t k = 0; k < pieces; ++k) {
       const std::size_t first = k * face_count / pieces;
@@ -197,6 +199,9 @@ ProbeMesh probe_sample(const std::vector<Vec3>& positions, const std::vector<Tri
     }
     m.triangles.push_back(t);
   }
+  // Pieces so thin that every vertex is near the cut (a mesh in many small
+  // components): the whole mesh instead.
+  if (m.scored == 0 && faces.size() < face_count) return probe_sample(positions, triangles, vertex_normals, 0);
   return m;
 }
 
@@ -207,7 +212,6 @@ GuidedFilterParams auto_base(const GuidedFilterParams& base, int normal_iteratio
   p.scheme = Scheme::Local;
   p.normal_iterations = normal_iterations;
   p.vertex_update = VertexUpdate::FlipSafe;
-  p.stop_change_deg = 0.0;
   p.stop_when_residual_white = false;
   return p;
 }
@@ -235,6 +239,7 @@ RecorruptionProbe run_probe(const std::vector<Vec3>& y1, const std::vector<Vec3>
   const int probe_iterations = std::min(rules.max_probe_iterations, rules.max_normal_iterations);
   GuidedFilterParams p = auto_base(base, probe_iterations);
   p.sigma_r = sigma_r;
+  p.stop_change_deg = 0.0;  // the probe's own rule ends it
   std::vector<Vec3> work = y1;
   const double scale = 1.0 / (noise_sigma * noise_sigma * static_cast<double>(scored));
   guided_filter(work, triangles, p, {}, [&](const IterationState& state) {
@@ -253,7 +258,7 @@ RecorruptionProbe run_probe(const std::vector<Vec3>& y1, const std::vector<Vec3>
     }
     if (state.iteration >= 2 * probe.best_iterations + rules.probe_patience) *state.stop = true;
   });
-  probe.still_falling = probe.best_iterations == probe_iterations && probe_iterations < rules.max_normal_iterations;
+  probe.still_falling = probe.best_iterations == probe_iterations;
   return probe;
 }
 
@@ -267,8 +272,8 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
   } catch (const Error& e) {
     throw Error("auto parameters: " + e.reason(), "", e.element());
   }
-  if (rules.max_normal_iterations < 1 || rules.max_probe_iterations < 1)
-    throw Error("auto parameters: max_normal_iterations and max_probe_iterations must be at least 1");
+  if (rules.max_normal_iterations < 0 || rules.max_probe_iterations < 1)
+    throw Error("auto parameters: max_normal_iterations must be at least 0 and max_probe_iterations at least 1");
   if (rules.method == AutoMethod::Recorrupted) {
     if (rules.sigma_r_candidates.empty()) throw Error("auto parameters: no candidate sigma_r");
     for (std::size_t i = 0; i < rules.sigma_r_candidates.size(); ++i)
@@ -285,6 +290,13 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
   GuidedFilterParams& p = out.params;
   const double noise_sigma = evidence.noise_rms * evidence.mean_edge_length;
 
+  if (rules.max_normal_iterations == 0) {  // nothing to choose: no iterations
+    p = auto_base(base, 0);
+    p.sigma_r = rules.method == AutoMethod::Whiteness ? rules.sigma_r : rules.sigma_r_candidates.front();
+    out.reason = "normal iterations: 0, as given (nothing chosen)";
+    out.choose_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return out;
+  }
   if (rules.method == AutoMethod::Whiteness || !(noise_sigma > 0.0)) {
     p = auto_base(base, rules.max_normal_iterations);
     stop_when_white(p, rules);
@@ -350,7 +362,7 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
   std::string count_text = best.still_falling
                                ? std::to_string(rules.max_normal_iterations) + ", the most (the probe's score was still falling at its last iteration)"
                                : std::to_string(best.best_iterations) + ", the probe's best count";
-  if (best.sigma_r == rules.sigma_r_candidates.front()) {
+  if (best.sigma_r == rules.sigma_r_candidates.front() && rules.sigma_r_candidates.size() > 1) {
     // The narrowest kernel won: a CAD-like shape, whose normals keep improving
     // after its positions do; the whiteness test decides the count.
     p.normal_iterations = rules.max_normal_iterations;

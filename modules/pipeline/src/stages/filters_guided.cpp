@@ -89,6 +89,9 @@ void register_filters_guided(StageRegistry& registry) {
       choice_option("auto_method", "recorrupted", {"recorrupted", "whiteness"},
                     "with auto: recorrupted (probe runs on the input with extra noise pick sigma_r and the count) or "
                     "whiteness (sigma_r 0.2, iterate until the residual is white; cheaper)"),
+      int_option("auto_probe_faces", static_cast<long long>(AutoRules{}.probe_faces), 0, 2000000000,
+                 "with auto (recorrupted): larger meshes are probed on a sample of this many faces, at least 2500 "
+                 "(0: the whole mesh)"),
       int_option("threads", d.threads, 0, 4096, "OpenMP threads; 0: the default")};
   s.inputs = {{"mesh", kMesh}};
   s.produces = kMesh;
@@ -119,6 +122,7 @@ void register_filters_guided(StageRegistry& registry) {
       rules.method = ctx.text("auto_method") == "whiteness" ? AutoMethod::Whiteness : AutoMethod::Recorrupted;
       const long long given_iterations = ctx.integer("normal_iterations");
       if (given_iterations >= 0) rules.max_normal_iterations = static_cast<int>(given_iterations);
+      rules.probe_faces = static_cast<std::size_t>(ctx.integer("auto_probe_faces"));
       const AutoParameters chosen = choose_parameters(input.positions, input.triangles, params, rules);
       params = chosen.params;
       ctx.parameter("auto_method", ctx.text("auto_method"));
@@ -139,7 +143,7 @@ void register_filters_guided(StageRegistry& registry) {
       }
       ctx.parameter("auto_boundary_vertex_fraction", chosen.boundary_vertex_fraction);
       ctx.parameter("auto_sigma_r", params.sigma_r);
-      ctx.parameter("auto_max_normal_iterations", params.normal_iterations);
+      ctx.parameter("auto_normal_iterations", params.normal_iterations);  // with auto_count_by_whiteness: the most
       ctx.parameter("auto_reason", chosen.reason);
     }
     const FilterReport r = guided_filter(*mesh, params, ctx.progress(), observer);

@@ -52,7 +52,7 @@ enum class AutoMethod {
 /// Rules of choose_parameters(), with their defaults.
 struct AutoRules {
   AutoMethod method = AutoMethod::Recorrupted;
-  int max_normal_iterations = 75;  ///< upper bound of the count
+  int max_normal_iterations = 75;  ///< upper bound of the count (>= 0; 0: no iterations, nothing probed)
   /// Recorrupted: the sigma_r tried, in ascending order. When the first (the
   /// narrowest) still improves at its probe's last iteration, the others are
   /// tried until one scores worse than it, which keeps it (a piecewise-flat
@@ -72,11 +72,11 @@ struct AutoRules {
   /// apart from the others well before).
   int max_probe_iterations = 30;
   std::uint64_t seed = 1;  ///< Recorrupted: of the recorrupting noise
-  /// Recorrupted: meshes with more faces are probed on a sample of this many:
-  /// up to 16 compact pieces of at least 2,500 faces (runs of the Morton
-  /// order of the face centroids) spread over the mesh, scored away from
-  /// their cut (two rings); 0: always the whole mesh. Bounds the probes' cost
-  /// on large meshes.
+  /// Recorrupted: meshes with more faces are probed on a sample of this many
+  /// (at least 2,500): up to 16 compact pieces of at least 2,500 faces (runs
+  /// of the Morton order of the face centroids) spread over the mesh, scored
+  /// away from their cut (two rings); 0: always the whole mesh. Bounds the
+  /// probes' cost on large meshes.
   std::size_t probe_faces = 50000;
   /// Whiteness: sigma_r of the run the whiteness test stops; narrow, so that
   /// creases stay sharp over many iterations.
@@ -103,8 +103,8 @@ struct RecorruptionProbe {
   std::vector<double> scores;
   int best_iterations = 0;  ///< the count with the lowest score
   double best_score = 0.0;
-  /// The lowest score was the probe's last (AutoRules::max_probe_iterations),
-  /// before max_normal_iterations.
+  /// The lowest score was the probe's last iteration (the lower of
+  /// AutoRules::max_probe_iterations and max_normal_iterations).
   bool still_falling = false;
 };
 
@@ -136,10 +136,11 @@ struct AutoParameters {
 /// parameters for it:
 /// - Recorrupted: sigma_r is the candidate whose probe scored lowest, or the
 ///   narrowest when its probe was still falling at its last iteration and a
-///   wider candidate scored worse; the
-///   count is that probe's best count (max_normal_iterations when it was
-///   still falling), or, when the narrowest candidate is chosen, up to
-///   rules.max_normal_iterations with stop_when_residual_white;
+///   wider candidate scored worse than it; the count is that probe's best
+///   count (max_normal_iterations when it was still falling), or, when the
+///   narrowest of several candidates is chosen, up to
+///   rules.max_normal_iterations with stop_when_residual_white (with a
+///   single candidate, its probe's count);
 /// - Whiteness: sigma_r is rules.sigma_r and the count up to
 ///   rules.max_normal_iterations with stop_when_residual_white (thresholds
 ///   rules.white_threshold and rules.white_value_threshold);
@@ -147,7 +148,9 @@ struct AutoParameters {
 ///   4 rows tried, by 0.1 to 0.34 degrees, with the whiteness count);
 /// - everything else as in `base` (the probes run with it too).
 /// The probes cost filter runs: up to one per candidate sigma_r, each of up
-/// to max_normal_iterations (fewer on organic shapes, see probe_patience).
+/// to max_probe_iterations (fewer on organic shapes, see probe_patience), on
+/// the mesh or its sample (probe_faces). With max_normal_iterations 0
+/// nothing is probed and the count is 0.
 /// The noise estimate is 1.4826 x the median, over interior vertices, of the
 /// distance of the vertex from the plane through its one-ring neighbours'
 /// centroid, normal to the area-weighted vertex normal. It is reported with the

@@ -124,7 +124,9 @@ struct FilterReport {
   std::vector<double> residual_correlation;
   std::vector<double> residual_value_correlation;
   bool residual_white = false;  ///< stopped by stop_when_residual_white before normal_iterations
-  bool stopped_by_observer = false;  ///< an IterationObserver set IterationState::stop
+  /// An IterationObserver set IterationState::stop before normal_iterations
+  /// (that iteration's whiteness test is then not run).
+  bool stopped_by_observer = false;
   /// With stop_when_residual_white: seconds spent on the test (its vertex
   /// pairs, built once, and every residual_correlation()); inside total_seconds.
   double residual_test_seconds = 0;
