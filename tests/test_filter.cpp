@@ -1142,9 +1142,12 @@ TEST_CASE("auto (recorrupted): a wide kernel for a smooth sphere, the narrow one
   for (const AutoParameters* a : {&chosen, &cads[0], &cads[1]}) {
     REQUIRE_FALSE(a->probes.empty());
     const AutoRules rules;
+    // Tried: the narrowest, then ascending, or (narrowest still falling) the widest first.
+    std::vector<double> order = rules.sigma_r_candidates;
+    if (a->probes.front().still_falling) std::rotate(order.begin() + 1, order.end() - 1, order.end());
     for (std::size_t i = 0; i < a->probes.size(); ++i) {
       const RecorruptionProbe& probe = a->probes[i];
-      CHECK(probe.sigma_r == rules.sigma_r_candidates[i]);
+      CHECK(probe.sigma_r == order[i]);
       REQUIRE_FALSE(probe.scores.empty());
       CHECK(probe.best_score == *std::min_element(probe.scores.begin(), probe.scores.end()));
       CHECK(probe.scores[static_cast<std::size_t>(probe.best_iterations - 1)] == probe.best_score);

@@ -333,22 +333,28 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
   // the shape takes many iterations of it, unless it is smooth: the narrowest
   // is kept as soon as a wider kernel scores worse than it (the shape has
   // features a wide kernel rounds off, so it is piecewise flat); a smooth
-  // shape scores better under every wider kernel. Otherwise the candidates
-  // are tried until one scores worse than the one before (the score is taken
-  // to have one minimum over sigma_r).
+  // shape scores better under every wider kernel. The widest is tried first
+  // (on a piecewise-flat shape it is the surest to score worse, and its
+  // probe ends soonest); the outcome does not depend on the order. Otherwise
+  // the candidates are tried in ascending order until one scores worse than
+  // the one before (the score is taken to have one minimum over sigma_r).
+  const std::vector<double>& candidates = rules.sigma_r_candidates;
+  out.probes.push_back(run_probe(y1, y2, probe_triangles, probe_normals, noise_sigma, scored, base, candidates[0], rules));
   bool narrowest_kept = false;
-  for (double sigma_r : rules.sigma_r_candidates) {
-    out.probes.push_back(run_probe(y1, y2, probe_triangles, probe_normals, noise_sigma, scored, base, sigma_r, rules));
-    const std::size_t n = out.probes.size();
-    if (n == 1) continue;
-    const RecorruptionProbe& narrowest = out.probes.front();
-    if (narrowest.still_falling) {
-      if (out.probes.back().best_score > narrowest.best_score) {
+  if (out.probes.front().still_falling) {
+    for (std::size_t k = 1; k < candidates.size(); ++k) {
+      // k = 1 is the widest, then the others in ascending order.
+      const double sigma_r = k == 1 ? candidates.back() : candidates[k - 1];
+      out.probes.push_back(run_probe(y1, y2, probe_triangles, probe_normals, noise_sigma, scored, base, sigma_r, rules));
+      if (out.probes.back().best_score > out.probes.front().best_score) {
         narrowest_kept = true;
         break;
       }
-    } else if (out.probes[n - 1].best_score > out.probes[n - 2].best_score) {
-      break;
+    }
+  } else {
+    for (std::size_t i = 1; i < candidates.size(); ++i) {
+      out.probes.push_back(run_probe(y1, y2, probe_triangles, probe_normals, noise_sigma, scored, base, candidates[i], rules));
+      if (out.probes[i].best_score > out.probes[i - 1].best_score) break;
     }
   }
   const RecorruptionProbe& best =

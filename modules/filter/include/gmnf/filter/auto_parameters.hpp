@@ -55,7 +55,8 @@ struct AutoRules {
   int max_normal_iterations = 75;  ///< upper bound of the count (>= 0; 0: no iterations, nothing probed)
   /// Recorrupted: the sigma_r tried, in ascending order. When the first (the
   /// narrowest) still improves at its probe's last iteration, the others are
-  /// tried until one scores worse than it, which keeps it (a piecewise-flat
+  /// tried (the widest first, then ascending) until one scores worse than
+  /// it, which keeps it (a piecewise-flat
   /// shape: a wide kernel rounds its features off, a narrow one keeps
   /// improving it); a smooth shape scores better under every wider kernel,
   /// and the lowest score is chosen. Otherwise they are tried until one
@@ -122,7 +123,7 @@ struct AutoParameters {
   /// the recorrupting noise's sigma.
   double noise_rms = 0.0;
   double boundary_vertex_fraction = 0.0; ///< vertices on open boundaries / all vertices
-  std::vector<RecorruptionProbe> probes; ///< Recorrupted: in the order run
+  std::vector<RecorruptionProbe> probes; ///< Recorrupted: in the order run (see sigma_r_candidates)
   std::size_t probe_faces = 0;           ///< Recorrupted: faces of the mesh the probes ran on
   std::size_t probe_scored_vertices = 0; ///< Recorrupted: vertices their scores averaged over
   /// Recorrupted: the count comes from the whiteness test (the narrowest
