@@ -803,7 +803,7 @@ std::map<std::string, DirectCall> direct_calls() {
     TriangleSoup s = to_soup(make_mesh(options_noisy()));
     if (o.flag("auto")) {  // the chooser's choice, an explicit iteration count as its bound
       AutoRules rules;
-      rules.method = o.text("auto_method") == "whiteness" ? AutoMethod::Whiteness : AutoMethod::Recorrupted;
+      rules.method = o.text("auto_method") == "whiteness" ? AutoMethod::Whiteness : AutoMethod::Recorrupted;  // by hand
       if (k >= 0) rules.max_normal_iterations = static_cast<int>(k);
       rules.probe_faces = static_cast<std::size_t>(o.integer("auto_probe_faces"));
       p = choose_parameters(s.positions, s.triangles, p, rules).params;

@@ -214,7 +214,7 @@ nlohmann::json auto_report_json(const AutoParameters& chosen, const GuidedFilter
                       {"best_score", probe.best_score},
                       {"still_falling", probe.still_falling},
                       {"scores", probe.scores}});
-  return {{"method", chosen.method == AutoMethod::Whiteness ? "whiteness" : "recorrupted"},
+  return {{"method", to_string(chosen.method)},
           {"noise_estimate", chosen.noise_estimate},
           {"noise_rms", chosen.noise_rms},
           {"probes", probes},
@@ -338,7 +338,7 @@ const RegisterCommand registration(30, "denoise", [](CLI::App& app) {
     try {
       if (o->auto_parameters) {
         AutoRules rules;
-        rules.method = o->auto_method == "whiteness" ? AutoMethod::Whiteness : AutoMethod::Recorrupted;
+        rules.method = parse_auto_method(o->auto_method);
         rules.probe_faces = o->auto_probe_faces;
         // What the user gave explicitly stays as given, and the report says so.
         std::vector<std::string> given;

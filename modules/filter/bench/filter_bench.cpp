@@ -109,41 +109,42 @@ std::string model_name(const std::string& file, int subdivide) {
 int bench_auto(const std::vector<std::string>& files, const GuidedFilterParams& base, int repeat, int subdivide) {
   std::printf("| mesh | method | faces | threads | iterations run | choose (s) | test (s) | auto filter (s) | fixed filter (s) | cost (s) | cost (iterations) | difference (iterations) | delta auto (deg) |\n");
   std::printf("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
-  for (std::size_t k = 0; k < files.size(); k += 2)
-  for (const AutoMethod method : {AutoMethod::Recorrupted, AutoMethod::Whiteness}) {
-    AutoRules rules;
-    rules.method = method;
+  for (std::size_t k = 0; k < files.size(); k += 2) {
     const TriangleSoup noisy = subdivided(read_mesh_file(files[k]).soup, subdivide);
     const TriangleSoup original = subdivided(read_mesh_file(files[k + 1]).soup, subdivide);
-    std::vector<double> choose_s, test_s, auto_s, fixed_s;
-    int run_iterations = 0;
-    double delta = 0.0;
-    for (int r = 0; r < repeat; ++r) {
-      const auto start = std::chrono::steady_clock::now();
-      const AutoParameters chosen = choose_parameters(noisy.positions, noisy.triangles, base, rules);
-      choose_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-      TriangleSoup work = noisy;
-      const FilterReport a = guided_filter(work.positions, work.triangles, chosen.params);
-      auto_s.push_back(a.total_seconds);
-      test_s.push_back(a.residual_test_seconds);
-      delta = mean_angle_degrees(work, original);
-      run_iterations = a.normal_iterations_run;
-      GuidedFilterParams fixed = chosen.params;
-      fixed.stop_when_residual_white = false;
-      fixed.normal_iterations = a.normal_iterations_run;
-      TriangleSoup again = noisy;
-      fixed_s.push_back(guided_filter(again.positions, again.triangles, fixed).total_seconds);
+    for (const AutoMethod method : {AutoMethod::Recorrupted, AutoMethod::Whiteness}) {
+      AutoRules rules;
+      rules.method = method;
+      std::vector<double> choose_s, test_s, auto_s, fixed_s;
+      int run_iterations = 0;
+      double delta = 0.0;
+      for (int r = 0; r < repeat; ++r) {
+        const auto start = std::chrono::steady_clock::now();
+        const AutoParameters chosen = choose_parameters(noisy.positions, noisy.triangles, base, rules);
+        choose_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+        TriangleSoup work = noisy;
+        const FilterReport a = guided_filter(work.positions, work.triangles, chosen.params);
+        auto_s.push_back(a.total_seconds);
+        test_s.push_back(a.residual_test_seconds);
+        delta = mean_angle_degrees(work, original);
+        run_iterations = a.normal_iterations_run;
+        GuidedFilterParams fixed = chosen.params;
+        fixed.stop_when_residual_white = false;
+        fixed.normal_iterations = a.normal_iterations_run;
+        TriangleSoup again = noisy;
+        fixed_s.push_back(guided_filter(again.positions, again.triangles, fixed).total_seconds);
+      }
+      const double cost = median(choose_s) + median(test_s);
+      const double difference = median(choose_s) + median(auto_s) - median(fixed_s);
+      const double per_iteration = run_iterations > 0 ? median(fixed_s) / run_iterations : 0.0;
+      const std::string name = model_name(files[k], subdivide);
+      std::printf("| %s | %s | %zu | %d | %d | %.4f | %.4f | %.3f | %.3f | %.4f | %.2f | %.2f | %.3f |\n", name.c_str(),
+                  to_string(method).c_str(), noisy.triangles.size(), base.threads > 0 ? base.threads : omp_get_max_threads(), run_iterations,
+                  median(choose_s), median(test_s), median(auto_s), median(fixed_s), cost,
+                  per_iteration > 0 ? cost / per_iteration : 0.0, per_iteration > 0 ? difference / per_iteration : 0.0,
+                  delta);
+      std::fflush(stdout);
     }
-    const double cost = median(choose_s) + median(test_s);
-    const double difference = median(choose_s) + median(auto_s) - median(fixed_s);
-    const double per_iteration = run_iterations > 0 ? median(fixed_s) / run_iterations : 0.0;
-    const std::string name = model_name(files[k], subdivide);
-    std::printf("| %s | %s | %zu | %d | %d | %.4f | %.4f | %.3f | %.3f | %.4f | %.2f | %.2f | %.3f |\n", name.c_str(),
-                method == AutoMethod::Whiteness ? "whiteness" : "recorrupted", noisy.triangles.size(), base.threads > 0 ? base.threads : omp_get_max_threads(), run_iterations,
-                median(choose_s), median(test_s), median(auto_s), median(fixed_s), cost,
-                per_iteration > 0 ? cost / per_iteration : 0.0, per_iteration > 0 ? difference / per_iteration : 0.0,
-                delta);
-    std::fflush(stdout);
   }
   return 0;
 }

@@ -130,9 +130,10 @@ MeshEvidence mesh_evidence(const std::vector<Vec3>& positions, const std::vector
 // The mesh the probes run on. Up to `budget` faces (at least 2,500; 0: no
 // limit) it is the whole mesh; beyond, a sample: up to 16 runs of at least
 // 2,500 consecutive faces in the Morton order of their centroids (compact
-// pieces), spread evenly along the curve, budget faces in all. `normals` are the scoring normals, zero where a vertex is not scored:
-// it has no normal, or it lies within two rings of the cut (a vertex with a
-// face outside the sample), where the sample's artificial boundary moves
+// pieces), spread evenly along the curve, budget faces in all. `normals`
+// are the scoring normals, zero where a vertex is not scored: it has no
+// normal, or it lies within two rings of the cut (a vertex with a face
+// outside the sample), where the sample's artificial boundary moves
 // differently from the mesh.
 struct ProbeMesh {
   std::vector<Triangle> triangles;
@@ -206,7 +207,7 @@ ProbeMesh probe_sample(const std::vector<Vec3>& positions, const std::vector<Tri
 }
 
 // The parameters every run of auto shares: the local scheme, the flip-safe
-// update, no stopping rule of the caller's.
+// update, no whiteness test unless stop_when_white() adds it.
 GuidedFilterParams auto_base(const GuidedFilterParams& base, int normal_iterations) {
   GuidedFilterParams p = base;
   p.scheme = Scheme::Local;
@@ -267,6 +268,7 @@ RecorruptionProbe run_probe(const std::vector<Vec3>& y1, const std::vector<Vec3>
 AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
                                  const GuidedFilterParams& base, const AutoRules& rules) {
   const auto start = std::chrono::steady_clock::now();
+  auto seconds_so_far = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   try {
     detail::check_mesh(positions, triangles);  // faces, finite coordinates, indices in range
   } catch (const Error& e) {
@@ -282,7 +284,7 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
   }
   AutoParameters out;
   out.method = rules.method;
-  MeshEvidence evidence = mesh_evidence(positions, triangles);
+  const MeshEvidence evidence = mesh_evidence(positions, triangles);
   out.mean_edge_length = evidence.mean_edge_length;
   out.noise_estimate = evidence.noise_estimate;
   out.noise_rms = evidence.noise_rms;
@@ -294,7 +296,7 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
     p = auto_base(base, 0);
     p.sigma_r = rules.method == AutoMethod::Whiteness ? rules.sigma_r : rules.sigma_r_candidates.front();
     out.reason = "normal iterations: 0, as given (nothing chosen)";
-    out.choose_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    out.choose_seconds = seconds_so_far();
     return out;
   }
   if (rules.method == AutoMethod::Whiteness || !(noise_sigma > 0.0)) {
@@ -305,7 +307,7 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
     out.reason = std::string(rules.method == AutoMethod::Recorrupted ? "no noise measured, so no probes; " : "") +
                  "normal iterations: " + whiteness_text(rules) + "; sigma_r " + number_text(rules.sigma_r) +
                  "; flip-safe vertex update; other parameters as given";
-    out.choose_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    out.choose_seconds = seconds_so_far();
     return out;
   }
 
@@ -319,13 +321,13 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
   ProbeMesh probe_mesh = probe_sample(positions, triangles, evidence.vertex_normals, rules.probe_faces);
   out.probe_faces = probe_mesh.triangles.size();
   out.probe_scored_vertices = probe_mesh.scored;
+  if (probe_mesh.scored == 0) throw Error("auto parameters: no vertex to score the probes on");
   std::vector<Vec3> y1(probe_mesh.vertex_of.size()), y2(probe_mesh.vertex_of.size());
   for (std::size_t v = 0; v < probe_mesh.vertex_of.size(); ++v) {
     const std::size_t original = static_cast<std::size_t>(probe_mesh.vertex_of[v]);
     y1[v] = positions[original] + z[original];
     y2[v] = positions[original] - z[original];
   }
-  if (probe_mesh.scored == 0) throw Error("auto parameters: no vertex to score the probes on");
   const std::vector<Triangle>& probe_triangles = probe_mesh.triangles;
   const std::vector<Vec3>& probe_normals = probe_mesh.normals;
   const std::size_t scored = probe_mesh.scored;
@@ -365,9 +367,11 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
                                          });
   p = auto_base(base, best.still_falling ? rules.max_normal_iterations : best.best_iterations);
   p.sigma_r = best.sigma_r;
-  std::string count_text = best.still_falling
-                               ? std::to_string(rules.max_normal_iterations) + ", the most (the probe's score was still falling at its last iteration)"
-                               : std::to_string(best.best_iterations) + ", the probe's best count";
+  std::string count_text =
+      best.still_falling
+          ? std::to_string(rules.max_normal_iterations) +
+                ", the most (the probe's score was still falling at its last iteration)"
+          : std::to_string(best.best_iterations) + ", the probe's best count";
   if (best.sigma_r == rules.sigma_r_candidates.front() && rules.sigma_r_candidates.size() > 1) {
     // The narrowest kernel won: a CAD-like shape, whose normals keep improving
     // after its positions do; the whiteness test decides the count.
@@ -379,15 +383,28 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
                                    "wider one scored worse)"
                                  : " (the narrowest sigma_r scored lowest)");
   }
-  std::string tried;
-  for (const RecorruptionProbe& probe : out.probes)
-    tried += (tried.empty() ? "" : ", ") + number_text(probe.sigma_r) + ": " + number_text(probe.best_score) + " at " +
-             std::to_string(probe.best_iterations);
   out.reason = "recorrupted probes (noise RMS " + number_text(evidence.noise_rms) +
-               " mean edge lengths; best score per sigma_r " + tried + "): sigma_r " + number_text(best.sigma_r) +
-               "; normal iterations " + count_text + "; flip-safe vertex update; other parameters as given";
-  out.choose_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+               " mean edge lengths; best score per sigma_r " + probes_text(out.probes) + "): sigma_r " +
+               number_text(best.sigma_r) + "; normal iterations " + count_text +
+               "; flip-safe vertex update; other parameters as given";
+  out.choose_seconds = seconds_so_far();
   return out;
+}
+
+std::string probes_text(const std::vector<RecorruptionProbe>& probes) {
+  std::string text;
+  for (const RecorruptionProbe& probe : probes)
+    text += (text.empty() ? "" : ", ") + number_text(probe.sigma_r) + ": " + number_text(probe.best_score) + " at " +
+            std::to_string(probe.best_iterations);
+  return text;
+}
+
+std::string to_string(AutoMethod method) { return method == AutoMethod::Whiteness ? "whiteness" : "recorrupted"; }
+
+AutoMethod parse_auto_method(const std::string& name) {
+  if (name == "recorrupted") return AutoMethod::Recorrupted;
+  if (name == "whiteness") return AutoMethod::Whiteness;
+  throw Error("unknown auto_method '" + name + "' (expected recorrupted or whiteness)");
 }
 
 }  // namespace gmnf

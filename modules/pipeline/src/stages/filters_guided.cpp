@@ -1,6 +1,5 @@
 // filters.guided: mesh -> denoised mesh (gmnf::guided_filter, Zhang et al. 2015, Algorithm 1).
 #include <cmath>
-#include <cstdio>
 
 #include "gmnf/core/geometry.hpp"
 #include "gmnf/filter/auto_parameters.hpp"
@@ -119,26 +118,19 @@ void register_filters_guided(StageRegistry& registry) {
     if (ctx.flag("auto")) {
       // The choice sees the input mesh only (never the truth the curve above uses).
       AutoRules rules;
-      rules.method = ctx.text("auto_method") == "whiteness" ? AutoMethod::Whiteness : AutoMethod::Recorrupted;
+      rules.method = parse_auto_method(ctx.text("auto_method"));
       const long long given_iterations = ctx.integer("normal_iterations");
       if (given_iterations >= 0) rules.max_normal_iterations = static_cast<int>(given_iterations);
       rules.probe_faces = static_cast<std::size_t>(ctx.integer("auto_probe_faces"));
       const AutoParameters chosen = choose_parameters(input.positions, input.triangles, params, rules);
       params = chosen.params;
-      ctx.parameter("auto_method", ctx.text("auto_method"));
+      ctx.parameter("auto_method", to_string(chosen.method));
       ctx.parameter("auto_noise_estimate", chosen.noise_estimate);
       ctx.parameter("auto_noise_rms", chosen.noise_rms);
       ctx.parameter("auto_count_by_whiteness", chosen.count_by_whiteness);
       ctx.parameter("auto_choose_seconds", chosen.choose_seconds);
-      std::string probes;
-      for (const RecorruptionProbe& probe : chosen.probes) {
-        char text[96];
-        std::snprintf(text, sizeof text, "%s%g: %.5g at %d", probes.empty() ? "" : ", ", probe.sigma_r,
-                      probe.best_score, probe.best_iterations);
-        probes += text;
-      }
-      if (!probes.empty()) {
-        ctx.parameter("auto_probes", probes);
+      if (!chosen.probes.empty()) {
+        ctx.parameter("auto_probes", probes_text(chosen.probes));
         ctx.parameter("auto_probe_faces", chosen.probe_faces);
       }
       ctx.parameter("auto_boundary_vertex_fraction", chosen.boundary_vertex_fraction);

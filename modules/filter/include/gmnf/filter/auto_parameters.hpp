@@ -155,10 +155,18 @@ struct AutoParameters {
 /// The noise estimate is 1.4826 x the median, over interior vertices, of the
 /// distance of the vertex from the plane through its one-ring neighbours'
 /// centroid, normal to the area-weighted vertex normal. It is reported with the
-/// other measurements but does not decide anything: it cannot tell residual
-/// noise from curvature, which is why the count is left to the whiteness test.
+/// other measurements but does not decide anything (the probes' noise is
+/// AutoParameters::noise_rms, which counts impulsive noise in full).
 /// Throws gmnf::Error for a mesh without faces or with non-finite positions.
 AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
                                  const GuidedFilterParams& base = {}, const AutoRules& rules = {});
+
+/// "sigma_r: best score at best count" for each probe, comma-separated, in
+/// the order run (the reason and the pipeline summary show it).
+std::string probes_text(const std::vector<RecorruptionProbe>& probes);
+
+/// Names used by the CLI and pipelines: "recorrupted", "whiteness".
+std::string to_string(AutoMethod method);
+AutoMethod parse_auto_method(const std::string& name);  ///< throws gmnf::Error
 
 }  // namespace gmnf
