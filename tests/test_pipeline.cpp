@@ -595,11 +595,12 @@ TEST_CASE("demo.yaml runs end to end into a temporary folder", "[pipeline]") {
   const auto& metrics = r.report["metrics"];
   REQUIRE(metrics.contains("noisy_error"));
   REQUIRE(metrics.contains("denoised_error"));
-  // Measured 11.537 deg (11.077 before greedy projection trusted the normal signs: 3 triangles fewer
-  // in the truth renumber the vertices, so the seeded noise differs; 11.371 with ear-clip hole filling,
-  // 11.691 before folds were removed and holes closed in the truth), the same with 1 and 2 threads;
-  // 1 % leaves room for round-off only.
-  CHECK(metrics["denoised_error"]["mean_angle_deg"].get<double>() == Approx(11.537).epsilon(0.01));
+  // Measured 10.261 deg (11.537 before the fold angle followed the noise: the noise-free scan's
+  // truth loses its folds at sharp edges below 90 degrees too; 11.077 before greedy projection
+  // trusted the normal signs: 3 triangles fewer in the truth renumber the vertices, so the seeded
+  // noise differs; 11.371 with ear-clip hole filling, 11.691 before folds were removed and holes
+  // closed in the truth), the same with 1 and 2 threads; 1 % leaves room for round-off only.
+  CHECK(metrics["denoised_error"]["mean_angle_deg"].get<double>() == Approx(10.261).epsilon(0.01));
   const nlohmann::json table = nlohmann::json::parse(read_text(out / "demo_metrics.json"));
   REQUIRE(table.size() == 2);
   CHECK(table[1]["stage"] == "denoised_error");
@@ -850,6 +851,7 @@ std::map<std::string, DirectCall> direct_calls() {
     p.min_angle = o.number("min_angle");
     p.max_angle = o.number("max_angle");
     p.fold_angle = o.number("fold_angle");
+    p.fold_angle_min = o.number("fold_angle_min");
     p.max_hole_edges = static_cast<std::size_t>(o.integer("max_hole_edges"));
     p.min_component_faces = static_cast<std::size_t>(o.integer("min_component_faces"));
     p.threads = static_cast<int>(o.integer("threads"));
@@ -920,6 +922,7 @@ TEST_CASE("every stage option reaches its algorithm: non-default values change t
       {"filters.triangulate.max_angle", "90"},
       {"filters.triangulate.min_component_faces", "40"},
       {"filters.triangulate.fold_angle", "30"},
+      {"filters.triangulate.fold_angle_min", "20"},
       {"filters.triangulate.max_hole_edges", "0"},
       {"filters.normals.normal_radius", "0.08"},
       {"filters.sun07.threshold", "0.9"},

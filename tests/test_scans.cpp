@@ -19,6 +19,7 @@
 #include "gmnf/generate/shapes.hpp"
 #include "gmnf/io/cloud_io.hpp"
 #include "gmnf/io/mesh_io.hpp"
+#include "gmnf/io/mesh_soup_io.hpp"
 #include "gmnf/metrics/evaluate.hpp"
 #include "gmnf/triangulate/mesh_repair.hpp"
 #include "gmnf/triangulate/outward_orientation.hpp"
@@ -510,7 +511,77 @@ TEST_CASE("noise-free scans of generated shapes triangulate with few faces again
                              << " faces against the surface, " << result.report.faces_folded << " folded removed, "
                              << result.report.holes_filled << " holes filled");
       CHECK(static_cast<double>(inward) <= 50e-5 * static_cast<double>(mesh.triangles.size()));
+      // Noise-free: the fold angle drops to its minimum.
+      CHECK(result.report.fold_angle_used == Approx(TriangulateParams{}.fold_angle_min));
+      CHECK(result.report.face_deviation_p90 < 15.0);
     }
+}
+
+TEST_CASE("noise-free scans with the fold angle chosen from the noise have fewer faces against the surface than at "
+          "90 degrees",
+          "[scans][triangulate][shared]") {
+  // On a CAD shape the folds that greedy projection leaves at its sharp edges
+  // are turned over by less than 90 degrees too; a threshold fixed at 90
+  // keeps them (fold_angle_min = fold_angle is that threshold). Measured on
+  // the shared Fandisk with 40,000 points: 17 seeds at 90 degrees gave up to
+  // 49 per 100,000 faces, the chosen angle at most 18.
+  GMNF_REQUIRE_SHARED_DATA();
+  const TriangleSoup truth = read_mesh_soup(test::shared_data() / "meshes" / "Fandisk0.3" / "Original.obj").soup;
+  std::size_t total_90 = 0, total_chosen = 0;
+  for (std::uint64_t seed : {5u, 100u}) {
+    ScanParams sp;
+    sp.points = 40000;
+    sp.seed = seed;
+    const PointCloud cloud = simulate_scan(truth, sp);
+    TriangulateParams fixed;
+    fixed.fold_angle_min = fixed.fold_angle;
+    const TriangulateResult at_90 = triangulate(cloud, fixed);
+    const TriangulateResult chosen = triangulate(cloud);
+    CHECK(at_90.report.fold_angle_used == 90.0);
+    CHECK(chosen.report.fold_angle_used == Approx(60.0));
+    const std::size_t inward_90 = inward_faces(to_soup(at_90.mesh), truth);
+    const std::size_t inward_chosen = inward_faces(to_soup(chosen.mesh), truth);
+    INFO("seed " << seed << ", against the surface: " << inward_90 << " at 90 degrees, " << inward_chosen
+                 << " chosen");
+    CHECK(inward_chosen < inward_90);
+    // and few faces lost: the holes the folds leave are closed again
+    CHECK(static_cast<double>(chosen.report.faces) > 0.98 * static_cast<double>(at_90.report.faces));
+    total_90 += inward_90;
+    total_chosen += inward_chosen;
+  }
+  CHECK(2 * total_chosen < total_90);
+}
+
+TEST_CASE("choose_fold_angle: its minimum on a clean surface, the fold angle on a noisy one", "[scans]") {
+  TriangleSoup grid = test::grid(20, 1.0);
+  FoldAngleChoice clean = choose_fold_angle(grid.positions, grid.triangles, 90.0, 60.0);
+  CHECK(clean.deviation_p90_deg == Approx(0.0).margin(1e-9));
+  CHECK(clean.angle_deg == 60.0);
+  CHECK(choose_fold_angle(grid.positions, grid.triangles, 90.0, 120.0).angle_deg == 90.0);  // min above: fixed
+
+  std::mt19937_64 random(3);
+  std::normal_distribution<double> normal(0.0, 0.5);
+  for (Vec3& p : grid.positions) p.z() += normal(random);
+  const FoldAngleChoice noisy = choose_fold_angle(grid.positions, grid.triangles, 90.0, 60.0);
+  CHECK(noisy.deviation_p90_deg > 45.0);
+  CHECK(noisy.angle_deg == 90.0);
+
+  // In between: twice the 90th percentile.
+  TriangleSoup mild = test::grid(20, 1.0);
+  std::normal_distribution<double> small(0.0, 0.1);
+  for (Vec3& p : mild.positions) p.z() += small(random);
+  const FoldAngleChoice between = choose_fold_angle(mild.positions, mild.triangles, 90.0, 0.0);
+  INFO("p90 " << between.deviation_p90_deg);
+  CHECK(between.angle_deg == Approx(2.0 * between.deviation_p90_deg));
+  CHECK(between.angle_deg < 90.0);
+
+  // No face with a neighbour: nothing measured, the fold angle as given.
+  const std::vector<Vec3> one = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)};
+  const FoldAngleChoice lone = choose_fold_angle(one, {Triangle{0, 1, 2}}, 90.0, 60.0);
+  CHECK(std::isnan(lone.deviation_p90_deg));
+  CHECK(lone.angle_deg == 90.0);
+  CHECK_THROWS_AS(choose_fold_angle(grid.positions, grid.triangles, 90.0, -1.0), Error);
+  CHECK_THROWS_AS(choose_fold_angle(grid.positions, grid.triangles, 200.0, 60.0), Error);
 }
 
 TEST_CASE("an undefined delta is NaN in the report and null in the summary", "[scans][metrics]") {

@@ -445,6 +445,9 @@ TEST_CASE("gmnf triangulate writes a mesh and a JSON report", "[triangulate][cli
   CHECK(j["faces_refused"] == 0);
   CHECK(j["orientation"] == "outward");
   CHECK(j["timings"].contains("greedy_projection"));
+  // A noise-free plane: its faces barely deviate, so the fold angle is at its minimum.
+  CHECK(j["fold_angle_used"].get<double>() == Approx(60.0));
+  CHECK(j["face_deviation_p90"].get<double>() < 5.0);
   const MeshReadResult read = read_mesh(dir / "plane.ply");
   CHECK(read.mesh.n_faces() == j["faces"].get<std::size_t>());
   CHECK(read.faces.faces_refused == 0);

@@ -1,4 +1,5 @@
 // gmnf triangulate INPUT OUTPUT [options]: a point cloud becomes a clean, consistently oriented mesh.
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -58,6 +59,9 @@ nlohmann::ordered_json report_json(const TriangulateOptions& o, const Triangulat
           {"components", r.components},
           {"faces_folded", r.faces_folded},
           {"folds_kept", r.folds_kept},
+          {"fold_angle_used", r.fold_angle_used},
+          {"face_deviation_p90", std::isfinite(r.face_deviation_p90) ? nlohmann::ordered_json(r.face_deviation_p90)
+                                                                     : nlohmann::ordered_json(nullptr)},
           {"boundary_loops_before", r.boundary_loops_before},
           {"holes_filled", r.holes_filled},
           {"hole_faces", r.hole_faces},
@@ -106,6 +110,8 @@ void print_text(const nlohmann::ordered_json& j) {
   line("faces degenerate", "faces_degenerate");
   line("faces duplicate", "faces_duplicate");
   line("faces folded", "faces_folded");
+  std::printf("  %-22s %.3g deg (face deviation p90 %s deg)\n", "fold angle used", j["fold_angle_used"].get<double>(),
+              j["face_deviation_p90"].dump(-1).c_str());
   line("boundary loops before", "boundary_loops_before");
   line("holes filled", "holes_filled");
   line("components removed", "components_removed");
@@ -179,6 +185,10 @@ const RegisterCommand registration(40, "triangulate", [](CLI::App& app) {
   sub->add_flag("--keep-duplicates", o->keep_duplicates, "do not remove exact duplicate points");
   sub->add_option("--fold-angle", p.fold_angle,
                   "remove faces whose normal is more than this from their neighbours' or points' (deg; 180: none)")
+      ->check(CLI::Range(0.0, 180.0))
+      ->capture_default_str();
+  sub->add_option("--fold-angle-min", p.fold_angle_min,
+                  "on scans with little noise the fold angle drops towards this (deg; >= --fold-angle: fixed)")
       ->check(CLI::Range(0.0, 180.0))
       ->capture_default_str();
   sub->add_option("--max-hole-edges", p.max_hole_edges, "close boundary loops of at most this many edges (0: none)")

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <cstdint>
 
 #include <OpenMesh/Core/System/omstream.hh>
 
@@ -13,6 +14,61 @@
 #include "edge_uses.hpp"
 
 namespace gmnf {
+
+namespace {
+
+struct FaceSurroundings {
+  std::vector<Vec3> area_normal;  // A_f n_f (twice the area)
+  std::vector<Vec3> around;       // sum of the edge neighbours' A_g n_g over every edge the face shares
+};
+
+FaceSurroundings face_surroundings(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                                   const std::vector<std::pair<std::uint64_t, int>>& uses) {
+  FaceSurroundings s;
+  s.area_normal.resize(triangles.size());
+  for (std::size_t f = 0; f < triangles.size(); ++f) {
+    const Triangle& t = triangles[f];
+    s.area_normal[f] = (positions[t[1]] - positions[t[0]]).cross(positions[t[2]] - positions[t[0]]);
+  }
+  s.around.assign(triangles.size(), Vec3::Zero());
+  detail::for_each_edge(uses, [&](std::size_t first, std::size_t last) {
+    for (std::size_t i = first; i < last; ++i)
+      for (std::size_t j = first; j < last; ++j)
+        if (uses[i].second != uses[j].second) s.around[uses[i].second] += s.area_normal[uses[j].second];
+  });
+  return s;
+}
+
+}  // namespace
+
+FoldAngleChoice choose_fold_angle(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                                  double fold_angle_deg, double fold_angle_min_deg) {
+  if (!(fold_angle_deg >= 0.0 && fold_angle_deg <= 180.0))
+    throw Error("fold_angle must be in [0, 180] degrees", "", "choose_fold_angle");
+  if (!(fold_angle_min_deg >= 0.0 && fold_angle_min_deg <= 180.0))
+    throw Error("fold_angle_min must be in [0, 180] degrees", "", "choose_fold_angle");
+  const auto uses = detail::sorted_edge_uses(triangles);
+  const FaceSurroundings s = face_surroundings(positions, triangles, uses);
+  std::vector<double> deviation;
+  deviation.reserve(triangles.size());
+  for (std::size_t f = 0; f < triangles.size(); ++f) {
+    const double norms = s.area_normal[f].norm() * s.around[f].norm();
+    if (!(norms > 0.0) || !std::isfinite(norms)) continue;  // no area, or no neighbour
+    const double c = std::clamp(s.area_normal[f].dot(s.around[f]) / norms, -1.0, 1.0);
+    deviation.push_back(std::acos(c) * 180.0 / 3.14159265358979323846);
+  }
+  FoldAngleChoice choice;
+  if (deviation.empty()) {
+    choice.angle_deg = fold_angle_deg;
+    choice.deviation_p90_deg = std::numeric_limits<double>::quiet_NaN();
+    return choice;
+  }
+  const auto p90 = deviation.begin() + static_cast<std::ptrdiff_t>(deviation.size() * 9 / 10);
+  std::nth_element(deviation.begin(), p90, deviation.end());
+  choice.deviation_p90_deg = *p90;
+  choice.angle_deg = std::min(fold_angle_deg, std::max(fold_angle_min_deg, 2.0 * choice.deviation_p90_deg));
+  return choice;
+}
 
 std::vector<char> find_folded_faces(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
                                     const std::vector<Vec3>& point_normals,
@@ -25,20 +81,10 @@ std::vector<char> find_folded_faces(const std::vector<Vec3>& positions, const st
     throw Error("fold_angle must be in [0, 180] degrees", "", "find_folded_faces");
   const double cos_limit = std::cos(fold_angle_deg * 3.14159265358979323846 / 180.0);
 
-  std::vector<Vec3> area_normal(face_count);  // A_f n_f (twice the area)
-  for (std::size_t f = 0; f < face_count; ++f) {
-    const Triangle& t = triangles[f];
-    area_normal[f] = (positions[t[1]] - positions[t[0]]).cross(positions[t[2]] - positions[t[0]]);
-  }
-
-  // Sum of the neighbours' A_g n_g over every edge the face shares.
-  std::vector<Vec3> around(face_count, Vec3::Zero());
   const auto uses = detail::sorted_edge_uses(triangles);
-  detail::for_each_edge(uses, [&](std::size_t first, std::size_t last) {
-    for (std::size_t i = first; i < last; ++i)
-      for (std::size_t j = first; j < last; ++j)
-        if (uses[i].second != uses[j].second) around[uses[i].second] += area_normal[uses[j].second];
-  });
+  const FaceSurroundings surroundings = face_surroundings(positions, triangles, uses);
+  const std::vector<Vec3>& area_normal = surroundings.area_normal;
+  const std::vector<Vec3>& around = surroundings.around;
 
   // The corners' point normals, with each component's sign.
   std::vector<Vec3> corner_mean(face_count, Vec3::Zero());

@@ -51,6 +51,7 @@ void validate(const TriangulateParams& p) {
   if (!(p.min_angle >= 0.0 && p.min_angle < 60.0)) fail("min_angle must be in [0, 60)");
   if (!(p.max_angle > 60.0 && p.max_angle <= 180.0)) fail("max_angle must be in (60, 180]");
   if (!(p.fold_angle >= 0.0 && p.fold_angle <= 180.0)) fail("fold_angle must be in [0, 180]");
+  if (!(p.fold_angle_min >= 0.0 && p.fold_angle_min <= 180.0)) fail("fold_angle_min must be in [0, 180]");
   if (p.max_hole_edges > kMaxHoleEdges)
     fail("max_hole_edges must be at most " + std::to_string(kMaxHoleEdges) +
          " (hole filling's exact programme grows as the fourth power of a loop's edges)");
@@ -323,9 +324,14 @@ TriangulateResult triangulate(const PointCloud& cloud, const TriangulateParams& 
   // partners ride at the end of the list through the renumbering, to be put
   // back where their hole could not be closed.
   std::size_t kept_faces = soup.triangles.size();
+  r.fold_angle_used = params.fold_angle;
   if (params.fold_angle < 180.0) {
+    const FoldAngleChoice fold =
+        choose_fold_angle(soup.positions, soup.triangles, params.fold_angle, params.fold_angle_min);
+    r.fold_angle_used = fold.angle_deg;
+    r.face_deviation_p90 = fold.deviation_p90_deg;
     const std::vector<char> folded =
-        find_folded_faces(soup.positions, soup.triangles, normals, component_of_face, params.fold_angle);
+        find_folded_faces(soup.positions, soup.triangles, normals, component_of_face, fold.angle_deg);
     // A folded face stays out; a fold partner (the face a folded one lies
     // turned over against, itself in line with its surroundings) may go back
     // in below.

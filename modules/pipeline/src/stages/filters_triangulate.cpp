@@ -22,6 +22,8 @@ void register_filters_triangulate(StageRegistry& registry) {
       double_option("max_angle", 120.0, 0.0, 180.0, "largest triangle angle allowed (deg)"),
       double_option("fold_angle", 90.0, 0.0, 180.0,
                     "remove faces more than this from their neighbours' or points' normals (deg); 180: none"),
+      double_option("fold_angle_min", 60.0, 0.0, 180.0,
+                    "with little noise the fold angle drops towards this (deg); >= fold_angle: fixed"),
       int_option("max_hole_edges", 30, 0, 100, "close boundary loops of at most this many edges; 0: none"),
       int_option("min_component_faces", 20, 0, 1000000000, "remove components with fewer faces; 0 keeps all"),
       int_option("threads", 0, 0, 4096, "OpenMP threads; 0: the default")};
@@ -44,6 +46,7 @@ void register_filters_triangulate(StageRegistry& registry) {
     p.min_angle = ctx.number("min_angle");
     p.max_angle = ctx.number("max_angle");
     p.fold_angle = ctx.number("fold_angle");
+    p.fold_angle_min = ctx.number("fold_angle_min");
     p.max_hole_edges = static_cast<std::size_t>(ctx.integer("max_hole_edges"));
     p.min_component_faces = static_cast<std::size_t>(ctx.integer("min_component_faces"));
     p.threads = static_cast<int>(ctx.integer("threads"));
@@ -58,6 +61,7 @@ void register_filters_triangulate(StageRegistry& registry) {
     ctx.parameter("boundary_loops_before", r.boundary_loops_before);
     ctx.parameter("boundary_loops", r.boundary_loops);
     ctx.parameter("faces_folded", r.faces_folded);
+    ctx.parameter("fold_angle_used", r.fold_angle_used);
     ctx.parameter("holes_filled", r.holes_filled);
     ctx.parameter("components_reversed", r.components_reversed);
     ctx.parameter("normals", r.normals);

@@ -33,6 +33,25 @@ std::vector<char> find_folded_faces(const std::vector<Vec3>& positions, const st
                                     const std::vector<Vec3>& point_normals,
                                     const std::vector<int>& component_of_face, double fold_angle_deg = 90.0);
 
+/// The fold angle triangulate() gives find_folded_faces(): the less the faces
+/// of a mesh deviate from their surroundings, the smaller the deviation that
+/// marks a fold. deviation_p90_deg is the 90th percentile over faces (those
+/// with an edge neighbour) of the angle between a face's normal and the
+/// area-weighted mean normal of its edge neighbours, the surroundings of
+/// find_folded_faces()'s first test; noise raises it (on the 40,000-point
+/// uniform scans of the shared originals: 4 to 11 degrees noise-free, 41 at
+/// noise 0.0005 x the bounding-box diagonal, 56 at 0.001). The angle used is
+/// 2 x deviation_p90_deg, clamped to [fold_angle_min_deg, fold_angle_deg]:
+/// on a noise-free or nearly noise-free scan, faces turned over by less than
+/// 90 degrees (folds at sharp edges) are found too, and on a noisy one no
+/// more faces go than with fold_angle_deg alone.
+struct FoldAngleChoice {
+  double angle_deg = 90.0;          ///< the angle to give find_folded_faces()
+  double deviation_p90_deg = 0.0;   ///< NaN when no face has an edge neighbour
+};
+FoldAngleChoice choose_fold_angle(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                                  double fold_angle_deg, double fold_angle_min_deg);
+
 /// What fill_holes() did.
 struct HoleFillReport {
   std::size_t boundary_loops = 0;  ///< loops before filling
