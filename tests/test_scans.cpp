@@ -524,7 +524,8 @@ TEST_CASE("noise-free scans with the fold angle chosen from the noise have fewer
   // are turned over by less than 90 degrees too; a threshold fixed at 90
   // keeps them (fold_angle_min = fold_angle is that threshold). Measured on
   // the shared Fandisk with 40,000 points: 17 seeds at 90 degrees gave up to
-  // 49 per 100,000 faces, the chosen angle at most 18.
+  // 49 per 100,000 faces, the chosen angle at most 18; seeds 5 and 100 are
+  // two of the worst at 90 (43 and 49).
   GMNF_REQUIRE_SHARED_DATA();
   const TriangleSoup truth = read_mesh_soup(test::shared_data() / "meshes" / "Fandisk0.3" / "Original.obj").soup;
   std::size_t total_90 = 0, total_chosen = 0;
@@ -554,34 +555,51 @@ TEST_CASE("noise-free scans with the fold angle chosen from the noise have fewer
 
 TEST_CASE("choose_fold_angle: its minimum on a clean surface, the fold angle on a noisy one", "[scans]") {
   TriangleSoup grid = test::grid(20, 1.0);
-  FoldAngleChoice clean = choose_fold_angle(grid.positions, grid.triangles, 90.0, 60.0);
-  CHECK(clean.deviation_p90_deg == Approx(0.0).margin(1e-9));
-  CHECK(clean.angle_deg == 60.0);
-  CHECK(choose_fold_angle(grid.positions, grid.triangles, 90.0, 120.0).angle_deg == 90.0);  // min above: fixed
+  const FoldAngleRule rule;  // 60 to 90 degrees, twice the 90th percentile
+  const FoldAngleChoice clean = choose_fold_angle(grid.positions, grid.triangles, rule);
+  CHECK(clean.face_deviation_p90 == Approx(0.0).margin(1e-9));
+  CHECK(clean.fold_angle_used == 60.0);
+  FoldAngleRule fixed;
+  fixed.fold_angle_min = 120.0;  // above fold_angle: fold_angle, fixed
+  CHECK(choose_fold_angle(grid.positions, grid.triangles, fixed).fold_angle_used == 90.0);
 
+  // z noise of one spacing: the 90th percentile measured 67 degrees (libstdc++'s normal
+  // distribution, seed 3), far above the 45 at which the angle reaches 90.
   std::mt19937_64 random(3);
-  std::normal_distribution<double> normal(0.0, 0.5);
+  std::normal_distribution<double> normal(0.0, 1.0);
   for (Vec3& p : grid.positions) p.z() += normal(random);
-  const FoldAngleChoice noisy = choose_fold_angle(grid.positions, grid.triangles, 90.0, 60.0);
-  CHECK(noisy.deviation_p90_deg > 45.0);
-  CHECK(noisy.angle_deg == 90.0);
+  const FoldAngleChoice noisy = choose_fold_angle(grid.positions, grid.triangles, rule);
+  INFO("noisy p90 " << noisy.face_deviation_p90);
+  CHECK(noisy.face_deviation_p90 > 45.0);
+  CHECK(noisy.fold_angle_used == 90.0);
 
-  // In between: twice the 90th percentile.
+  // In between: factor x the quantile, which is the nearest rank.
   TriangleSoup mild = test::grid(20, 1.0);
   std::normal_distribution<double> small(0.0, 0.1);
   for (Vec3& p : mild.positions) p.z() += small(random);
-  const FoldAngleChoice between = choose_fold_angle(mild.positions, mild.triangles, 90.0, 0.0);
-  INFO("p90 " << between.deviation_p90_deg);
-  CHECK(between.angle_deg == Approx(2.0 * between.deviation_p90_deg));
-  CHECK(between.angle_deg < 90.0);
+  FoldAngleRule free = rule;
+  free.fold_angle_min = 0.0;
+  const FoldAngleChoice between = choose_fold_angle(mild.positions, mild.triangles, free);
+  INFO("mild p90 " << between.face_deviation_p90);
+  CHECK(between.fold_angle_used == Approx(2.0 * between.face_deviation_p90));
+  CHECK(between.fold_angle_used < 90.0);
+  FoldAngleRule highest = free;
+  highest.quantile = 1.0;
+  highest.factor = 1.0;
+  CHECK(choose_fold_angle(mild.positions, mild.triangles, highest).face_deviation_p90 >
+        between.face_deviation_p90);
 
   // No face with a neighbour: nothing measured, the fold angle as given.
   const std::vector<Vec3> one = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)};
-  const FoldAngleChoice lone = choose_fold_angle(one, {Triangle{0, 1, 2}}, 90.0, 60.0);
-  CHECK(std::isnan(lone.deviation_p90_deg));
-  CHECK(lone.angle_deg == 90.0);
-  CHECK_THROWS_AS(choose_fold_angle(grid.positions, grid.triangles, 90.0, -1.0), Error);
-  CHECK_THROWS_AS(choose_fold_angle(grid.positions, grid.triangles, 200.0, 60.0), Error);
+  const FoldAngleChoice lone = choose_fold_angle(one, {Triangle{0, 1, 2}}, rule);
+  CHECK(std::isnan(lone.face_deviation_p90));
+  CHECK(lone.fold_angle_used == 90.0);
+  for (auto bad : {+[](FoldAngleRule& r) { r.fold_angle_min = -1.0; }, +[](FoldAngleRule& r) { r.fold_angle = 200.0; },
+                   +[](FoldAngleRule& r) { r.quantile = 0.0; }, +[](FoldAngleRule& r) { r.factor = -1.0; }}) {
+    FoldAngleRule r;
+    bad(r);
+    CHECK_THROWS_AS(choose_fold_angle(grid.positions, grid.triangles, r), Error);
+  }
 }
 
 TEST_CASE("an undefined delta is NaN in the report and null in the summary", "[scans][metrics]") {

@@ -110,8 +110,11 @@ void print_text(const nlohmann::ordered_json& j) {
   line("faces degenerate", "faces_degenerate");
   line("faces duplicate", "faces_duplicate");
   line("faces folded", "faces_folded");
-  std::printf("  %-22s %.3g deg (face deviation p90 %s deg)\n", "fold angle used", j["fold_angle_used"].get<double>(),
-              j["face_deviation_p90"].dump(-1).c_str());
+  if (j["face_deviation_p90"].is_null())
+    std::printf("  %-22s %.3g deg\n", "fold angle used", j["fold_angle_used"].get<double>());
+  else
+    std::printf("  %-22s %.3g deg (face deviation p90 %.3g deg)\n", "fold angle used",
+                j["fold_angle_used"].get<double>(), j["face_deviation_p90"].get<double>());
   line("boundary loops before", "boundary_loops_before");
   line("holes filled", "holes_filled");
   line("components removed", "components_removed");
@@ -184,7 +187,8 @@ const RegisterCommand registration(40, "triangulate", [](CLI::App& app) {
       ->capture_default_str();
   sub->add_flag("--keep-duplicates", o->keep_duplicates, "do not remove exact duplicate points");
   sub->add_option("--fold-angle", p.fold_angle,
-                  "remove faces whose normal is more than this from their neighbours' or points' (deg; 180: none)")
+                  "remove faces whose normal is more than the fold angle, at most this, from their neighbours' or "
+                  "points' (deg; 180: none)")
       ->check(CLI::Range(0.0, 180.0))
       ->capture_default_str();
   sub->add_option("--fold-angle-min", p.fold_angle_min,

@@ -42,11 +42,14 @@ FaceSurroundings face_surroundings(const std::vector<Vec3>& positions, const std
 }  // namespace
 
 FoldAngleChoice choose_fold_angle(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
-                                  double fold_angle_deg, double fold_angle_min_deg) {
-  if (!(fold_angle_deg >= 0.0 && fold_angle_deg <= 180.0))
+                                  const FoldAngleRule& rule) {
+  if (!(rule.fold_angle >= 0.0 && rule.fold_angle <= 180.0))
     throw Error("fold_angle must be in [0, 180] degrees", "", "choose_fold_angle");
-  if (!(fold_angle_min_deg >= 0.0 && fold_angle_min_deg <= 180.0))
+  if (!(rule.fold_angle_min >= 0.0 && rule.fold_angle_min <= 180.0))
     throw Error("fold_angle_min must be in [0, 180] degrees", "", "choose_fold_angle");
+  if (!(rule.quantile > 0.0 && rule.quantile <= 1.0)) throw Error("quantile must be in (0, 1]", "", "choose_fold_angle");
+  if (!(rule.factor >= 0.0 && std::isfinite(rule.factor)))
+    throw Error("factor must be finite and not negative", "", "choose_fold_angle");
   const auto uses = detail::sorted_edge_uses(triangles);
   const FaceSurroundings s = face_surroundings(positions, triangles, uses);
   std::vector<double> deviation;
@@ -59,14 +62,17 @@ FoldAngleChoice choose_fold_angle(const std::vector<Vec3>& positions, const std:
   }
   FoldAngleChoice choice;
   if (deviation.empty()) {
-    choice.angle_deg = fold_angle_deg;
-    choice.deviation_p90_deg = std::numeric_limits<double>::quiet_NaN();
+    choice.fold_angle_used = rule.fold_angle;
+    choice.face_deviation_p90 = std::numeric_limits<double>::quiet_NaN();
     return choice;
   }
-  const auto p90 = deviation.begin() + static_cast<std::ptrdiff_t>(deviation.size() * 9 / 10);
-  std::nth_element(deviation.begin(), p90, deviation.end());
-  choice.deviation_p90_deg = *p90;
-  choice.angle_deg = std::min(fold_angle_deg, std::max(fold_angle_min_deg, 2.0 * choice.deviation_p90_deg));
+  // Nearest rank: the smallest value with at least `quantile` of them at or below it.
+  const double rank = std::ceil(rule.quantile * static_cast<double>(deviation.size()));
+  const auto at = deviation.begin() + static_cast<std::ptrdiff_t>(std::max(rank, 1.0) - 1.0);
+  std::nth_element(deviation.begin(), at, deviation.end());
+  choice.face_deviation_p90 = *at;
+  choice.fold_angle_used =
+      std::min(rule.fold_angle, std::max(rule.fold_angle_min, rule.factor * choice.face_deviation_p90));
   return choice;
 }
 

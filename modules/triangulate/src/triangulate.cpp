@@ -324,14 +324,17 @@ TriangulateResult triangulate(const PointCloud& cloud, const TriangulateParams& 
   // partners ride at the end of the list through the renumbering, to be put
   // back where their hole could not be closed.
   std::size_t kept_faces = soup.triangles.size();
-  r.fold_angle_used = params.fold_angle;
+  r.fold_angle_used = params.fold_angle;  // 180: no fold removal, nothing measured
+  r.face_deviation_p90 = std::numeric_limits<double>::quiet_NaN();
   if (params.fold_angle < 180.0) {
-    const FoldAngleChoice fold =
-        choose_fold_angle(soup.positions, soup.triangles, params.fold_angle, params.fold_angle_min);
-    r.fold_angle_used = fold.angle_deg;
-    r.face_deviation_p90 = fold.deviation_p90_deg;
+    FoldAngleRule rule;
+    rule.fold_angle = params.fold_angle;
+    rule.fold_angle_min = params.fold_angle_min;
+    const FoldAngleChoice fold = choose_fold_angle(soup.positions, soup.triangles, rule);
+    r.fold_angle_used = fold.fold_angle_used;
+    r.face_deviation_p90 = fold.face_deviation_p90;
     const std::vector<char> folded =
-        find_folded_faces(soup.positions, soup.triangles, normals, component_of_face, fold.angle_deg);
+        find_folded_faces(soup.positions, soup.triangles, normals, component_of_face, fold.fold_angle_used);
     // A folded face stays out; a fold partner (the face a folded one lies
     // turned over against, itself in line with its surroundings) may go back
     // in below.

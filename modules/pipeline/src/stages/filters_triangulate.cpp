@@ -1,5 +1,8 @@
 // filters.triangulate: point cloud -> mesh (normals, greedy projection, repair; gmnf::triangulate).
 #include "gmnf/triangulate/triangulate.hpp"
+
+#include <cmath>
+
 #include "stages/builtin.hpp"
 
 namespace gmnf::stages {
@@ -21,7 +24,8 @@ void register_filters_triangulate(StageRegistry& registry) {
       double_option("min_angle", 10.0, 0.0, 180.0, "smallest triangle angle aimed for (deg)"),
       double_option("max_angle", 120.0, 0.0, 180.0, "largest triangle angle allowed (deg)"),
       double_option("fold_angle", 90.0, 0.0, 180.0,
-                    "remove faces more than this from their neighbours' or points' normals (deg); 180: none"),
+                    "remove faces more than the fold angle, at most this, from their neighbours' or points' normals "
+                    "(deg); 180: none"),
       double_option("fold_angle_min", 60.0, 0.0, 180.0,
                     "with little noise the fold angle drops towards this (deg); >= fold_angle: fixed"),
       int_option("max_hole_edges", 30, 0, 100, "close boundary loops of at most this many edges; 0: none"),
@@ -62,6 +66,7 @@ void register_filters_triangulate(StageRegistry& registry) {
     ctx.parameter("boundary_loops", r.boundary_loops);
     ctx.parameter("faces_folded", r.faces_folded);
     ctx.parameter("fold_angle_used", r.fold_angle_used);
+    if (std::isfinite(r.face_deviation_p90)) ctx.parameter("face_deviation_p90", r.face_deviation_p90);
     ctx.parameter("holes_filled", r.holes_filled);
     ctx.parameter("components_reversed", r.components_reversed);
     ctx.parameter("normals", r.normals);

@@ -33,24 +33,35 @@ std::vector<char> find_folded_faces(const std::vector<Vec3>& positions, const st
                                     const std::vector<Vec3>& point_normals,
                                     const std::vector<int>& component_of_face, double fold_angle_deg = 90.0);
 
-/// The fold angle triangulate() gives find_folded_faces(): the less the faces
-/// of a mesh deviate from their surroundings, the smaller the deviation that
-/// marks a fold. deviation_p90_deg is the 90th percentile over faces (those
-/// with an edge neighbour) of the angle between a face's normal and the
-/// area-weighted mean normal of its edge neighbours, the surroundings of
-/// find_folded_faces()'s first test; noise raises it (on the 40,000-point
-/// uniform scans of the shared originals: 4 to 11 degrees noise-free, 41 at
-/// noise 0.0005 x the bounding-box diagonal, 56 at 0.001). The angle used is
-/// 2 x deviation_p90_deg, clamped to [fold_angle_min_deg, fold_angle_deg]:
-/// on a noise-free or nearly noise-free scan, faces turned over by less than
-/// 90 degrees (folds at sharp edges) are found too, and on a noisy one no
-/// more faces go than with fold_angle_deg alone.
-struct FoldAngleChoice {
-  double angle_deg = 90.0;          ///< the angle to give find_folded_faces()
-  double deviation_p90_deg = 0.0;   ///< NaN when no face has an edge neighbour
+/// How choose_fold_angle() sets the angle triangulate() gives
+/// find_folded_faces(): the less the faces of a mesh deviate from their
+/// surroundings, the smaller the deviation that marks a fold. A face's
+/// deviation is the angle between its normal and the area-weighted mean normal
+/// of its edge neighbours (the surroundings of find_folded_faces()'s first
+/// test); noise raises it. On the 40,000-point uniform scans of the shared
+/// originals its 90th percentile is 4 to 11 degrees noise-free, 5 to 7 at
+/// noise 0.0002 x the bounding-box diagonal, 41 at 0.0005 and 56 at 0.001.
+/// The angle used is factor x that quantile, clamped to [fold_angle_min,
+/// fold_angle]: on a noise-free or nearly noise-free scan, faces turned over
+/// by less than 90 degrees (folds at sharp edges) are found too, and on a
+/// noisy one no more faces go than with fold_angle alone.
+struct FoldAngleRule {
+  double fold_angle = 90.0;      ///< the most, degrees (TriangulateParams::fold_angle)
+  double fold_angle_min = 60.0;  ///< the least, degrees; at or above fold_angle: fold_angle, fixed
+  double quantile = 0.9;         ///< of the faces' deviations (nearest rank), in (0, 1]
+  double factor = 2.0;           ///< the angle is this many times the quantile
 };
+
+struct FoldAngleChoice {
+  double fold_angle_used = 90.0;  ///< the angle to give find_folded_faces(), degrees
+  /// The quantile of the faces' deviations, degrees (faces with an edge
+  /// neighbour and an area only); NaN when there is none.
+  double face_deviation_p90 = 0.0;
+};
+/// Throws gmnf::Error for an angle outside [0, 180], a quantile outside (0, 1]
+/// or a factor that is negative or not finite.
 FoldAngleChoice choose_fold_angle(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
-                                  double fold_angle_deg, double fold_angle_min_deg);
+                                  const FoldAngleRule& rule = {});
 
 /// What fill_holes() did.
 struct HoleFillReport {

@@ -42,13 +42,14 @@ struct TriangulateParams {
   bool consistent_vertex_ordering = true;  ///< ask PCL to order triangle vertices consistently
 
   // --- mesh repair
-  /// Remove faces folded over their surroundings: normal more than fold_angle
-  /// (degrees) from their edge neighbours' or from their points' normals
-  /// (find_folded_faces()); 180 keeps every face.
+  /// Remove faces folded over their surroundings: normal more than the fold
+  /// angle (degrees) from their edge neighbours' or from their points'
+  /// normals (find_folded_faces()). The fold angle is at most fold_angle; 180
+  /// keeps every face.
   double fold_angle = 90.0;
-  /// The angle actually used drops towards this on a surface sampled with
-  /// little noise (choose_fold_angle(): twice the 90th percentile of the
-  /// faces' deviation from their edge neighbours, clamped to [fold_angle_min,
+  /// The fold angle drops towards this on a surface sampled with little
+  /// noise (choose_fold_angle(): twice the 90th percentile of the faces'
+  /// deviation from their edge neighbours, clamped to [fold_angle_min,
   /// fold_angle]); at or above fold_angle, fold_angle is used as it is.
   double fold_angle_min = 60.0;
   /// Close boundary loops of at most this many edges (fill_holes()): the holes
@@ -88,10 +89,12 @@ struct TriangulateReport {
   std::size_t faces_refused = 0;        ///< would make an edge or vertex non-manifold
   std::size_t faces_degenerate = 0;     ///< a vertex repeated within the triangle
   std::size_t faces_duplicate = 0;      ///< same three vertices as an earlier triangle
-  std::size_t faces_folded = 0;         ///< folded faces and fold partners removed (fold_angle), not put back
+  std::size_t faces_folded = 0;         ///< folded faces and fold partners removed (fold_angle_used), not put back
   std::size_t folds_kept = 0;           ///< fold partners put back: their hole could not be closed
-  double fold_angle_used = 0.0;         ///< the angle find_folded_faces() was given (choose_fold_angle())
-  double face_deviation_p90 = 0.0;      ///< its measure of the noise (degrees; NaN: no face had an edge neighbour)
+  double fold_angle_used = 0.0;         ///< the angle find_folded_faces() was given (choose_fold_angle()); fold_angle when 180
+  /// choose_fold_angle()'s measure of the noise, degrees; NaN when nothing was
+  /// measured (fold_angle 180, or no face with an edge neighbour)
+  double face_deviation_p90 = 0.0;
   std::size_t boundary_loops_before = 0;  ///< boundary loops of the mesh before the holes were filled
   std::size_t holes_filled = 0;         ///< loops of at most max_hole_edges edges closed
   std::size_t hole_faces = 0;           ///< faces added to close them
