@@ -589,6 +589,23 @@ TEST_CASE("choose_fold_angle: its minimum on a clean surface, the fold angle on 
   CHECK(choose_fold_angle(mild.positions, mild.triangles, highest).face_deviation_p90 >
         between.face_deviation_p90);
 
+  // The overload that chooses and finds at once gives what the two calls give.
+  {
+    TriangleSoup folded_grid = test::grid(8, 1.0);
+    folded_grid.positions[2 * 9 + 2] += Vec3(2.6, 2.6, 0.0);  // an interior vertex moved across its neighbours
+    const std::vector<int> labels(folded_grid.triangles.size(), 0);
+    const std::vector<Vec3> up(folded_grid.positions.size(), Vec3::UnitZ());
+    FoldAngleChoice once;
+    const std::vector<char> together =
+        find_folded_faces(folded_grid.positions, folded_grid.triangles, up, labels, rule, &once);
+    const FoldAngleChoice apart = choose_fold_angle(folded_grid.positions, folded_grid.triangles, rule);
+    CHECK(once.fold_angle_used == apart.fold_angle_used);
+    CHECK(once.face_deviation_p90 == apart.face_deviation_p90);
+    CHECK(together ==
+          find_folded_faces(folded_grid.positions, folded_grid.triangles, up, labels, apart.fold_angle_used));
+    CHECK(std::count_if(together.begin(), together.end(), [](char f) { return f != 0; }) > 0);
+  }
+
   // No face with a neighbour: nothing measured, the fold angle as given.
   const std::vector<Vec3> one = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)};
   const FoldAngleChoice lone = choose_fold_angle(one, {Triangle{0, 1, 2}}, rule);

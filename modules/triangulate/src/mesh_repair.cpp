@@ -39,10 +39,7 @@ FaceSurroundings face_surroundings(const std::vector<Vec3>& positions, const std
   return s;
 }
 
-}  // namespace
-
-FoldAngleChoice choose_fold_angle(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
-                                  const FoldAngleRule& rule) {
+FoldAngleChoice fold_angle_from(const FaceSurroundings& s, const FoldAngleRule& rule) {
   if (!(rule.fold_angle >= 0.0 && rule.fold_angle <= 180.0))
     throw Error("fold_angle must be in [0, 180] degrees", "", "choose_fold_angle");
   if (!(rule.fold_angle_min >= 0.0 && rule.fold_angle_min <= 180.0))
@@ -50,11 +47,9 @@ FoldAngleChoice choose_fold_angle(const std::vector<Vec3>& positions, const std:
   if (!(rule.quantile > 0.0 && rule.quantile <= 1.0)) throw Error("quantile must be in (0, 1]", "", "choose_fold_angle");
   if (!(rule.factor >= 0.0 && std::isfinite(rule.factor)))
     throw Error("factor must be finite and not negative", "", "choose_fold_angle");
-  const auto uses = detail::sorted_edge_uses(triangles);
-  const FaceSurroundings s = face_surroundings(positions, triangles, uses);
   std::vector<double> deviation;
-  deviation.reserve(triangles.size());
-  for (std::size_t f = 0; f < triangles.size(); ++f) {
+  deviation.reserve(s.area_normal.size());
+  for (std::size_t f = 0; f < s.area_normal.size(); ++f) {
     const double norms = s.area_normal[f].norm() * s.around[f].norm();
     if (!(norms > 0.0) || !std::isfinite(norms)) continue;  // no area, or no neighbour
     const double c = std::clamp(s.area_normal[f].dot(s.around[f]) / norms, -1.0, 1.0);
@@ -76,9 +71,10 @@ FoldAngleChoice choose_fold_angle(const std::vector<Vec3>& positions, const std:
   return choice;
 }
 
-std::vector<char> find_folded_faces(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
-                                    const std::vector<Vec3>& point_normals,
-                                    const std::vector<int>& component_of_face, double fold_angle_deg) {
+std::vector<char> folded_faces_from(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                                    const std::vector<Vec3>& point_normals, const std::vector<int>& component_of_face,
+                                    const std::vector<std::pair<std::uint64_t, int>>& uses,
+                                    const FaceSurroundings& surroundings, double fold_angle_deg) {
   const std::size_t face_count = triangles.size();
   if (component_of_face.size() != face_count) throw Error("find_folded_faces: one component label per face needed");
   if (!point_normals.empty() && point_normals.size() != positions.size())
@@ -86,9 +82,6 @@ std::vector<char> find_folded_faces(const std::vector<Vec3>& positions, const st
   if (!(fold_angle_deg >= 0.0 && fold_angle_deg <= 180.0))
     throw Error("fold_angle must be in [0, 180] degrees", "", "find_folded_faces");
   const double cos_limit = std::cos(fold_angle_deg * 3.14159265358979323846 / 180.0);
-
-  const auto uses = detail::sorted_edge_uses(triangles);
-  const FaceSurroundings surroundings = face_surroundings(positions, triangles, uses);
   const std::vector<Vec3>& area_normal = surroundings.area_normal;
   const std::vector<Vec3>& around = surroundings.around;
 
@@ -131,6 +124,33 @@ std::vector<char> find_folded_faces(const std::vector<Vec3>& positions, const st
   for (std::size_t f = 0; f < face_count; ++f)
     if (partner[f]) folded[f] |= kFoldPartner;
   return folded;
+}
+
+}  // namespace
+
+FoldAngleChoice choose_fold_angle(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                                  const FoldAngleRule& rule) {
+  return fold_angle_from(face_surroundings(positions, triangles, detail::sorted_edge_uses(triangles)), rule);
+}
+
+std::vector<char> find_folded_faces(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                                    const std::vector<Vec3>& point_normals,
+                                    const std::vector<int>& component_of_face, double fold_angle_deg) {
+  const auto uses = detail::sorted_edge_uses(triangles);
+  return folded_faces_from(positions, triangles, point_normals, component_of_face, uses,
+                           face_surroundings(positions, triangles, uses), fold_angle_deg);
+}
+
+std::vector<char> find_folded_faces(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                                    const std::vector<Vec3>& point_normals,
+                                    const std::vector<int>& component_of_face, const FoldAngleRule& rule,
+                                    FoldAngleChoice* choice) {
+  const auto uses = detail::sorted_edge_uses(triangles);
+  const FaceSurroundings surroundings = face_surroundings(positions, triangles, uses);
+  const FoldAngleChoice chosen = fold_angle_from(surroundings, rule);
+  if (choice) *choice = chosen;
+  return folded_faces_from(positions, triangles, point_normals, component_of_face, uses, surroundings,
+                           chosen.fold_angle_used);
 }
 
 namespace {

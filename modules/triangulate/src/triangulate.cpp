@@ -330,11 +330,11 @@ TriangulateResult triangulate(const PointCloud& cloud, const TriangulateParams& 
     FoldAngleRule rule;
     rule.fold_angle = params.fold_angle;
     rule.fold_angle_min = params.fold_angle_min;
-    const FoldAngleChoice fold = choose_fold_angle(soup.positions, soup.triangles, rule);
+    FoldAngleChoice fold;
+    const std::vector<char> folded =
+        find_folded_faces(soup.positions, soup.triangles, normals, component_of_face, rule, &fold);
     r.fold_angle_used = fold.fold_angle_used;
     r.face_deviation_p90 = fold.face_deviation_p90;
-    const std::vector<char> folded =
-        find_folded_faces(soup.positions, soup.triangles, normals, component_of_face, fold.fold_angle_used);
     // A folded face stays out; a fold partner (the face a folded one lies
     // turned over against, itself in line with its surroundings) may go back
     // in below.

@@ -63,6 +63,13 @@ struct FoldAngleChoice {
 FoldAngleChoice choose_fold_angle(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
                                   const FoldAngleRule& rule = {});
 
+/// find_folded_faces() at the angle choose_fold_angle() chooses, the faces'
+/// surroundings built once for both; `choice` (may be null) receives it.
+std::vector<char> find_folded_faces(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                                    const std::vector<Vec3>& point_normals,
+                                    const std::vector<int>& component_of_face, const FoldAngleRule& rule,
+                                    FoldAngleChoice* choice = nullptr);
+
 /// What fill_holes() did.
 struct HoleFillReport {
   std::size_t boundary_loops = 0;  ///< loops before filling
