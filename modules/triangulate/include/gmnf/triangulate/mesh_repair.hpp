@@ -52,10 +52,12 @@ struct FoldAngleRule {
   double factor = 2.0;           ///< the angle is this many times the quantile
 };
 
+/// What choose_fold_angle() chose, with what it measured.
 struct FoldAngleChoice {
   double fold_angle_used = 90.0;  ///< the angle to give find_folded_faces(), degrees
-  /// The quantile of the faces' deviations, degrees (faces with an edge
-  /// neighbour and an area only); NaN when there is none.
+  /// FoldAngleRule::quantile (the 90th percentile by default) of the faces'
+  /// deviations, degrees (faces with an edge neighbour and an area only);
+  /// NaN when there is none.
   double face_deviation_p90 = 0.0;
 };
 /// Throws gmnf::Error for an angle outside [0, 180], a quantile outside (0, 1]
