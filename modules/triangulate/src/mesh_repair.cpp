@@ -28,7 +28,7 @@ FaceSurroundings face_surroundings(const std::vector<Vec3>& positions, const std
   s.area_normal.resize(triangles.size());
   for (std::size_t f = 0; f < triangles.size(); ++f) {
     const Triangle& t = triangles[f];
-    s.area_normal[f] = (positions[t[1]] - positions[t[0]]).cross(positions[t[2]] - positions[t[0]]);
+    s.area_normal[f] = triangle_area_vector(positions[t[0]], positions[t[1]], positions[t[2]]);
   }
   s.around.assign(triangles.size(), Vec3::Zero());
   detail::for_each_edge(uses, [&](std::size_t first, std::size_t last) {
@@ -52,8 +52,7 @@ FoldAngleChoice fold_angle_from(const FaceSurroundings& s, const FoldAngleRule& 
   for (std::size_t f = 0; f < s.area_normal.size(); ++f) {
     const double norms = s.area_normal[f].norm() * s.around[f].norm();
     if (!(norms > 0.0) || !std::isfinite(norms)) continue;  // no area, or no neighbour
-    const double c = std::clamp(s.area_normal[f].dot(s.around[f]) / norms, -1.0, 1.0);
-    deviation.push_back(std::acos(c) * 180.0 / 3.14159265358979323846);
+    deviation.push_back(angle_between(s.area_normal[f], s.around[f]) * 180.0 / 3.14159265358979323846);
   }
   FoldAngleChoice choice;
   if (deviation.empty()) {
