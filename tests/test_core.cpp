@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -17,6 +18,7 @@
 #include "gmnf/core/threads.hpp"
 #include "gmnf/core/min_pairwise_dot.hpp"
 #include "gmnf/core/huge_pages.hpp"
+#include "gmnf/core/mapping_cache.hpp"
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/geometry.hpp"
 #include "gmnf/core/mesh.hpp"
@@ -215,6 +217,77 @@ TEST_CASE("the address table of the huge-page allocator agrees with std::map", "
   CHECK(table.full());
   CHECK(!table.insert(std::uintptr_t{9} << 21, 1));
   CHECK(!table.insert(0, 5));  // key 0 marks empty slots
+}
+
+TEST_CASE("the mapping cache takes the best fit and drains everything", "[core]") {
+  MappingCache<3> cache;
+  CHECK(cache.take(1).address == 0);  // empty
+  REQUIRE(cache.put({0x600000, 8}));
+  REQUIRE(cache.put({0x200000, 4}));
+  REQUIRE(cache.put({0x400000, 4}));
+  CHECK(!cache.put({0x800000, 2}));  // full
+  CHECK(!cache.put({0, 2}));
+  CHECK(cache.size() == 3);
+  CHECK(cache.bytes() == 16);
+  CHECK(cache.take(9).address == 0);  // nothing large enough; nothing removed
+  MappedBlock b = cache.take(3);      // two blocks of 4 fit: the lower address
+  CHECK(b.address == 0x200000);
+  CHECK(b.bytes == 4);
+  b = cache.take(4);
+  CHECK(b.address == 0x400000);
+  REQUIRE(cache.put({0x200000, 2}));
+  b = cache.take(5);  // only the 8 fits
+  CHECK(b.address == 0x600000);
+  CHECK(b.bytes == 8);
+  REQUIRE(cache.put(b));
+  std::vector<std::uintptr_t> released;
+  cache.drain([&](const MappedBlock& block) { released.push_back(block.address); });
+  std::sort(released.begin(), released.end());
+  CHECK(released == std::vector<std::uintptr_t>{0x200000, 0x600000});
+  CHECK(cache.size() == 0);
+  CHECK(cache.take(1).address == 0);
+}
+
+TEST_CASE("the executables' operator new reuses a released large block unless fresh pages are asked for", "[core]") {
+#if defined(GMNF_HUGE_PAGE_NEW) && defined(__linux__)
+  const std::size_t size = 3u << 20;  // rounds up to two 2 MiB pages
+  auto is_all = [&](const void* block, unsigned char value) {
+    const unsigned char* bytes = static_cast<const unsigned char*>(block);
+    for (std::size_t k = 0; k < size; k += 4093)
+      if (bytes[k] != value) return false;
+    return bytes[size - 1] == value;
+  };
+  {
+    // Whatever earlier tests left kept is returned by the next request that
+    // fits nothing (a fresh mapping); this 2 MiB block is then kept alone.
+    const FreshPagesScope fresh;
+    ::operator delete(::operator new(std::size_t{2} << 20));
+  }
+  void* first = ::operator new(size);  // fits nothing kept: fresh, and everything kept is returned
+  std::memset(first, 0x5a, size);
+  ::operator delete(first);
+  void* again = ::operator new(size);  // the released block, as it was left
+  CHECK(again == first);
+  CHECK(is_all(again, 0x5a));
+  ::operator delete(again);
+  {
+    const FreshPagesScope fresh;  // never a kept block: zeroed pages from the kernel
+    void* zeroed = ::operator new(size);
+    CHECK(is_all(zeroed, 0));
+    std::memset(zeroed, 0x77, size);
+    ::operator delete(zeroed);
+  }
+  CHECK(!fresh_pages_requested());
+  // A block reused for a smaller request keeps its head; a larger request still succeeds.
+  std::vector<char> large(9u << 20, 'a');
+  std::vector<char>().swap(large);
+  std::vector<char> smaller(size, 'b');
+  CHECK((smaller.front() == 'b' && smaller.back() == 'b'));
+  std::vector<char> larger(17u << 20, 'c');
+  CHECK((larger.front() == 'c' && larger.back() == 'c'));
+#else
+  WARN("this build does not map large blocks itself (sanitizer or fuzz build, or not Linux); not tested");
+#endif
 }
 
 TEST_CASE("exp_in_place agrees with std::exp, at any length and position, with every kernel", "[core]") {

@@ -176,7 +176,7 @@ TEST_CASE("geometric neighbourhoods equal a brute-force computation", "[neighbor
   const std::vector<Vec3> centroids = face_centroids(soup.positions, soup.triangles);
   const std::size_t n = centroids.size();
   for (double radius : {0.3, 1.1, 2.5, 6.0}) {
-    const CsrLists geometric = geometric_neighborhoods(centroids, a, radius);
+    const CsrLists geometric = geometric_neighborhoods(centroids, soup.triangles, a, radius);
     for (std::size_t f = 0; f < n; f += (radius > 3.0 ? 13 : 3)) {
       // Brute force: grow from f over faces sharing a vertex, keeping those within the radius.
       std::vector<char> inside(n), seen(n);
@@ -207,7 +207,7 @@ TEST_CASE("geometric neighbourhoods name a face whose centroid is not finite", "
   const MeshAdjacency a = mesh_adjacency(soup.triangles, soup.positions.size());
   std::vector<Vec3> centroids = face_centroids(soup.positions, soup.triangles);
   centroids[5].y() = std::numeric_limits<double>::infinity();
-  CHECK_THROWS_WITH(geometric_neighborhoods(centroids, a, 1.0), Catch::Matchers::Contains("face 5"));
+  CHECK_THROWS_WITH(geometric_neighborhoods(centroids, soup.triangles, a, 1.0), Catch::Matchers::Contains("face 5"));
 }
 
 TEST_CASE("geometric neighbourhoods do not jump between components", "[neighbors]") {
@@ -218,7 +218,7 @@ TEST_CASE("geometric neighbourhoods do not jump between components", "[neighbors
   for (const Triangle& t : other.triangles)
     soup.triangles.push_back({t[0] + int(offset), t[1] + int(offset), t[2] + int(offset)});
   const MeshAdjacency a = mesh_adjacency(soup.triangles, soup.positions.size());
-  const CsrLists geometric = geometric_neighborhoods(face_centroids(soup.positions, soup.triangles), a, 3.0);
+  const CsrLists geometric = geometric_neighborhoods(face_centroids(soup.positions, soup.triangles), soup.triangles, a, 3.0);
   const std::size_t half = soup.triangles.size() / 2;
   for (std::size_t f = 0; f < soup.triangles.size(); ++f)
     for (const int* g = geometric.begin(f); g != geometric.end(f); ++g) CHECK((f < half) == (std::size_t(*g) < half));
@@ -272,7 +272,7 @@ TEST_CASE("adjacency and neighbourhoods are identical for 1 and 2 threads", "[ne
     omp_set_num_threads(threads);
     MeshAdjacency a = mesh_adjacency(s.triangles, s.positions.size());
     const std::vector<Vec3> centroids = face_centroids(s.positions, s.triangles);
-    CsrLists geometric = geometric_neighborhoods(centroids, a, 2.0 * mean_adjacent_centroid_distance(centroids, a));
+    CsrLists geometric = geometric_neighborhoods(centroids, s.triangles, a, 2.0 * mean_adjacent_centroid_distance(centroids, a));
     return std::make_pair(std::move(a), std::move(geometric));
   };
   const auto one = build(1);

@@ -6,10 +6,23 @@
 // Blocks from 1 MiB on get a mapping of their own: 2 MiB-aligned, rounded up
 // to whole 2 MiB pages and advised for transparent huge pages before their
 // first touch. A fresh 4 KiB page costs one page fault (about 10 us each on the
-// project's virtual machine, 2.6 ms per MiB); a huge page one fault per 2 MiB.
-// On delete the mapping is returned at once. Small blocks, and everything
-// that is not a mapping of ours, go to malloc / free as usual; malloc's own
-// policy (its mmap threshold, used by C code and Eigen) is left alone.
+// project's virtual machine, 2.6 ms per MiB); a huge page one fault per 2 MiB,
+// but its 2 MiB are zeroed then, and on that machine first touch ran at about
+// 2 GB/s: on the 1.1 M-face mesh, 17 % of a `gmnf denoise` (1 thread, 5
+// iterations) went to the kernel zeroing pages, for 1.2 GB mapped against a
+// peak of 0.59 GB.
+//
+// So a released mapping is kept (MappingCache) and handed to the next large
+// request it fits, best fit, its tail beyond the request returned. When no
+// kept block fits, every kept block is returned before a fresh mapping is
+// made, so the resident memory never exceeds what it would be without the
+// cache: it grows only at a fresh mapping, and there by as much as without.
+// The exception would be a block reserved larger than it is filled (its
+// untouched pages take no memory only when fresh), which is why a
+// FreshPagesScope (gmnf/core/huge_pages.hpp) skips the kept blocks.
+// Small blocks, and everything that is not a mapping of ours, go to malloc /
+// free as usual; malloc's own policy (its mmap threshold, used by C code and
+// Eigen) is left alone.
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -17,6 +30,7 @@
 
 #include "gmnf/core/address_table.hpp"
 #include "gmnf/core/huge_pages.hpp"
+#include "gmnf/core/mapping_cache.hpp"
 
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -40,9 +54,33 @@ Mappings& mappings() {
   return *table;
 }
 
+// Released mappings kept for reuse; constructed like the table.
+using Kept = gmnf::MappingCache<32>;
+Kept& kept() {
+  alignas(Kept) static unsigned char storage[sizeof(Kept)];
+  static Kept* const cache = new (storage) Kept();
+  return *cache;
+}
+
+// A kept block of at least `bytes` (a multiple of 2 MiB), its tail returned; nullptr if none fits.
+void* reuse_kept(std::size_t bytes) {
+  const gmnf::MappedBlock block = kept().take(bytes);
+  if (block.address == 0) return nullptr;
+  if (block.bytes > bytes) munmap(reinterpret_cast<void*>(block.address + bytes), block.bytes - bytes);
+  if (!mappings().insert(block.address, bytes)) {
+    munmap(reinterpret_cast<void*>(block.address), bytes);
+    return nullptr;
+  }
+  return reinterpret_cast<void*>(block.address);
+}
+
 void* map_huge(std::size_t size) {
   if (size > static_cast<std::size_t>(-1) / 2 || mappings().full()) return nullptr;
   const std::size_t bytes = (size + kHugePage - 1) / kHugePage * kHugePage;
+  if (!gmnf::fresh_pages_requested())
+    if (void* block = reuse_kept(bytes)) return block;
+  // Nothing kept fits (or fresh pages were asked for): return what is kept first.
+  kept().drain([](const gmnf::MappedBlock& b) { munmap(reinterpret_cast<void*>(b.address), b.bytes); });
   // Map one huge page more than needed, then unmap the unaligned head and tail.
   void* raw = mmap(nullptr, bytes + kHugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
   if (raw == MAP_FAILED) return nullptr;
@@ -80,7 +118,7 @@ void release(void* block) noexcept {
   // Only 2 MiB-aligned addresses can be ours; the table decides.
   if ((reinterpret_cast<std::uintptr_t>(block) & (kHugePage - 1)) == 0)
     if (const std::size_t bytes = mappings().remove(reinterpret_cast<std::uintptr_t>(block))) {
-      munmap(block, bytes);
+      if (!kept().put({reinterpret_cast<std::uintptr_t>(block), bytes})) munmap(block, bytes);
       return;
     }
 #endif

@@ -7,6 +7,13 @@
 #endif
 
 namespace gmnf {
+namespace {
+thread_local int fresh_pages_scopes = 0;
+}  // namespace
+
+FreshPagesScope::FreshPagesScope() { ++fresh_pages_scopes; }
+FreshPagesScope::~FreshPagesScope() { --fresh_pages_scopes; }
+bool fresh_pages_requested() { return fresh_pages_scopes > 0; }
 
 void advise_huge_pages(const void* data, std::size_t bytes) {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)

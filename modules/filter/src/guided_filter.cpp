@@ -104,7 +104,7 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
   CsrLists neighborhoods;
   if (params.neighborhood == Neighborhood::Geometric) {
     report.radius = params.radius_scale * report.mean_centroid_distance;
-    neighborhoods = geometric_neighborhoods(centroids, adjacency, report.radius);
+    neighborhoods = geometric_neighborhoods(centroids, triangles, adjacency, report.radius);
   } else {
     neighborhoods = topological_neighborhoods(adjacency);
   }

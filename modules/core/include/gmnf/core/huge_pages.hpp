@@ -21,6 +21,22 @@ constexpr std::size_t kHugePageBytes = std::size_t{2} << 20;
 /// (no-op for small ranges and on systems without madvise).
 void advise_huge_pages(const void* data, std::size_t bytes);
 
+/// While an object of this class lives, the executables' operator new
+/// (modules/core/src/huge_page_new.cpp) gives this thread's large blocks
+/// fresh pages, never a released block it kept: for buffers reserved larger
+/// than they may be filled, whose untouched pages take no memory only while
+/// they are fresh. Nests; elsewhere it changes nothing.
+class FreshPagesScope {
+ public:
+  FreshPagesScope();
+  ~FreshPagesScope();
+  FreshPagesScope(const FreshPagesScope&) = delete;
+  FreshPagesScope& operator=(const FreshPagesScope&) = delete;
+};
+
+/// True while a FreshPagesScope lives on this thread.
+bool fresh_pages_requested();
+
 /// v.reserve(capacity), with the new storage advised for huge pages before
 /// anything is written to it. Keeps the contents. Reserves exactly: meant for
 /// buffers sized once, not for growing one element at a time.

@@ -84,7 +84,11 @@ CsrLists build_csr_parallel(std::size_t n, Fill fill, std::size_t expected_per_i
     try {
       // The first block's buffer becomes `indices` when the others fit after
       // it, so it is reserved for all items (address space only until written).
-      reserve_huge(data, expected_per_item * (t == 0 ? n : last - first));
+      {
+        // A guess, mostly left unwritten: fresh pages, which cost memory only once written.
+        const FreshPagesScope fresh;
+        reserve_huge(data, expected_per_item * (t == 0 ? n : last - first));
+      }
       // offsets[i + 1] holds the end of list i within this block's data for now.
       for (std::size_t i = first; i < last; ++i) {
         fill(i, data);

@@ -15,9 +15,11 @@ CsrLists topological_neighborhoods(const MeshAdjacency& adjacency);
 /// c_i (inclusive) and that are connected to f_i through shared vertices among
 /// such faces, f_i included: the set an exact k-d tree radius search over the
 /// centroids followed by that connectivity filter gives, found directly by a
-/// breadth-first search over `adjacency.face_ring` that enters only faces
-/// within the radius (no tree to build, and only the faces near f_i are
-/// looked at). Each list ascending.
-CsrLists geometric_neighborhoods(const std::vector<Vec3>& centroids, const MeshAdjacency& adjacency, double radius);
+/// breadth-first search over the faces of the reached faces' corners
+/// (`adjacency.vertex_faces`) that enters only faces within the radius (no
+/// tree to build, and only the faces near f_i are looked at). Each list
+/// ascending. `triangles` are those `adjacency` was built from.
+CsrLists geometric_neighborhoods(const std::vector<Vec3>& centroids, const std::vector<Triangle>& triangles,
+                                 const MeshAdjacency& adjacency, double radius);
 
 }  // namespace gmnf
