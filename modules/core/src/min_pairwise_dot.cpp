@@ -39,9 +39,35 @@ double min_dot_plain(const double* x, const double* y, const double* z, std::siz
 // Row a against columns b in whole vectors from the one holding a + 1; lanes
 // with b <= a or b >= m are masked out. Separate multiplies and adds keep the
 // rounding of the plain kernel.
+// Patches of 9 to 16 members (most: a face and its vertex ring hold 10 to
+// 20): both vectors of each coordinate stay in registers, loaded once, and
+// every row meets all columns. Columns b < a repeat pairs met before, with the
+// same products in the same order (x_a x_b = x_b x_a exactly), so only b = a
+// and b >= m are masked out.
+__attribute__((target("avx512f"))) double min_dot_avx512_two(const double* x, const double* y, const double* z,
+                                                            std::size_t m) {
+  const __m512d x0 = _mm512_loadu_pd(x), x1 = _mm512_loadu_pd(x + 8);
+  const __m512d y0 = _mm512_loadu_pd(y), y1 = _mm512_loadu_pd(y + 8);
+  const __m512d z0 = _mm512_loadu_pd(z), z1 = _mm512_loadu_pd(z + 8);
+  const unsigned high = static_cast<unsigned>((1u << (m - 8)) - 1u);
+  __m512d low_min = _mm512_set1_pd(1.0), high_min = _mm512_set1_pd(1.0);
+  for (std::size_t a = 0; a < m; ++a) {
+    const __m512d xa = _mm512_set1_pd(x[a]), ya = _mm512_set1_pd(y[a]), za = _mm512_set1_pd(z[a]);
+    const unsigned self = 1u << a;  // bits 0-15: lane a of the two vectors
+    const __mmask8 low_wanted = static_cast<__mmask8>(0xFFu & ~self);
+    const __mmask8 high_wanted = static_cast<__mmask8>(high & ~(self >> 8));
+    const __m512d d0 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(xa, x0), _mm512_mul_pd(ya, y0)), _mm512_mul_pd(za, z0));
+    const __m512d d1 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(xa, x1), _mm512_mul_pd(ya, y1)), _mm512_mul_pd(za, z1));
+    low_min = _mm512_mask_min_pd(low_min, low_wanted, low_min, d0);
+    high_min = _mm512_mask_min_pd(high_min, high_wanted, high_min, d1);
+  }
+  return _mm512_reduce_min_pd(_mm512_mask_min_pd(low_min, 0xFF, low_min, high_min));
+}
+
 __attribute__((target("avx512f"))) double min_dot_avx512(const double* x, const double* y, const double* z,
                                                         std::size_t m) {
   if (m < 2) return 1.0;
+  if (m > 8 && m <= 16) return min_dot_avx512_two(x, y, z, m);
   __m512d smallest = _mm512_set1_pd(1.0);
   const __m512i lane = _mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0);
   for (std::size_t a = 0; a + 1 < m; ++a) {
