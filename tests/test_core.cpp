@@ -471,3 +471,16 @@ TEST_CASE("threads_for_free_cores stays within 1 and the request", "[core]") {
   CHECK(two >= 1);
   CHECK(two <= 2);
 }
+
+TEST_CASE("the thread count between iterations falls only on two readings in a row", "[core]") {
+  FreeCoreFollower follower(2);
+  CHECK(follower.next(1) == 2);  // one busy reading: a transient
+  CHECK(follower.next(2) == 2);
+  CHECK(follower.next(1) == 2);
+  CHECK(follower.next(1) == 1);  // confirmed
+  CHECK(follower.next(1) == 1);
+  CHECK(follower.next(2) == 2);  // free again: at once
+  FreeCoreFollower from_one(1);  // started on a loaded machine
+  CHECK(from_one.next(2) == 2);
+  CHECK(from_one.next(1) == 2);
+}

@@ -149,10 +149,12 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
   if (params.stop_when_residual_white) report.residual_test_seconds += seconds_since(test_start);
 
   const long long faces = static_cast<long long>(face_count);
+  FreeCoreFollower free_cores(omp_get_max_threads());
   for (int iteration = 1; iteration <= params.normal_iterations; ++iteration) {
     // Load that comes or goes during the run: the team follows the free
-    // cores between iterations (one reading; the result does not depend on it).
-    if (iteration > 1) omp_set_num_threads(threads_for_free_cores(params.threads, 1));
+    // cores between iterations (one reading each, confirmed by the next; the
+    // result does not depend on it).
+    if (iteration > 1) omp_set_num_threads(free_cores.next(threads_for_free_cores(params.threads, 1)));
     IterationTiming timing;
     phase = Clock::now();
     if (iteration > 1)

@@ -17,4 +17,26 @@ namespace gmnf {
 /// for a check between iterations).
 int threads_for_free_cores(int requested, int readings = 3);
 
+/// The thread count between iterations, from one reading of
+/// threads_for_free_cores each: a single reading sees whatever was runnable at
+/// that instant (the terminal or pipe woken by a progress line, a kernel
+/// thread), and on an idle machine such readings took most iterations of a
+/// run down to 1 thread. So the count falls only when two consecutive
+/// readings, an iteration apart, both see the load; it rises at once when one
+/// sees free cores.
+class FreeCoreFollower {
+ public:
+  /// `start`: the count in use (from the three readings at the start).
+  explicit FreeCoreFollower(int start) : previous_(start) {}
+  /// The count to use now, given this iteration's reading.
+  int next(int reading) {
+    const int count = reading > previous_ ? reading : previous_;
+    previous_ = reading;
+    return count;
+  }
+
+ private:
+  int previous_;
+};
+
 }  // namespace gmnf
