@@ -160,42 +160,62 @@ VertexUpdateReport flip_safe_update(std::vector<Vec3>& positions, const std::vec
       if (offends(static_cast<std::size_t>(f))) mine.push_back(static_cast<int>(f));
   }
   // Backtracking, the same whatever the thread count: the moves of the
-  // corners of folded faces are halved (each once per round, in ascending
-  // vertex order), the faces around them checked again, until none is folded.
+  // corners of folded faces are halved (each once per round), the faces
+  // around them checked again, until none is folded. A round is three steps
+  // over sets (the corners to halve, the faces to check, those that fail), so
+  // it runs on all threads (on large rounds): a thread claims a corner or a
+  // face by its mark, halves the corners it claimed, and after a barrier
+  // checks the faces it claimed. The sets, and so the positions, do not
+  // depend on which thread claimed what.
   w.offending.clear();
   for (const std::vector<int>& list : found) w.offending.insert(w.offending.end(), list.begin(), list.end());
+  w.vertex_mark.assign(vertex_count, 0);
+  w.thread_touched.resize(static_cast<std::size_t>(threads));
+  w.thread_candidates.resize(static_cast<std::size_t>(threads));
+  w.thread_offending.resize(static_cast<std::size_t>(threads));
+  // Marks are claimed and cleared atomically (GCC's builtins: std::atomic_ref is C++20).
+  auto claim = [](std::uint8_t& mark) {
+    return __atomic_load_n(&mark, __ATOMIC_RELAXED) == 0 && __atomic_exchange_n(&mark, 1, __ATOMIC_RELAXED) == 0;
+  };
+  auto clear = [](std::uint8_t& mark) { __atomic_store_n(&mark, 0, __ATOMIC_RELAXED); };
   while (!w.offending.empty()) {
-    w.touched.clear();
-    for (int f : w.offending)
-      for (int v : triangles[static_cast<std::size_t>(f)])
-        if (end[v] != start[v]) w.touched.push_back(v);  // a corner that stays put has nothing to halve
-    std::sort(w.touched.begin(), w.touched.end());
-    w.touched.erase(std::unique(w.touched.begin(), w.touched.end()), w.touched.end());
-    w.candidates.clear();
-    for (int v : w.touched) {
-      const std::size_t vs = static_cast<std::size_t>(v);
-      ++w.halvings[vs];
-      end[vs] = w.halvings[vs] >= kMaxHalvings ? start[vs] : Vec3(start[vs] + 0.5 * (end[vs] - start[vs]));
-      ++report.moves_shortened;
-      for (const int* f = vertex_faces.begin(vs); f != vertex_faces.end(vs); ++f)
-        if (!w.face_mark[static_cast<std::size_t>(*f)]) {
-          w.face_mark[static_cast<std::size_t>(*f)] = 1;
-          w.candidates.push_back(*f);
-        }
+    const long long offending = static_cast<long long>(w.offending.size());
+#pragma omp parallel num_threads(threads) if (3 * offending >= kParallelCheck)
+    {
+      const std::size_t me = static_cast<std::size_t>(omp_get_thread_num());
+      std::vector<int>& touched = w.thread_touched[me];
+      std::vector<int>& candidates = w.thread_candidates[me];
+      std::vector<int>& failing = w.thread_offending[me];
+      touched.clear();
+      candidates.clear();
+      failing.clear();
+#pragma omp for schedule(static)
+      for (long long i = 0; i < offending; ++i)
+        for (int v : triangles[static_cast<std::size_t>(w.offending[static_cast<std::size_t>(i)])])
+          // A corner that stays put has nothing to halve.
+          if (end[v] != start[v] && claim(w.vertex_mark[static_cast<std::size_t>(v)])) touched.push_back(v);
+      for (int v : touched) {
+        const std::size_t vs = static_cast<std::size_t>(v);
+        ++w.halvings[vs];
+        end[vs] = w.halvings[vs] >= kMaxHalvings ? start[vs] : Vec3(start[vs] + 0.5 * (end[vs] - start[vs]));
+        for (const int* f = vertex_faces.begin(vs); f != vertex_faces.end(vs); ++f)
+          if (claim(w.face_mark[static_cast<std::size_t>(*f)])) candidates.push_back(*f);
+      }
+#pragma omp barrier
+      // Every corner of the round is halved: the claimed faces are checked.
+      for (int f : candidates)
+        if (offends(static_cast<std::size_t>(f))) failing.push_back(f);
+#pragma omp barrier
+      // Every claim of the round is made: the marks are cleared.
+      for (int f : candidates) clear(w.face_mark[static_cast<std::size_t>(f)]);
+      for (int v : touched) clear(w.vertex_mark[static_cast<std::size_t>(v)]);
     }
-    // The check reads the positions only, so the candidates are checked in
-    // parallel (on large rounds). Their order does not matter: a round
-    // halves each corner of a failing face once, whatever the order.
-    const long long candidates = static_cast<long long>(w.candidates.size());
-    w.candidate_fails.resize(w.candidates.size());
-#pragma omp parallel for schedule(static) num_threads(threads) if (candidates >= kParallelCheck)
-    for (long long i = 0; i < candidates; ++i)
-      w.candidate_fails[static_cast<std::size_t>(i)] = offends(static_cast<std::size_t>(w.candidates[static_cast<std::size_t>(i)]));
     w.offending.clear();
-    for (std::size_t i = 0; i < w.candidates.size(); ++i) {
-      const int f = w.candidates[i];
-      w.face_mark[static_cast<std::size_t>(f)] = 0;
-      if (w.candidate_fails[i]) w.offending.push_back(f);
+    for (std::size_t t = 0; t < w.thread_offending.size(); ++t) {
+      report.moves_shortened += w.thread_touched[t].size();
+      w.offending.insert(w.offending.end(), w.thread_offending[t].begin(), w.thread_offending[t].end());
+      w.thread_touched[t].clear();
+      w.thread_offending[t].clear();
     }
   }
   return report;

@@ -41,9 +41,9 @@ struct VertexUpdateWorkspace {
   // flip-safe only
   std::vector<Vec3> start_positions, start_normals;  ///< before the update
   std::vector<std::uint8_t> halvings;                ///< per vertex
-  std::vector<std::uint8_t> face_mark;
-  std::vector<int> offending, candidates, touched;
-  std::vector<std::uint8_t> candidate_fails;  ///< per entry of `candidates`
+  std::vector<std::uint8_t> face_mark, vertex_mark;  ///< claimed in the current round
+  std::vector<int> offending;                        ///< the faces that fail
+  std::vector<std::vector<int>> thread_touched, thread_candidates, thread_offending;  ///< per thread, per round
 };
 
 /// What a flip-safe update did (zero for the paper update).
