@@ -1152,7 +1152,7 @@ TEST_CASE("auto (recorrupted): a wide kernel for a smooth sphere, the narrow one
       CHECK(probe.best_score == *std::min_element(probe.scores.begin(), probe.scores.end()));
       CHECK(probe.scores[static_cast<std::size_t>(probe.best_iterations - 1)] == probe.best_score);
       const int ran = static_cast<int>(probe.scores.size());
-      CHECK((ran == rules.max_probe_iterations || ran == 2 * probe.best_iterations + rules.probe_patience));
+      CHECK((ran == rules.max_probe_iterations || ran == probe.best_iterations + rules.probe_patience));
       CHECK(probe.still_falling == (probe.best_iterations == rules.max_probe_iterations));
       // Expectation 2 + error / s^2: two noises of s^2 each along the normal.
       CHECK(probe.best_score > 1.5);

@@ -257,7 +257,7 @@ RecorruptionProbe run_probe(const std::vector<Vec3>& y1, const std::vector<Vec3>
       probe.best_score = score;
       probe.best_iterations = state.iteration;
     }
-    if (state.iteration >= 2 * probe.best_iterations + rules.probe_patience) *state.stop = true;
+    if (state.iteration >= probe.best_iterations + rules.probe_patience) *state.stop = true;
   });
   probe.still_falling = probe.best_iterations == probe_iterations;
   return probe;

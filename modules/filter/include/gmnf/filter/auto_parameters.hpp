@@ -62,9 +62,12 @@ struct AutoRules {
   /// and the lowest score is chosen. Otherwise they are tried until one
   /// scores worse than the one before (one minimum over sigma_r).
   std::vector<double> sigma_r_candidates = {0.2, 0.35, 0.5, 0.6};
-  /// Recorrupted: a probe stops once it has run 2 x its best count + this
-  /// many iterations without scoring lower (organic shapes, best at about 5,
-  /// stop after about 15).
+  /// Recorrupted: a probe stops once this many iterations in a row have not
+  /// scored lower than its best (organic shapes, best at about 5 to 10, stop
+  /// after 10 to 15). Over 181 probes of 68 inputs (docs/auto_parameters.md)
+  /// the scores fell at every iteration up to the best in 172, and waited at
+  /// most 2 iterations for a new best; the rule before (2 x the best count
+  /// + 5) ran 23 % more probe iterations for the same choices.
   int probe_patience = 5;
   /// Recorrupted: a probe runs at most this many iterations. When its score
   /// is still falling at the last one, its best count is taken to be
