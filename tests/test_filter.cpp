@@ -267,6 +267,21 @@ TEST_CASE("guidance: a repeated-corner face that doubles an edge of a patch with
   check_guidance_by_brute_force(s, 1, 0);
 }
 
+TEST_CASE("guidance: a repeated-corner face that doubles an edge keeps its neighbour's edge list", "[filter]") {
+  // Without a fold: g = (0, 1, 1) is paired with f = (0, 1, 2) across both of
+  // its sides that join 0 and 1, so the spokes of f's corners hold two edges
+  // with the same ends, and the spoke sums would count one of them twice.
+  TriangleSoup s;
+  s.positions = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0.4, 1, 0.1)};
+  s.triangles = {{0, 1, 1}, {0, 1, 2}};
+  const MeshAdjacency a = mesh_adjacency(s.triangles, s.positions.size());
+  REQUIRE(a.interior_edges.size() == 2);
+  const GuidancePatches patches = guidance_patches(s.triangles, a);
+  CHECK(patches.listed[0] == 1);  // a repeated corner
+  CHECK(patches.listed[1] == 1);  // the doubled edge
+  check_guidance_by_brute_force(s, 2, 0);
+}
+
 TEST_CASE("the thread count does not change the result", "[filter]") {
   TriangleSoup one = test::cube(12);
   test::jitter(one, 0.01, 21);
@@ -1195,6 +1210,10 @@ TEST_CASE("auto (recorrupted): a cap at or below the probes' own, one candidate,
   AutoRules bad;
   bad.sigma_r_candidates = {0.5, 0.2};
   CHECK_THROWS_WITH(choose_parameters(noisy.positions, noisy.triangles, {}, bad), Catch::Matchers::Contains("ascending"));
+  AutoRules impatient;
+  impatient.probe_patience = 0;  // would end every probe at its first iteration
+  CHECK_THROWS_WITH(choose_parameters(noisy.positions, noisy.triangles, {}, impatient),
+                    Catch::Matchers::Contains("probe_patience"));
 }
 
 TEST_CASE("auto (recorrupted): a sampled probe chooses as the whole mesh does, scored away from the cut", "[filter]") {

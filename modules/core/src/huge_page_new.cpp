@@ -7,19 +7,23 @@
 // to whole 2 MiB pages and advised for transparent huge pages before their
 // first touch. A fresh 4 KiB page costs one page fault (about 10 us each on the
 // project's virtual machine, 2.6 ms per MiB); a huge page one fault per 2 MiB,
-// but its 2 MiB are zeroed then, and on that machine first touch ran at about
-// 2 GB/s: on the 1.1 M-face mesh, 17 % of a `gmnf denoise` (1 thread, 5
-// iterations) went to the kernel zeroing pages, for 1.2 GB mapped against a
+// but its 2 MiB are zeroed then, and on that machine first touch ran at 0.5 to
+// 2.4 GB/s: on the 1.1 M-face mesh, 17 to 22 % of a `gmnf denoise` (1 thread,
+// 5 iterations) went to the kernel zeroing pages, for 1.2 GB mapped against a
 // peak of 0.59 GB.
 //
-// So a released mapping is kept (MappingCache) and handed to the next large
-// request it fits, best fit, its tail beyond the request returned. When no
-// kept block fits, every kept block is returned before a fresh mapping is
-// made, so the resident memory never exceeds what it would be without the
-// cache: it grows only at a fresh mapping, and there by as much as without.
-// The exception would be a block reserved larger than it is filled (its
-// untouched pages take no memory only when fresh), which is why a
-// FreshPagesScope (gmnf/core/huge_pages.hpp) skips the kept blocks.
+// So a released mapping is kept (MappingCache, at most 32) and handed to the
+// next large request it fits, best fit, its tail beyond the request returned.
+// When no kept block fits, every kept block is returned before a fresh
+// mapping is made, so at a fresh mapping the resident memory grows no more
+// than it would without the cache. Between fresh mappings the kept blocks
+// stay resident, so memory that grows elsewhere meanwhile (malloc, or a
+// vector regrowing into a kept block, whose unwritten tail is resident where
+// fresh pages would not be) can take the total above that; the peak RSS
+// measured on the benchmark's meshes did not change (588 MB on the 1.1 M
+// mesh, 50 MB on Bunny0.2, 501 MB on the mug-scan pipeline). A block reserved
+// much larger than it is filled asks for fresh pages (FreshPagesScope,
+// gmnf/core/huge_pages.hpp), which skips the kept blocks.
 // Small blocks, and everything that is not a mapping of ours, go to malloc /
 // free as usual; malloc's own policy (its mmap threshold, used by C code and
 // Eigen) is left alone.
@@ -75,12 +79,14 @@ void* reuse_kept(std::size_t bytes) {
 }
 
 void* map_huge(std::size_t size) {
-  if (size > static_cast<std::size_t>(-1) / 2 || mappings().full()) return nullptr;
+  if (size > static_cast<std::size_t>(-1) / 2) return nullptr;
   const std::size_t bytes = (size + kHugePage - 1) / kHugePage * kHugePage;
   if (!gmnf::fresh_pages_requested())
     if (void* block = reuse_kept(bytes)) return block;
-  // Nothing kept fits (or fresh pages were asked for): return what is kept first.
+  // Nothing kept fits (or fresh pages were asked for): return what is kept
+  // first, also when the block then comes from malloc (the table is full).
   kept().drain([](const gmnf::MappedBlock& b) { munmap(reinterpret_cast<void*>(b.address), b.bytes); });
+  if (mappings().full()) return nullptr;
   // Map one huge page more than needed, then unmap the unaligned head and tail.
   void* raw = mmap(nullptr, bytes + kHugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
   if (raw == MAP_FAILED) return nullptr;

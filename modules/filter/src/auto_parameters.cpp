@@ -278,6 +278,8 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
     throw Error("auto parameters: max_normal_iterations must be at least 0 and max_probe_iterations at least 1");
   if (rules.method == AutoMethod::Recorrupted) {
     if (rules.sigma_r_candidates.empty()) throw Error("auto parameters: no candidate sigma_r");
+    if (rules.probe_patience < 1)
+      throw Error("auto parameters: probe_patience must be at least 1, got " + std::to_string(rules.probe_patience));
     for (std::size_t i = 0; i < rules.sigma_r_candidates.size(); ++i)
       if (!(rules.sigma_r_candidates[i] > 0.0) || (i > 0 && !(rules.sigma_r_candidates[i] > rules.sigma_r_candidates[i - 1])))
         throw Error("auto parameters: the candidate sigma_r must be positive and ascending");

@@ -32,15 +32,17 @@ void add_saliencies(const int* first, const int* last, const std::vector<double>
 /// (2) the spokes in two corners' lists (an edge has two ends, so never three)
 /// are just f_k's own interior edges, which R then subtracts once each.
 ///
-/// (2) holds whenever f_k has three distinct corners, so only (1) is tested:
-/// a spoke in the lists of corners a and b is an interior edge with ends a
-/// and b, and (a, b) is an edge of f_k. mesh_adjacency pairs the faces of an
-/// edge only when exactly two faces hold both of its ends, so an interior edge
-/// with ends a and b is f_k's own edge (a, b) when that one is interior, and
-/// there is none when it is not (a third face holding a and b leaves every
-/// face of them unpaired). The brute-force test of the guidance (duplicate
-/// faces, repeated corners, fins) checks the outcome.
-bool spokes_cover_patch(const std::vector<Triangle>& triangles, const MeshAdjacency& adjacency, std::size_t k) {
+/// (2) can fail only where a face of the ring repeats a corner, so the merge
+/// that tests it runs only there (most meshes have no such face). A spoke in
+/// the lists of corners a and b is an interior edge with ends a and b, and
+/// (a, b) is an edge of f_k. Without a repeated corner among the faces that
+/// hold a and b (all of them in the ring), mesh_adjacency pairs two faces
+/// across (a, b) only when exactly two faces hold both ends, each once, so
+/// such an edge is f_k's own (a, b), or there is none. A face such as
+/// (a, b, b) can be paired with f_k across both of its sides that join a and
+/// b, which gives two interior edges with the same ends.
+bool spokes_cover_patch(const std::vector<Triangle>& triangles, const MeshAdjacency& adjacency,
+                        const CsrLists& vertex_spokes, std::size_t k) {
   const Triangle& t = triangles[k];
   if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) return false;
   const int c0 = t[0], c1 = t[1], c2 = t[2];
@@ -48,7 +50,8 @@ bool spokes_cover_patch(const std::vector<Triangle>& triangles, const MeshAdjace
     const int v = u[static_cast<std::size_t>(slot)];
     return static_cast<int>(v == c0) + static_cast<int>(v == c1) + static_cast<int>(v == c2);
   };
-  // Every interior edge of P_k has a member on each side; those with a
+  bool repeated_corner_in_ring = false;
+  // (1) Every interior edge of P_k has a member on each side; those with a
   // corner as an end are spokes, so look for one without: an edge of a ring
   // face away from the corners whose other face is a member (has a corner).
   // A ring face with two or three corners has no such edge; with one corner,
@@ -56,6 +59,7 @@ bool spokes_cover_patch(const std::vector<Triangle>& triangles, const MeshAdjace
   for (const int* f = adjacency.face_ring.begin(k); f != adjacency.face_ring.end(k); ++f) {
     const std::size_t fs = static_cast<std::size_t>(*f);
     const Triangle& u = triangles[fs];
+    repeated_corner_in_ring |= u[0] == u[1] || u[1] == u[2] || u[0] == u[2];
     const int held0 = corners_of(u, 0), held1 = corners_of(u, 1), held2 = corners_of(u, 2);
     if (held0 + held1 + held2 != 1) continue;
     const int away = held0 ? 1 : held1 ? 2 : 0;  // the slot of the edge opposite the corner
@@ -64,7 +68,19 @@ bool spokes_cover_patch(const std::vector<Triangle>& triangles, const MeshAdjace
     const Triangle& w = triangles[static_cast<std::size_t>(across)];
     if (corners_of(w, 0) + corners_of(w, 1) + corners_of(w, 2) > 0) return false;
   }
-  return true;
+  if (!repeated_corner_in_ring) return true;
+  // (2) By a merge of the three ascending spoke lists, counting each edge once.
+  std::size_t in_lists = 0, distinct_spokes = 0;
+  std::array<const int*, 3> at, end;
+  for (int c = 0; c < 3; ++c) {
+    at[c] = vertex_spokes.begin(static_cast<std::size_t>(t[c]));
+    end[c] = vertex_spokes.end(static_cast<std::size_t>(t[c]));
+    in_lists += static_cast<std::size_t>(end[c] - at[c]);
+  }
+  merge_three(at, end, [&](int, const std::array<int, 3>&) { ++distinct_spokes; });
+  std::size_t own_edges = 0;
+  for (int c = 0; c < 3; ++c) own_edges += adjacency.edge_ids[k][c] >= 0;
+  return in_lists - distinct_spokes == own_edges;
 }
 
 }  // namespace
@@ -90,7 +106,7 @@ GuidancePatches guidance_patches(const std::vector<Triangle>& triangles, const M
   assign_huge(p.listed, face_count, std::uint8_t{0});
   std::vector<std::vector<int>> stamps(static_cast<std::size_t>(omp_get_max_threads()));
   p.listed_edges = build_csr_parallel(face_count, [&](std::size_t k, std::vector<int>& out) {
-    if (spokes_cover_patch(triangles, adjacency, k)) return;
+    if (spokes_cover_patch(triangles, adjacency, p.vertex_spokes, k)) return;
     p.listed[k] = 1;
     // stamp[f] == k + 1 marks f as a member of P_k (no clearing per patch).
     std::vector<int>& stamp = stamps[static_cast<std::size_t>(omp_get_thread_num())];
