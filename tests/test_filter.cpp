@@ -295,6 +295,47 @@ TEST_CASE("the thread count does not change the result", "[filter]") {
   CHECK(max_displacement(one.positions, two.positions) == 0.0);
 }
 
+TEST_CASE("a prepared setup serves several runs with the one-shot results, and checks its input", "[filter]") {
+  TriangleSoup noisy = test::cube(10);
+  test::jitter(noisy, 0.02, 8);
+  noisy.triangles.push_back({noisy.triangles[7][0], noisy.triangles[7][0], noisy.triangles[7][1]});  // repeated corner
+  GuidedFilterParams params;
+  params.normal_iterations = 6;
+  params.vertex_update = VertexUpdate::FlipSafe;
+  const GuidedFilterSetup setup = prepare_guided_filter(noisy.positions, noisy.triangles, params);
+  CHECK(setup.seconds() > 0.0);
+  for (double sigma_r : {0.2, 0.5, 0.2}) {  // the same setup three times, once more for the first sigma_r
+    params.sigma_r = sigma_r;
+    std::vector<Vec3> fresh = noisy.positions, prepared = noisy.positions;
+    const FilterReport one_shot = guided_filter(fresh, noisy.triangles, params);
+    std::vector<double> observed_changes;
+    const FilterReport reused = guided_filter(prepared, noisy.triangles, params, setup, {},
+                                              [&](const IterationState&) { observed_changes.push_back(0.0); });
+    INFO("sigma_r " << sigma_r);
+    CHECK(prepared == fresh);  // bit for bit
+    CHECK(reused.normal_change_deg == one_shot.normal_change_deg);
+    CHECK(reused.mean_centroid_distance == one_shot.mean_centroid_distance);
+    CHECK(reused.radius == one_shot.radius);
+    CHECK(reused.mean_neighborhood_size == one_shot.mean_neighborhood_size);
+    CHECK(reused.vertex_moves_shortened == one_shot.vertex_moves_shortened);
+    CHECK(observed_changes.size() == 6);
+    CHECK(reused.neighborhood_seconds == 0.0);  // built once, before
+  }
+  // Another mesh, or parameters the setup depends on: refused, with the reason.
+  std::vector<Vec3> moved = noisy.positions;
+  moved[3].x() += 1e-9;
+  CHECK_THROWS_WITH(guided_filter(moved, noisy.triangles, params, setup), Catch::Matchers::Contains("not the one"));
+  GuidedFilterParams wider = params;
+  wider.radius_scale = 3.0;
+  std::vector<Vec3> same = noisy.positions;
+  CHECK_THROWS_WITH(guided_filter(same, noisy.triangles, wider, setup), Catch::Matchers::Contains("radius"));
+  GuidedFilterParams unguided = params;
+  unguided.guidance = Guidance::None;
+  CHECK_THROWS_WITH(guided_filter(same, noisy.triangles, unguided, setup), Catch::Matchers::Contains("guidance"));
+  CHECK_THROWS_WITH(guided_filter(same, noisy.triangles, params, GuidedFilterSetup()), Catch::Matchers::Contains("empty"));
+  CHECK(same == noisy.positions);  // nothing ran
+}
+
 TEST_CASE("observers see the caller's face and vertex numbering", "[filter]") {
   // A noise-free cube: each filtered normal must be its own face's normal. The
   // filter runs renumbered inside; a numbering leak would hand faces normals

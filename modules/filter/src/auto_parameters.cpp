@@ -231,19 +231,25 @@ std::string whiteness_text(const AutoRules& rules) {
 
 // One probe: the filter with `sigma_r` on y1, scored against y2 after every
 // iteration, until probe_patience says the best count is behind it.
+// The probes' parameters but sigma_r: they share one setup.
+GuidedFilterParams probe_params(const GuidedFilterParams& base, const AutoRules& rules) {
+  GuidedFilterParams p = auto_base(base, std::min(rules.max_probe_iterations, rules.max_normal_iterations));
+  p.stop_change_deg = 0.0;  // the probe's own rule ends it
+  return p;
+}
+
 RecorruptionProbe run_probe(const std::vector<Vec3>& y1, const std::vector<Vec3>& y2,
-                            const std::vector<Triangle>& triangles, const std::vector<Vec3>& normals,
-                            double noise_sigma, std::size_t scored, const GuidedFilterParams& base, double sigma_r,
-                            const AutoRules& rules) {
+                            const std::vector<Triangle>& triangles, const GuidedFilterSetup& setup,
+                            const std::vector<Vec3>& normals, double noise_sigma, std::size_t scored,
+                            const GuidedFilterParams& base, double sigma_r, const AutoRules& rules) {
   RecorruptionProbe probe;
   probe.sigma_r = sigma_r;
-  const int probe_iterations = std::min(rules.max_probe_iterations, rules.max_normal_iterations);
-  GuidedFilterParams p = auto_base(base, probe_iterations);
+  GuidedFilterParams p = probe_params(base, rules);
+  const int probe_iterations = p.normal_iterations;
   p.sigma_r = sigma_r;
-  p.stop_change_deg = 0.0;  // the probe's own rule ends it
   std::vector<Vec3> work = y1;
   const double scale = 1.0 / (noise_sigma * noise_sigma * static_cast<double>(scored));
-  guided_filter(work, triangles, p, {}, [&](const IterationState& state) {
+  guided_filter(work, triangles, p, setup, {}, [&](const IterationState& state) {
     // Serial, in vertex order: the same sum for any thread count.
     double sum = 0.0;
     const std::vector<Vec3>& x = *state.positions;
@@ -331,6 +337,8 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
     y2[v] = positions[original] - z[original];
   }
   const std::vector<Triangle>& probe_triangles = probe_mesh.triangles;
+  // One setup (order, adjacency, N_i, patches) for every probe: they filter the same y1.
+  const GuidedFilterSetup setup = prepare_guided_filter(y1, probe_triangles, probe_params(base, rules));
   const std::vector<Vec3>& probe_normals = probe_mesh.normals;
   const std::size_t scored = probe_mesh.scored;
   // Narrowest first. When its probe still improves at its last iteration,
@@ -343,13 +351,13 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
   // the candidates are tried in ascending order until one scores worse than
   // the one before (the score is taken to have one minimum over sigma_r).
   const std::vector<double>& candidates = rules.sigma_r_candidates;
-  out.probes.push_back(run_probe(y1, y2, probe_triangles, probe_normals, noise_sigma, scored, base, candidates[0], rules));
+  out.probes.push_back(run_probe(y1, y2, probe_triangles, setup, probe_normals, noise_sigma, scored, base, candidates[0], rules));
   bool narrowest_kept = false;
   if (out.probes.front().still_falling) {
     for (std::size_t k = 1; k < candidates.size(); ++k) {
       // k = 1 is the widest, then the others in ascending order.
       const double sigma_r = k == 1 ? candidates.back() : candidates[k - 1];
-      out.probes.push_back(run_probe(y1, y2, probe_triangles, probe_normals, noise_sigma, scored, base, sigma_r, rules));
+      out.probes.push_back(run_probe(y1, y2, probe_triangles, setup, probe_normals, noise_sigma, scored, base, sigma_r, rules));
       if (out.probes.back().best_score > out.probes.front().best_score) {
         narrowest_kept = true;
         break;
@@ -357,7 +365,7 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
     }
   } else {
     for (std::size_t i = 1; i < candidates.size(); ++i) {
-      out.probes.push_back(run_probe(y1, y2, probe_triangles, probe_normals, noise_sigma, scored, base, candidates[i], rules));
+      out.probes.push_back(run_probe(y1, y2, probe_triangles, setup, probe_normals, noise_sigma, scored, base, candidates[i], rules));
       if (out.probes[i].best_score > out.probes[i - 1].best_score) break;
     }
   }

@@ -82,39 +82,93 @@ std::size_t face_geometry_counting_folds(const std::vector<Vec3>& positions, con
   return static_cast<std::size_t>(folded);
 }
 
-// Algorithm 1 on a mesh already checked and renumbered; fills `report` from
-// the adjacency on. `start` is when the call began (setup time counts from it).
-void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+}  // namespace
+
+// What Algorithm 1 builds once from the input (it keeps the connectivity),
+// in the renumbered order the filter runs in.
+struct GuidedFilterSetup::Data {
+  LocalityOrder order;  // order.triangles: the renumbered faces
+  MeshAdjacency adjacency;
+  double mean_centroid_distance = 0;  // of the input
+  double radius = 0;                  // geometric N_i only
+  CsrLists neighborhoods;
+  GuidancePatches patches;            // patch guidance only
+  Neighborhood neighborhood = Neighborhood::Geometric;
+  double radius_scale = 0;
+  Guidance guidance = Guidance::Patch;
+  double order_seconds = 0, adjacency_seconds = 0, neighborhood_seconds = 0, patch_seconds = 0;
+  // prepare_guided_filter only: the input it was built from, to check each run's.
+  std::vector<Vec3> positions;
+  std::vector<Triangle> triangles;
+};
+
+namespace {
+
+// The renumbering for memory locality (faces in Morton order, vertices by
+// first use), timed from `start`.
+void build_order(GuidedFilterSetup::Data& s, const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                 Clock::time_point start) {
+  s.order = locality_order(triangles, positions.size(), face_centroids(positions, triangles));
+  s.order_seconds = seconds_since(start);
+}
+
+// `local`: the positions renumbered; `centroids` their face centroids.
+// Adjacency, N_i and the patches, each timed; `adjacency_start` is when the
+// caller began the face geometry (counted with the adjacency).
+void build_connectivity(GuidedFilterSetup::Data& s, const std::vector<Vec3>& local, const std::vector<Vec3>& centroids,
+                        const GuidedFilterParams& params, Clock::time_point adjacency_start) {
+  const std::vector<Triangle>& triangles = s.order.triangles;
+  s.adjacency = mesh_adjacency(triangles, local.size());
+  if (s.adjacency.interior_edges.empty())
+    throw Error("the mesh has no edge-adjacent faces, so sigma_s and the radius are undefined");
+  s.mean_centroid_distance = mean_adjacent_centroid_distance(centroids, s.adjacency);
+  if (!(s.mean_centroid_distance > 0.0))
+    throw Error("all edge-adjacent faces have the same centroid (the mesh is collapsed)");
+  s.adjacency_seconds = seconds_since(adjacency_start);
+  Clock::time_point phase = Clock::now();
+  s.neighborhood = params.neighborhood;
+  s.radius_scale = params.radius_scale;
+  s.guidance = params.guidance;
+  if (params.neighborhood == Neighborhood::Geometric) {
+    s.radius = params.radius_scale * s.mean_centroid_distance;
+    s.neighborhoods = geometric_neighborhoods(centroids, triangles, s.adjacency, s.radius);
+  } else {
+    s.neighborhoods = topological_neighborhoods(s.adjacency);
+  }
+  s.neighborhood_seconds = seconds_since(phase);
+  phase = Clock::now();
+  if (params.guidance == Guidance::Patch) s.patches = guidance_patches(triangles, s.adjacency);
+  s.patch_seconds = seconds_since(phase);
+}
+
+// Algorithm 1 on a mesh already checked and renumbered (`positions` in the
+// order of `s`); builds the connectivity into `s` first when `build`, and
+// fills `report` from the adjacency on. `start` is when the call began
+// (setup time counts from it).
+void filter_in_place(std::vector<Vec3>& positions, GuidedFilterSetup::Data& s, bool build,
                      const GuidedFilterParams& params, const Progress& progress,
                      const IterationObserver& observer, Clock::time_point start, FilterReport& report) {
-  // Built once (Algorithm 1 keeps the connectivity): adjacency, N_i, patches.
-  Clock::time_point phase = Clock::now();
-  const MeshAdjacency adjacency = mesh_adjacency(triangles, positions.size());
-  if (adjacency.interior_edges.empty())
-    throw Error("the mesh has no edge-adjacent faces, so sigma_s and the radius are undefined");
+  const std::vector<Triangle>& triangles = s.order.triangles;
   const std::size_t face_count = triangles.size();
+  const Clock::time_point geometry_start = Clock::now();
   std::vector<Vec3> normals, centroids, guidance;
   std::vector<double> areas;
   face_geometry(positions, triangles, normals, areas, centroids);
-  report.mean_centroid_distance = mean_adjacent_centroid_distance(centroids, adjacency);
-  if (!(report.mean_centroid_distance > 0.0))
-    throw Error("all edge-adjacent faces have the same centroid (the mesh is collapsed)");
-  report.adjacency_seconds = seconds_since(phase);
-  phase = Clock::now();
-  CsrLists neighborhoods;
-  if (params.neighborhood == Neighborhood::Geometric) {
-    report.radius = params.radius_scale * report.mean_centroid_distance;
-    neighborhoods = geometric_neighborhoods(centroids, triangles, adjacency, report.radius);
-  } else {
-    neighborhoods = topological_neighborhoods(adjacency);
-  }
+  if (build) build_connectivity(s, positions, centroids, params, geometry_start);
+  const MeshAdjacency& adjacency = s.adjacency;
+  const CsrLists& neighborhoods = s.neighborhoods;
+  const GuidancePatches& patches = s.patches;
+  report.mean_centroid_distance = s.mean_centroid_distance;
+  report.radius = s.neighborhood == Neighborhood::Geometric ? s.radius : 0.0;
   report.mean_neighborhood_size = neighborhoods.mean_count();
   const std::size_t largest_neighborhood = neighborhoods.max_count();
-  report.neighborhood_seconds = seconds_since(phase);
-  phase = Clock::now();
-  GuidancePatches patches;
+  if (build) {
+    report.order_seconds = s.order_seconds;
+    report.adjacency_seconds = s.adjacency_seconds;
+    report.neighborhood_seconds = s.neighborhood_seconds;
+  }
+  Clock::time_point phase = Clock::now();
   GuidanceWorkspace guidance_workspace;
-  if (params.guidance == Guidance::Patch) patches = guidance_patches(triangles, adjacency);
   VertexUpdateWorkspace vertex_workspace;
   VertexUpdateParams vertex_params{params.vertex_iterations, params.fix_boundary, 0, params.vertex_update};
   GlobalNormalParams global_params;
@@ -130,7 +184,7 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
   };
   std::vector<KernelPoint> kernel_points;
   resize_huge(kernel_points, face_count);
-  report.patch_seconds = seconds_since(phase);
+  report.patch_seconds = (build ? s.patch_seconds : 0.0) + seconds_since(phase);
   report.setup_seconds = seconds_since(start);
 
   // Open meshes only: the boundary's drift is measured from the input.
@@ -332,40 +386,32 @@ void filter_in_place(std::vector<Vec3>& positions, const std::vector<Triangle>& 
 
 }  // namespace
 
-FilterReport guided_filter(std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
-                           const GuidedFilterParams& params, const Progress& progress,
-                           const IterationObserver& observer) {
-  validate(params);
-  detail::check_mesh(positions, triangles);
+namespace {
 
-  const Clock::time_point start = Clock::now();
-  // No more threads than free cores: on a shared machine a descheduled
-  // thread would stall every barrier (gmnf/core/threads.hpp). `team` keeps
-  // the count asked for (OpenMP's default for 0), which the iterations may
-  // come back to when the other load ends.
-  GuidedFilterParams team = params;
-  team.threads = params.threads > 0 ? params.threads : omp_get_max_threads();
-  detail::ScopedThreads scoped_threads(threads_for_free_cores(team.threads));
+// The run both entry points share: `s` holds the order (and, unless
+// `build`, everything else); `start` is when the call began.
+FilterReport run_guided_filter(std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                               const GuidedFilterParams& team, const GuidedFilterParams& params,
+                               GuidedFilterSetup::Data& s, bool build, const Progress& progress,
+                               const IterationObserver& observer, Clock::time_point start) {
   FilterReport report;
   report.params = params;
   report.threads = omp_get_max_threads();
   report.faces = triangles.size();
   report.vertices = positions.size();
-
   // The filter runs on a copy renumbered for memory locality (faces in Morton
   // order, vertices by first use): every loop below walks neighbourhoods, and
   // meshes from scanners or subdivision often list neighbouring faces far apart.
   // The result is the same up to round-off (sums run in another order), except
   // where two patches tie exactly in H: Algorithm 2 then takes the lower face
   // index, which is now the new one (deterministic, independent of threads).
+  const LocalityOrder& order = s.order;
   const long long vertex_count = static_cast<long long>(positions.size());
-  const LocalityOrder order = locality_order(triangles, positions.size(), face_centroids(positions, triangles));
   std::vector<Vec3> local;
   resize_huge(local, positions.size());
 #pragma omp parallel for schedule(static)
   for (long long v = 0; v < vertex_count; ++v)
     local[static_cast<std::size_t>(v)] = positions[static_cast<std::size_t>(order.vertex_of[static_cast<std::size_t>(v)])];
-  report.order_seconds = seconds_since(start);
 
   // Observers see the caller's numbering.
   IterationObserver local_observer;
@@ -378,12 +424,80 @@ FilterReport guided_filter(std::vector<Vec3>& positions, const std::vector<Trian
         observed_normals[static_cast<std::size_t>(order.face_of[f])] = (*state.filtered_normals)[f];
       observer(IterationState{state.iteration, &positions, &triangles, &observed_normals, state.stop});
     };
-  filter_in_place(local, order.triangles, team, progress, local_observer, start, report);
+  filter_in_place(local, s, build, team, progress, local_observer, start, report);
 #pragma omp parallel for schedule(static)
   for (long long v = 0; v < vertex_count; ++v)
     positions[static_cast<std::size_t>(order.vertex_of[static_cast<std::size_t>(v)])] = local[static_cast<std::size_t>(v)];
   report.total_seconds = seconds_since(start);
   return report;
+}
+
+// `params` with the thread count asked for made explicit (OpenMP's default
+// for 0): the iterations may come back to it when other load ends.
+GuidedFilterParams with_team(const GuidedFilterParams& params) {
+  GuidedFilterParams team = params;
+  team.threads = params.threads > 0 ? params.threads : omp_get_max_threads();
+  return team;
+}
+
+}  // namespace
+
+FilterReport guided_filter(std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                           const GuidedFilterParams& params, const Progress& progress,
+                           const IterationObserver& observer) {
+  validate(params);
+  detail::check_mesh(positions, triangles);
+  const Clock::time_point start = Clock::now();
+  // No more threads than free cores: on a shared machine a descheduled
+  // thread would stall every barrier (gmnf/core/threads.hpp).
+  const GuidedFilterParams team = with_team(params);
+  detail::ScopedThreads scoped_threads(threads_for_free_cores(team.threads));
+  GuidedFilterSetup::Data s;
+  build_order(s, positions, triangles, start);
+  return run_guided_filter(positions, triangles, team, params, s, /*build=*/true, progress, observer, start);
+}
+
+GuidedFilterSetup prepare_guided_filter(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                                        const GuidedFilterParams& params) {
+  validate(params);
+  detail::check_mesh(positions, triangles);
+  const Clock::time_point start = Clock::now();
+  detail::ScopedThreads scoped_threads(threads_for_free_cores(with_team(params).threads));
+  auto s = std::make_shared<GuidedFilterSetup::Data>();
+  build_order(*s, positions, triangles, start);
+  std::vector<Vec3> local(positions.size()), normals, centroids;
+  std::vector<double> areas;
+  for (std::size_t v = 0; v < local.size(); ++v) local[v] = positions[static_cast<std::size_t>(s->order.vertex_of[v])];
+  const Clock::time_point geometry_start = Clock::now();
+  face_geometry(local, s->order.triangles, normals, areas, centroids);
+  build_connectivity(*s, local, centroids, params, geometry_start);
+  s->positions = positions;
+  s->triangles = triangles;
+  GuidedFilterSetup setup;
+  setup.data_ = std::move(s);
+  return setup;
+}
+
+double GuidedFilterSetup::seconds() const {
+  return data_ ? data_->order_seconds + data_->adjacency_seconds + data_->neighborhood_seconds + data_->patch_seconds
+               : 0.0;
+}
+
+FilterReport guided_filter(std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                           const GuidedFilterParams& params, const GuidedFilterSetup& setup,
+                           const Progress& progress, const IterationObserver& observer) {
+  validate(params);
+  if (!setup.data_) throw Error("guided_filter: the setup is empty (use prepare_guided_filter)");
+  GuidedFilterSetup::Data& s = *setup.data_;
+  if (positions != s.positions || triangles != s.triangles)
+    throw Error("guided_filter: the mesh is not the one the setup was prepared from");
+  if (params.neighborhood != s.neighborhood || params.guidance != s.guidance ||
+      (params.neighborhood == Neighborhood::Geometric && params.radius_scale != s.radius_scale))
+    throw Error("guided_filter: the setup was prepared with another neighborhood, radius or guidance");
+  const Clock::time_point start = Clock::now();
+  const GuidedFilterParams team = with_team(params);
+  detail::ScopedThreads scoped_threads(threads_for_free_cores(team.threads));
+  return run_guided_filter(positions, triangles, team, params, s, /*build=*/false, progress, observer, start);
 }
 
 FilterReport guided_filter(Mesh& mesh, const GuidedFilterParams& params, const Progress& progress,

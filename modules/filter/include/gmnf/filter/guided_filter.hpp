@@ -3,6 +3,7 @@
 /// Pacific Graphics 2015): the local scheme of Algorithm 1 and the global
 /// scheme of Sec. 4, with the paper's vertex update (Eq. 6) or a flip-safe one.
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -158,6 +159,45 @@ FilterReport guided_filter(std::vector<Vec3>& positions, const std::vector<Trian
 /// The same on an OpenMesh mesh (positions written back).
 FilterReport guided_filter(Mesh& mesh, const GuidedFilterParams& params = {}, const Progress& progress = {},
                            const IterationObserver& observer = {});
+
+/// What guided_filter builds from the input before its first iteration
+/// (Algorithm 1 keeps the connectivity): the renumbering for memory locality,
+/// the adjacency, the neighbourhoods N_i and the guidance patches. Prepared
+/// once, it serves several runs on the same input with parameters that differ
+/// only in what it does not depend on (sigma_r, sigma_s, the iteration
+/// counts, the vertex update, the scheme, the stopping rules): `--auto`'s
+/// probes filter one copy of a mesh with up to four sigma_r. Each run gives
+/// what guided_filter without a setup gives, bit for bit. Copies share it;
+/// runs may use it from several threads at once. It keeps a copy of the
+/// positions and triangles it was prepared from, to check every run's.
+class GuidedFilterSetup {
+ public:
+  struct Data;
+  /// The seconds that preparing took (0 for an empty setup).
+  double seconds() const;
+
+ private:
+  std::shared_ptr<Data> data_;
+  friend GuidedFilterSetup prepare_guided_filter(const std::vector<Vec3>&, const std::vector<Triangle>&,
+                                                 const GuidedFilterParams&);
+  friend FilterReport guided_filter(std::vector<Vec3>&, const std::vector<Triangle>&, const GuidedFilterParams&,
+                                    const GuidedFilterSetup&, const Progress&, const IterationObserver&);
+};
+
+/// Prepares the setup of guided_filter for `positions` and `triangles` with
+/// the neighbourhood, radius and guidance of `params`. Throws gmnf::Error as
+/// guided_filter does.
+GuidedFilterSetup prepare_guided_filter(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                                        const GuidedFilterParams& params = {});
+
+/// guided_filter with a prepared setup. Throws gmnf::Error when `positions`
+/// or `triangles` differ from those it was prepared from, or `params` from
+/// its neighbourhood, radius_scale or guidance. The report's setup_seconds
+/// then counts only this run's part (its copy, face geometry and buffers);
+/// order_, adjacency_ and neighborhood_seconds are 0.
+FilterReport guided_filter(std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
+                           const GuidedFilterParams& params, const GuidedFilterSetup& setup,
+                           const Progress& progress = {}, const IterationObserver& observer = {});
 
 /// Names used by the CLI and pipelines: "geometric"/"topological", "patch"/"self"/"none", "local"/"global".
 std::string to_string(Neighborhood neighborhood);
