@@ -302,6 +302,10 @@ TEST_CASE("a prepared setup serves several runs with the one-shot results, and c
   GuidedFilterParams params;
   params.normal_iterations = 6;
   params.vertex_update = VertexUpdate::FlipSafe;
+  // One thread: the positions do not depend on the thread count, but the
+  // convergence measure's sum (an OpenMP reduction) does, in its last bits,
+  // and the count can differ between two runs on a loaded machine.
+  params.threads = 1;
   const GuidedFilterSetup setup = prepare_guided_filter(noisy.positions, noisy.triangles, params);
   CHECK(setup.seconds() > 0.0);
   for (double sigma_r : {0.2, 0.5, 0.2}) {  // the same setup three times, once more for the first sigma_r
