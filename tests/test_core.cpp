@@ -19,6 +19,7 @@
 #include "gmnf/core/min_pairwise_dot.hpp"
 #include "gmnf/core/huge_pages.hpp"
 #include "gmnf/core/mapping_cache.hpp"
+#include "gmnf/core/sort_distinct.hpp"
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/geometry.hpp"
 #include "gmnf/core/mesh.hpp"
@@ -359,6 +360,39 @@ TEST_CASE("atan2_in_place agrees with std::atan2 in every quadrant, with every k
   for (int lanes : {2, 4, 8})
     check([lanes](double* y, double* x, std::size_t n) { return detail::atan2_in_place_lanes(y, x, n, lanes); },
           lanes == 2 ? "SSE2 kernel" : lanes == 4 ? "AVX2 kernel" : "AVX-512 kernel");
+}
+
+TEST_CASE("sort_distinct equals std::sort, with every kernel", "[core]") {
+  std::mt19937_64 engine(5);
+  for (std::size_t n : {std::size_t{0}, std::size_t{1}, std::size_t{2}, std::size_t{15}, std::size_t{16},
+                        std::size_t{17}, std::size_t{31}, std::size_t{32}, std::size_t{33}, std::size_t{100}}) {
+    for (int trial = 0; trial < 10; ++trial) {
+      // Distinct values, negative ones and the extremes among them.
+      std::vector<int> values;
+      std::uniform_int_distribution<int> any(std::numeric_limits<int>::min(), std::numeric_limits<int>::max());
+      while (values.size() < n) {
+        int v = any(engine);
+        if (trial == 0 && values.size() == 0) v = std::numeric_limits<int>::max();  // as large as the padding
+        if (trial == 1 && values.size() == 0) v = std::numeric_limits<int>::min();
+        if (std::find(values.begin(), values.end(), v) == values.end()) values.push_back(v);
+      }
+      std::vector<int> expected = values;
+      std::sort(expected.begin(), expected.end());
+      INFO("n = " << n << ", trial " << trial);
+      std::vector<int> got = values;
+      sort_distinct(got.data(), got.size());
+      CHECK(got == expected);
+      for (int lanes : {1, 16}) {
+        got = values;
+        if (!detail::sort_distinct_lanes(got.data(), got.size(), lanes)) {
+          if (n <= 32) WARN(lanes << "-lane kernel is not available on this CPU; not tested");
+          continue;
+        }
+        INFO(lanes << " lanes");
+        CHECK(got == expected);
+      }
+    }
+  }
 }
 
 TEST_CASE("min_pairwise_dot equals the double loop over pairs, with every kernel", "[core]") {

@@ -1,5 +1,5 @@
 gmnf_module(NAME core
-  SOURCES src/error.cpp src/log.cpp src/mesh.cpp src/geometry.cpp src/huge_pages.cpp src/batch_math.cpp src/min_pairwise_dot.cpp
+  SOURCES src/error.cpp src/log.cpp src/mesh.cpp src/geometry.cpp src/huge_pages.cpp src/batch_math.cpp src/min_pairwise_dot.cpp src/sort_distinct.cpp
           src/pcl_plugin.cpp src/threads.cpp src/orientation_repair.cpp
   DEPENDS Eigen3::Eigen OpenMeshCore
   PRIVATE_DEPENDS ${CMAKE_DL_LIBS} OpenMP::OpenMP_CXX)

@@ -36,9 +36,6 @@ double min_dot_plain(const double* x, const double* y, const double* z, std::siz
 }
 
 #ifdef GMNF_HAVE_X86_KERNELS
-// Row a against columns b in whole vectors from the one holding a + 1; lanes
-// with b <= a or b >= m are masked out. Separate multiplies and adds keep the
-// rounding of the plain kernel.
 // Patches of 9 to 16 members (most: a face and its vertex ring hold 10 to
 // 20): both vectors of each coordinate stay in registers, loaded once, and
 // every row meets all columns. Columns b < a repeat pairs met before, with the
@@ -64,6 +61,9 @@ __attribute__((target("avx512f"))) double min_dot_avx512_two(const double* x, co
   return _mm512_reduce_min_pd(_mm512_mask_min_pd(low_min, 0xFF, low_min, high_min));
 }
 
+// Row a against columns b in whole vectors from the one holding a + 1; lanes
+// with b <= a or b >= m are masked out. Separate multiplies and adds keep the
+// rounding of the plain kernel.
 __attribute__((target("avx512f"))) double min_dot_avx512(const double* x, const double* y, const double* z,
                                                         std::size_t m) {
   if (m < 2) return 1.0;

@@ -229,14 +229,15 @@ std::string whiteness_text(const AutoRules& rules) {
          std::to_string(rules.max_normal_iterations);
 }
 
-// One probe: the filter with `sigma_r` on y1, scored against y2 after every
-// iteration, until probe_patience says the best count is behind it.
 // The probes' parameters but sigma_r: they share one setup.
 GuidedFilterParams probe_params(const GuidedFilterParams& base, const AutoRules& rules) {
   GuidedFilterParams p = auto_base(base, std::min(rules.max_probe_iterations, rules.max_normal_iterations));
   p.stop_change_deg = 0.0;  // the probe's own rule ends it
   return p;
 }
+
+// One probe: the filter with `sigma_r` on y1, scored against y2 after every
+// iteration, until probe_patience says the best count is behind it.
 
 RecorruptionProbe run_probe(const std::vector<Vec3>& y1, const std::vector<Vec3>& y2,
                             const std::vector<Triangle>& triangles, const GuidedFilterSetup& setup,

@@ -2,57 +2,10 @@
 
 #include <algorithm>
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#include <immintrin.h>
-#endif
-
 #include "gmnf/core/error.hpp"
+#include "gmnf/core/sort_distinct.hpp"
 
 namespace gmnf {
-namespace {
-
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#define GMNF_HAVE_RANK_SORT 1
-// Puts the distinct values [a, a + n), n <= 32, in ascending order by their
-// ranks (how many values are smaller), counted with AVX-512 compares: no
-// branch on the data. A neighbourhood holds 10 to 20 faces, and std::sort's
-// insertion sort mispredicted about half of its comparisons there, a third
-// of the search's time on the 1.1 M-face mesh.
-__attribute__((target("avx512f"))) void rank_sort_distinct(int* a, std::size_t n) {
-  alignas(64) int padded[32], sorted[32];
-  for (std::size_t k = 0; k < 32; ++k) padded[k] = k < n ? a[k] : 0x7fffffff;  // past the values: after all of them
-  const __m512i low = _mm512_load_si512(padded), high = _mm512_load_si512(padded + 16);
-  for (std::size_t k = 0; k < n; ++k) {
-    const __m512i value = _mm512_set1_epi32(padded[k]);
-    const int rank = __builtin_popcount(_mm512_cmplt_epi32_mask(low, value)) +
-                     __builtin_popcount(_mm512_cmplt_epi32_mask(high, value));
-    sorted[rank] = padded[k];
-  }
-  for (std::size_t k = 0; k < n; ++k) a[k] = sorted[k];
-}
-#endif
-
-// Ascending order of distinct values.
-void sort_distinct(int* a, std::size_t n, bool by_ranks) {
-#ifdef GMNF_HAVE_RANK_SORT
-  if (by_ranks && n <= 32) {
-    rank_sort_distinct(a, n);
-    return;
-  }
-#endif
-  (void)by_ranks;
-  std::sort(a, a + n);
-}
-
-bool cpu_has_avx512f() {
-#ifdef GMNF_HAVE_RANK_SORT
-  return __builtin_cpu_supports("avx512f");
-#else
-  return false;
-#endif
-}
-
-}  // namespace
 
 CsrLists topological_neighborhoods(const MeshAdjacency& adjacency) {
   return build_csr_parallel(adjacency.face_count, [&](std::size_t f, std::vector<int>& out) {
@@ -83,7 +36,6 @@ CsrLists geometric_neighborhoods(const std::vector<Vec3>& centroids, const std::
     std::vector<int> face_seen, vertex_seen, queue;
   };
   std::vector<Scratch> scratch(static_cast<std::size_t>(omp_get_max_threads()));
-  const bool by_ranks = cpu_has_avx512f() && n < 0x7fffffff;
 
   return build_csr_parallel(n, [&](std::size_t f, std::vector<int>& out) {
     Scratch& s = scratch[static_cast<std::size_t>(omp_get_thread_num())];
@@ -134,7 +86,7 @@ CsrLists geometric_neighborhoods(const std::vector<Vec3>& centroids, const std::
         }
       }
     }
-    sort_distinct(queue, size, by_ranks);  // each face once: distinct
+    sort_distinct(queue, size);  // each face once: distinct
     out.insert(out.end(), queue, queue + size);
   }, /*expected_per_item=*/48);
 }
