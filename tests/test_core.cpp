@@ -122,6 +122,83 @@ TEST_CASE("face geometry on plain arrays", "[core]") {
   CHECK(triangle_normal(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(2, 0, 0)) == Vec3::Zero());
 }
 
+TEST_CASE("keep_whole_components: the halfedge structure of inserting the kept faces alone", "[core]") {
+  // Three components whose faces interleave (a 3 x 3 grid, a closed
+  // tetrahedron, a 2 x 2 grid) and an isolated vertex; the grids are kept.
+  const TriangleSoup parts[3] = {test::grid(3), test::tetrahedron(), test::grid(2, 0.5)};
+  TriangleSoup soup;
+  std::vector<int> offset;
+  for (const TriangleSoup& part : parts) {
+    offset.push_back(static_cast<int>(soup.positions.size()));
+    for (const Vec3& p : part.positions) soup.positions.push_back(p + Vec3(0, 0, double(offset.size())));
+  }
+  soup.positions.push_back(Vec3(9, 9, 9));  // no face
+  std::vector<int> part_of_face;
+  for (std::size_t k = 0; k < 18; ++k)
+    for (int part = 0; part < 3; ++part)
+      if (k < parts[part].triangles.size()) {
+        Triangle t = parts[part].triangles[k];
+        for (int& v : t) v += offset[static_cast<std::size_t>(part)];
+        soup.triangles.push_back(t);
+        part_of_face.push_back(part);
+      }
+  Mesh mesh = make_mesh(soup);
+  REQUIRE(mesh.n_faces() == soup.triangles.size());
+  std::vector<char> keep(mesh.n_faces());
+  for (std::size_t f = 0; f < keep.size(); ++f) keep[f] = part_of_face[f] != 1;
+
+  // Expected: make_mesh on the kept faces, vertices renumbered in order.
+  TriangleSoup kept_soup;
+  std::vector<int> index(soup.positions.size(), -1), expected_vertices;
+  for (std::size_t f = 0; f < keep.size(); ++f)
+    if (keep[f])
+      for (int v : soup.triangles[f]) index[static_cast<std::size_t>(v)] = 0;
+  for (std::size_t v = 0; v < index.size(); ++v)
+    if (index[v] == 0) {
+      index[v] = static_cast<int>(kept_soup.positions.size());
+      kept_soup.positions.push_back(soup.positions[v]);
+      expected_vertices.push_back(static_cast<int>(v));
+    }
+  for (std::size_t f = 0; f < keep.size(); ++f)
+    if (keep[f]) {
+      Triangle t = soup.triangles[f];
+      for (int& v : t) v = index[static_cast<std::size_t>(v)];
+      kept_soup.triangles.push_back(t);
+    }
+  const Mesh expected = make_mesh(kept_soup);
+
+  // A property of the caller's follows its vertex.
+  OpenMesh::VPropHandleT<int> former;
+  mesh.add_property(former);
+  for (const auto vh : mesh.vertices()) mesh.property(former, vh) = vh.idx() * 10;
+  std::vector<int> kept_vertices;
+  keep_whole_components(mesh, keep, &kept_vertices);
+  CHECK(kept_vertices == expected_vertices);
+  REQUIRE(mesh.n_vertices() == expected.n_vertices());
+  REQUIRE(mesh.n_edges() == expected.n_edges());
+  REQUIRE(mesh.n_faces() == expected.n_faces());
+  for (const auto vh : mesh.vertices()) {
+    CHECK(mesh.point(vh) == expected.point(vh));
+    CHECK(mesh.halfedge_handle(vh) == expected.halfedge_handle(vh));
+    CHECK(mesh.property(former, vh) == kept_vertices[static_cast<std::size_t>(vh.idx())] * 10);
+  }
+  for (const auto hh : mesh.halfedges()) {
+    CHECK(mesh.to_vertex_handle(hh) == expected.to_vertex_handle(hh));
+    CHECK(mesh.next_halfedge_handle(hh) == expected.next_halfedge_handle(hh));
+    CHECK(mesh.prev_halfedge_handle(hh) == expected.prev_halfedge_handle(hh));
+    CHECK(mesh.face_handle(hh) == expected.face_handle(hh));
+  }
+  for (const auto fh : mesh.faces()) CHECK(mesh.halfedge_handle(fh) == expected.halfedge_handle(fh));
+  const TriangleSoup back = to_soup(mesh);
+  CHECK(back.triangles == to_soup(expected).triangles);
+
+  // Faces of one component split between kept and dropped: refused, naming the vertex.
+  Mesh again = make_mesh(soup);
+  std::vector<char> half(again.n_faces(), 1);
+  half[0] = 0;
+  CHECK_THROWS_WITH(keep_whole_components(again, half), Catch::Contains("has kept and dropped faces"));
+}
+
 TEST_CASE("soup round trip through the halfedge mesh keeps order", "[core]") {
   const TriangleSoup soup = test::grid(4);
   const TriangleSoup back = to_soup(make_mesh(soup));

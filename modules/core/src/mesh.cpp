@@ -58,8 +58,15 @@ Mesh make_mesh(const TriangleSoup& soup, FaceInsertionReport* report) {
   r = FaceInsertionReport{};
   r.faces_in = soup.triangles.size();
 
+  // A closed mesh has 3F/2 edges, an open one (3F + B)/2 with B boundary
+  // edges; a scan's thousands of holes push it past 3F/2, and a vector that
+  // outgrows its reserve doubles: a fresh copy of every edge and its status,
+  // whose page zeroing cost more than the insertion itself (mug scan). The
+  // slack is address space only until it is used. Faces get slack for the
+  // hole filling that may follow.
+  const std::size_t faces = soup.triangles.size();
   Mesh mesh;
-  mesh.reserve(soup.positions.size(), soup.triangles.size() * 3 / 2 + 3, soup.triangles.size());
+  mesh.reserve(soup.positions.size(), faces * 3 / 2 + faces / 4 + 3, faces + faces / 16 + 1);
   std::vector<Mesh::VertexHandle> handles;
   handles.reserve(soup.positions.size());
   for (const Vec3& p : soup.positions) handles.push_back(mesh.add_vertex(to_openmesh(p)));
@@ -197,6 +204,97 @@ TriangleSoup make_clean_soup(TriangleSoup soup, FaceInsertionReport* report) {
         ++report->faces_zero_area;
   }
   return soup;
+}
+
+namespace {
+
+/// Moves the elements whose new index is >= 0 to that index in every property
+/// container of [begin, end), keeping their order (new index <= old index, so
+/// a forward pass of swaps is a stable compaction).
+template <typename PropertyIterator>
+void compact_properties(PropertyIterator begin, PropertyIterator end, const std::vector<int>& new_index) {
+  for (auto it = begin; it != end; ++it) {
+    if (!*it) continue;
+    for (std::size_t i = 0; i < new_index.size(); ++i)
+      if (new_index[i] >= 0 && static_cast<std::size_t>(new_index[i]) != i)
+        (*it)->swap(static_cast<std::size_t>(new_index[i]), i);
+  }
+}
+
+}  // namespace
+
+void keep_whole_components(Mesh& mesh, const std::vector<char>& keep_face, std::vector<int>* kept_vertices) {
+  if (keep_face.size() != mesh.n_faces())
+    throw Error("keep_whole_components: " + std::to_string(keep_face.size()) + " flags for " +
+                std::to_string(mesh.n_faces()) + " faces");
+  // Each vertex: 0 no face, 1 kept faces only, 2 dropped faces only.
+  std::vector<char> state(mesh.n_vertices(), 0);
+  for (const auto fh : mesh.all_faces()) {
+    if (mesh.status(fh).deleted()) throw Error("keep_whole_components: the mesh holds deleted faces");
+    const char s = keep_face[static_cast<std::size_t>(fh.idx())] ? 1 : 2;
+    for (const auto vh : mesh.fv_range(fh)) {
+      char& v = state[static_cast<std::size_t>(vh.idx())];
+      if (v != 0 && v != s)
+        throw Error("keep_whole_components: vertex " + std::to_string(vh.idx()) +
+                    " has kept and dropped faces (the kept faces must be whole components)");
+      v = s;
+    }
+  }
+  for (const auto vh : mesh.all_vertices())
+    if (mesh.status(vh).deleted()) throw Error("keep_whole_components: the mesh holds deleted vertices");
+  // New indices, in the old order; -1 for what goes. An edge goes with its faces.
+  std::vector<int> new_vertex(mesh.n_vertices(), -1), new_edge(mesh.n_edges(), -1), new_face(mesh.n_faces(), -1);
+  std::vector<int> new_halfedge(mesh.n_halfedges(), -1);
+  int vertices = 0, edges = 0, faces = 0;
+  if (kept_vertices) kept_vertices->clear();
+  for (std::size_t v = 0; v < state.size(); ++v)
+    if (state[v] == 1) {
+      new_vertex[v] = vertices++;
+      if (kept_vertices) kept_vertices->push_back(static_cast<int>(v));
+    }
+  for (const auto eh : mesh.all_edges()) {
+    if (mesh.status(eh).deleted()) throw Error("keep_whole_components: the mesh holds deleted edges");
+    const auto f0 = mesh.face_handle(mesh.halfedge_handle(eh, 0)), f1 = mesh.face_handle(mesh.halfedge_handle(eh, 1));
+    if ((f0.is_valid() && keep_face[static_cast<std::size_t>(f0.idx())]) ||
+        (f1.is_valid() && keep_face[static_cast<std::size_t>(f1.idx())])) {
+      const std::size_t e = static_cast<std::size_t>(eh.idx());
+      new_edge[e] = edges;
+      new_halfedge[2 * e] = 2 * edges, new_halfedge[2 * e + 1] = 2 * edges + 1;
+      ++edges;
+    }
+  }
+  for (std::size_t f = 0; f < keep_face.size(); ++f)
+    if (keep_face[f]) new_face[f] = faces++;
+
+  // Connectivity, in place: element i moves to new index k <= i, and each
+  // step reads only element i (slots below it are written, slots above it
+  // not yet read) and the tables above. set_next_halfedge_handle also writes
+  // the target's prev, which nothing here reads.
+  using VH = Mesh::VertexHandle;
+  using HH = Mesh::HalfedgeHandle;
+  using FH = Mesh::FaceHandle;
+  auto halfedge_of = [&](HH h) { return HH(new_halfedge[static_cast<std::size_t>(h.idx())]); };
+  for (std::size_t v = 0; v < state.size(); ++v)
+    if (new_vertex[v] >= 0) mesh.set_halfedge_handle(VH(new_vertex[v]), halfedge_of(mesh.halfedge_handle(VH(static_cast<int>(v)))));
+  for (std::size_t h = 0; h < new_halfedge.size(); ++h) {
+    if (new_halfedge[h] < 0) continue;
+    const HH old(static_cast<int>(h)), mine(new_halfedge[h]);
+    const VH to(new_vertex[static_cast<std::size_t>(mesh.to_vertex_handle(old).idx())]);
+    const HH next = halfedge_of(mesh.next_halfedge_handle(old));
+    const FH face = mesh.face_handle(old);
+    mesh.set_vertex_handle(mine, to);
+    mesh.set_next_halfedge_handle(mine, next);
+    if (face.is_valid()) mesh.set_face_handle(mine, FH(new_face[static_cast<std::size_t>(face.idx())]));
+    else mesh.set_boundary(mine);
+  }
+  for (std::size_t f = 0; f < new_face.size(); ++f)
+    if (new_face[f] >= 0) mesh.set_halfedge_handle(FH(new_face[f]), halfedge_of(mesh.halfedge_handle(FH(static_cast<int>(f)))));
+  // Every property (points, status and any other) follows its element.
+  compact_properties(mesh.vprops_begin(), mesh.vprops_end(), new_vertex);
+  compact_properties(mesh.hprops_begin(), mesh.hprops_end(), new_halfedge);
+  compact_properties(mesh.eprops_begin(), mesh.eprops_end(), new_edge);
+  compact_properties(mesh.fprops_begin(), mesh.fprops_end(), new_face);
+  mesh.resize(static_cast<std::size_t>(vertices), static_cast<std::size_t>(edges), static_cast<std::size_t>(faces));
 }
 
 TriangleSoup to_soup(const Mesh& mesh) {

@@ -410,34 +410,20 @@ TriangulateResult triangulate(const PointCloud& cloud, const TriangulateParams& 
       ++r.components;
     }
   }
-  if (r.components_removed > 0) {
+  // Whole vertex-disjoint components go, and the vertices whose faces were all
+  // refused: the rest keeps its connectivity and order, compacted in place
+  // (inserting the kept faces again, into fresh memory, took 0.29 s of this
+  // step's 0.36 s on the mug scan).
+  {
     std::vector<char> keep_face(accepted.triangles.size(), 1);
-    for (std::size_t f = 0; f < accepted.triangles.size(); ++f)
-      if (faces_per_root[sets.find(accepted.triangles[f][0])] < params.min_component_faces) keep_face[f] = 0;
-    compact(accepted.triangles, keep_face);
-  }
-  if (r.components_removed > 0) {
-    // Whole vertex-disjoint components in their original order: every face goes back in.
-    drop_unreferenced_vertices(accepted, source);
-    FaceInsertionReport reinsertion;
-    mesh = make_mesh(accepted, &reinsertion);
-    r.faces_refused += reinsertion.faces_lost();
-  } else {
-    // Only vertices whose faces were all refused go: delete them in place, which
-    // keeps the face order and costs far less than inserting every face again.
-    OpenMesh::VPropHandleT<std::size_t> source_of;
-    mesh.add_property(source_of);
-    bool any_isolated = false;
-    for (const auto vh : mesh.vertices()) {
-      mesh.property(source_of, vh) = source[vh.idx()];
-      if (mesh.is_isolated(vh)) mesh.delete_vertex(vh, false), any_isolated = true;
-    }
-    if (any_isolated) {
-      mesh.garbage_collection();
-      source.assign(mesh.n_vertices(), 0);
-      for (const auto vh : mesh.vertices()) source[vh.idx()] = mesh.property(source_of, vh);
-    }
-    mesh.remove_property(source_of);
+    if (r.components_removed > 0)
+      for (std::size_t f = 0; f < accepted.triangles.size(); ++f)
+        if (faces_per_root[sets.find(accepted.triangles[f][0])] < params.min_component_faces) keep_face[f] = 0;
+    std::vector<int> kept_vertices;
+    keep_whole_components(mesh, keep_face, &kept_vertices);
+    std::vector<std::size_t> kept_source(kept_vertices.size());
+    for (std::size_t v = 0; v < kept_vertices.size(); ++v) kept_source[v] = source[static_cast<std::size_t>(kept_vertices[v])];
+    source.swap(kept_source);
   }
   result.mesh = std::move(mesh);
   result.source_indices = std::move(source);

@@ -51,6 +51,18 @@ struct FaceInsertionReport {
 /// throw gmnf::Error naming the face.
 Mesh make_mesh(const TriangleSoup& soup, FaceInsertionReport* report = nullptr);
 
+/// Keeps the faces of `mesh` whose `keep_face` flag is set, with their
+/// vertices, edges, halfedges and every property, in their order, in place:
+/// what make_mesh() gives on the soup of those faces, without inserting them
+/// again. The kept faces must be whole components (no vertex has both a kept
+/// and a dropped face; gmnf::Error names the vertex otherwise), so their
+/// connectivity carries over unchanged; in a mesh built by make_mesh() alone
+/// the halfedge structure is the one make_mesh() gives on the kept faces' soup.
+/// Vertices without a kept face go; `kept_vertices`, if given, receives the
+/// former index of each vertex left. `mesh` must hold no deleted elements
+/// (garbage-collected).
+void keep_whole_components(Mesh& mesh, const std::vector<char>& keep_face, std::vector<int>* kept_vertices = nullptr);
+
 /// Copies the vertices and faces of `mesh` into plain arrays (face order and
 /// vertex order preserved).
 TriangleSoup to_soup(const Mesh& mesh);
