@@ -297,7 +297,8 @@ TEST_CASE("the address table of the huge-page allocator agrees with std::map", "
   CHECK(!table.insert(0, 5));  // key 0 marks empty slots
 }
 
-TEST_CASE("the mapping cache takes the best fit and drains everything", "[core]") {
+TEST_CASE("the mapping cache takes the best fit or the largest and drains everything", "[core]") {
+  CHECK(MappingCache<3>().take_largest().address == 0);  // empty
   MappingCache<3> cache;
   CHECK(cache.take(1).address == 0);  // empty
   REQUIRE(cache.put({0x600000, 8}));
@@ -318,6 +319,10 @@ TEST_CASE("the mapping cache takes the best fit and drains everything", "[core]"
   CHECK(b.address == 0x600000);
   CHECK(b.bytes == 8);
   REQUIRE(cache.put(b));
+  REQUIRE(cache.put({0x100000, 8}));
+  b = cache.take_largest();  // two blocks of 8: the lower address
+  CHECK(b.address == 0x100000);
+  CHECK(b.bytes == 8);
   std::vector<std::uintptr_t> released;
   cache.drain([&](const MappedBlock& block) { released.push_back(block.address); });
   std::sort(released.begin(), released.end());
@@ -341,7 +346,7 @@ TEST_CASE("the executables' operator new reuses a released large block unless fr
     const FreshPagesScope fresh;
     ::operator delete(::operator new(std::size_t{2} << 20));
   }
-  void* first = ::operator new(size);  // fits nothing kept: fresh, and everything kept is returned
+  void* first = ::operator new(size);  // fits nothing kept: the 2 MiB block grows, everything else is returned
   std::memset(first, 0x5a, size);
   ::operator delete(first);
   void* again = ::operator new(size);  // the released block, as it was left
@@ -356,6 +361,20 @@ TEST_CASE("the executables' operator new reuses a released large block unless fr
     ::operator delete(zeroed);
   }
   CHECK(!fresh_pages_requested());
+  {
+    // A request larger than every kept block grows the largest: its pages
+    // come along (the head as it was left), the rest is usable.
+    const std::size_t larger = 7u << 20;
+    unsigned char* small = static_cast<unsigned char*>(::operator new(size));
+    std::memset(small, 0x3c, size);
+    ::operator delete(small);
+    unsigned char* grown = static_cast<unsigned char*>(::operator new(larger));
+    CHECK(is_all(grown, 0x3c));
+    std::memset(grown, 0x11, larger);
+    CHECK((grown[0] == 0x11 && grown[larger - 1] == 0x11));
+    CHECK(reinterpret_cast<std::uintptr_t>(grown) % (std::uintptr_t{2} << 20) == 0);
+    ::operator delete(grown);
+  }
   // A block reused for a smaller request keeps its head; a larger request still succeeds.
   std::vector<char> large(9u << 20, 'a');
   std::vector<char>().swap(large);

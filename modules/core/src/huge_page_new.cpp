@@ -14,9 +14,14 @@
 //
 // So a released mapping is kept (MappingCache, at most 32) and handed to the
 // next large request it fits, best fit, its tail beyond the request returned.
-// When no kept block fits, every kept block is returned before a fresh
-// mapping is made, so at a fresh mapping the resident memory grows no more
-// than it would without the cache. Between fresh mappings the kept blocks
+// When no kept block fits, the largest is grown to the request (mremap: its
+// pages move as they are, only the extension is fresh) and every other kept
+// block is returned, so the resident memory grows no more than it would
+// without the cache, which would have unmapped the largest block and mapped
+// the whole request fresh. (Returning all of them and mapping fresh, as
+// before, mapped 514 MB for a peak of 297 MB in a `gmnf denoise --auto` of the
+// mug scan's mesh: a request a little larger than any kept block, 22 MB
+// against 20, left every following request without a block.) Between fresh mappings the kept blocks
 // stay resident, so memory that grows elsewhere meanwhile (malloc, or a
 // vector regrowing into a kept block, whose unwritten tail is resident where
 // fresh pages would not be) can take the total above that; the peak RSS
@@ -78,26 +83,80 @@ void* reuse_kept(std::size_t bytes) {
   return reinterpret_cast<void*>(block.address);
 }
 
+void unmap(const gmnf::MappedBlock& b) { munmap(reinterpret_cast<void*>(b.address), b.bytes); }
+
+// `bytes` of address space and one huge page more, and the 2 MiB-aligned
+// address within it; {0, 0} when mmap fails.
+struct Reservation {
+  std::uintptr_t start = 0, aligned = 0;
+};
+Reservation reserve(std::size_t bytes, int protection, int flags) {
+  void* raw = mmap(nullptr, bytes + kHugePage, protection, MAP_PRIVATE | MAP_ANONYMOUS | flags, -1, 0);
+  if (raw == MAP_FAILED) return {};
+  const std::uintptr_t start = reinterpret_cast<std::uintptr_t>(raw);
+  return {start, (start + kHugePage - 1) & ~(std::uintptr_t{kHugePage} - 1)};
+}
+
+// Unmaps what the reservation holds outside [aligned, aligned + bytes).
+void trim(const Reservation& r, std::size_t bytes) {
+  if (r.aligned > r.start) munmap(reinterpret_cast<void*>(r.start), r.aligned - r.start);
+  const std::uintptr_t tail = r.aligned + bytes, end = r.start + bytes + kHugePage;
+  if (end > tail) munmap(reinterpret_cast<void*>(tail), end - tail);
+}
+
+// `block` grown to `bytes` (more than it has): in place when the address space
+// after it is free, else moved to a 2 MiB-aligned range. Its pages move with
+// it; nullptr (the block unmapped) on failure.
+void* grow(const gmnf::MappedBlock& block, std::size_t bytes) {
+  void* old = reinterpret_cast<void*>(block.address);
+  void* grown = mremap(old, block.bytes, bytes, 0);
+  if (grown == MAP_FAILED) {
+    const Reservation r = reserve(bytes, PROT_NONE, MAP_NORESERVE);
+    if (r.start == 0) {
+      unmap(block);
+      return nullptr;
+    }
+    grown = mremap(old, block.bytes, bytes, MREMAP_MAYMOVE | MREMAP_FIXED, reinterpret_cast<void*>(r.aligned));
+    if (grown == MAP_FAILED) {
+      munmap(reinterpret_cast<void*>(r.start), bytes + kHugePage);
+      unmap(block);
+      return nullptr;
+    }
+    trim(r, bytes);
+  }
+  gmnf::advise_huge_pages(grown, bytes);
+  return grown;
+}
+
 void* map_huge(std::size_t size) {
   if (size > static_cast<std::size_t>(-1) / 2) return nullptr;
   const std::size_t bytes = (size + kHugePage - 1) / kHugePage * kHugePage;
-  if (!gmnf::fresh_pages_requested())
-    if (void* block = reuse_kept(bytes)) return block;
-  // Nothing kept fits (or fresh pages were asked for): return what is kept
-  // first, also when the block then comes from malloc (the table is full).
-  kept().drain([](const gmnf::MappedBlock& b) { munmap(reinterpret_cast<void*>(b.address), b.bytes); });
-  if (mappings().full()) return nullptr;
-  // Map one huge page more than needed, then unmap the unaligned head and tail.
-  void* raw = mmap(nullptr, bytes + kHugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-  if (raw == MAP_FAILED) return nullptr;
-  const std::uintptr_t start = reinterpret_cast<std::uintptr_t>(raw);
-  const std::uintptr_t aligned = (start + kHugePage - 1) & ~(std::uintptr_t{kHugePage} - 1);
-  if (aligned > start) munmap(raw, aligned - start);
-  const std::uintptr_t tail = aligned + bytes;
-  if (start + bytes + kHugePage > tail) munmap(reinterpret_cast<void*>(tail), start + bytes + kHugePage - tail);
-  void* block = reinterpret_cast<void*>(aligned);
-  gmnf::advise_huge_pages(block, bytes);  // a hint: without it, ordinary pages
-  if (!mappings().insert(aligned, bytes)) {
+  void* block = nullptr;
+  if (!gmnf::fresh_pages_requested()) {
+    if (void* reused = reuse_kept(bytes)) return reused;
+    // Nothing kept fits: the largest kept block grows, the others go.
+    const gmnf::MappedBlock largest = kept().take_largest();
+    kept().drain(unmap);
+    if (largest.address != 0) {
+      if (mappings().full()) unmap(largest);
+      else block = grow(largest, bytes);
+    }
+  } else {
+    kept().drain(unmap);
+  }
+  // What is kept is returned also when the block then comes from malloc (the table is full).
+  if (mappings().full()) {
+    if (block) munmap(block, bytes);
+    return nullptr;
+  }
+  if (!block) {
+    const Reservation r = reserve(bytes, PROT_READ | PROT_WRITE, 0);
+    if (r.start == 0) return nullptr;
+    trim(r, bytes);
+    block = reinterpret_cast<void*>(r.aligned);
+    gmnf::advise_huge_pages(block, bytes);  // a hint: without it, ordinary pages
+  }
+  if (!mappings().insert(reinterpret_cast<std::uintptr_t>(block), bytes)) {
     munmap(block, bytes);
     return nullptr;
   }

@@ -48,6 +48,21 @@ class MappingCache {
     return found;
   }
 
+  /// Removes and returns the largest block (the lower address on a tie); {0, 0} when empty.
+  MappedBlock take_largest() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (count_ == 0) return {};
+    std::size_t best = 0;
+    for (std::size_t k = 1; k < count_; ++k) {
+      const MappedBlock& b = blocks_[k];
+      if (b.bytes > blocks_[best].bytes || (b.bytes == blocks_[best].bytes && b.address < blocks_[best].address))
+        best = k;
+    }
+    const MappedBlock found = blocks_[best];
+    blocks_[best] = blocks_[--count_];
+    return found;
+  }
+
   /// Removes every block, calling release(block) on each (under the lock:
   /// `release` must not call back into the cache).
   template <typename Release>
