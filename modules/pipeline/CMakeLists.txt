@@ -33,7 +33,7 @@ list(REMOVE_DUPLICATES GMNF_PIPELINE_DEPENDS)
 gmnf_module(NAME pipeline
   SOURCES ${GMNF_PIPELINE_SOURCES}
   DEPENDS ${GMNF_PIPELINE_DEPENDS}
-  PRIVATE_DEPENDS yaml-cpp gmnf_flann)
+  PRIVATE_DEPENDS yaml-cpp gmnf_flann OpenMP::OpenMP_CXX)
 target_include_directories(gmnf_pipeline PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_definitions(gmnf_pipeline PRIVATE ${GMNF_PIPELINE_DEFINITIONS}
   GMNF_YAML_CPP_VERSION="${yaml-cpp_VERSION}" GMNF_PCL_VERSION="${PCL_VERSION}")

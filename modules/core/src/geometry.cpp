@@ -7,9 +7,12 @@ namespace gmnf {
 
 std::vector<Vec3> face_normals(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles) {
   std::vector<Vec3> normals(triangles.size());
-  for (std::size_t f = 0; f < triangles.size(); ++f) {
-    const Triangle& t = triangles[f];
-    normals[f] = triangle_normal(positions[t[0]], positions[t[1]], positions[t[2]]);
+  const long long faces = static_cast<long long>(triangles.size());
+  // Each face on its own: the same result on any number of threads.
+#pragma omp parallel for schedule(static) if (faces >= 65536)
+  for (long long f = 0; f < faces; ++f) {
+    const Triangle& t = triangles[static_cast<std::size_t>(f)];
+    normals[static_cast<std::size_t>(f)] = triangle_normal(positions[t[0]], positions[t[1]], positions[t[2]]);
   }
   return normals;
 }

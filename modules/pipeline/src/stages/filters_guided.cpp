@@ -35,15 +35,21 @@ GuidedFilterParams guided_params(const StageContext& ctx) {
 }
 
 /// Mean angle in degrees between normals a[i] and b[i], over the pairs where both are non-zero.
+// The angles are taken on all threads, the sum in order: the same value on
+// any number of threads. Faces with a zero normal on either side are left out.
 double mean_angle_deg(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  const long long count = static_cast<long long>(a.size());
+  std::vector<double> angle(a.size());
+#pragma omp parallel for schedule(static) if (count >= 65536)
+  for (long long k = 0; k < count; ++k) {
+    const std::size_t i = static_cast<std::size_t>(k);
+    const double la = a[i].norm(), lb = b[i].norm();
+    angle[i] = (la > 0) && (lb > 0) ? std::atan2(a[i].cross(b[i]).norm(), a[i].dot(b[i])) * 180.0 / M_PI : -1.0;
+  }
   double sum = 0.0;
   std::size_t n = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    const double la = a[i].norm(), lb = b[i].norm();
-    if (!(la > 0) || !(lb > 0)) continue;
-    sum += std::atan2(a[i].cross(b[i]).norm(), a[i].dot(b[i])) * 180.0 / M_PI;
-    ++n;
-  }
+  for (const double value : angle)
+    if (value >= 0.0) sum += value, ++n;
   return n ? sum / n : 0.0;
 }
 
