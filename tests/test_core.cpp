@@ -14,6 +14,7 @@
 #include "gmnf/core/address_table.hpp"
 #include "gmnf/core/batch_math.hpp"
 #include "gmnf/core/clean_soup.hpp"
+#include "gmnf/core/edge_use_sort.hpp"
 #include "gmnf/core/orientation_repair.hpp"
 #include "gmnf/core/threads.hpp"
 #include "gmnf/core/min_pairwise_dot.hpp"
@@ -120,6 +121,30 @@ TEST_CASE("face geometry on plain arrays", "[core]") {
   const auto vn = vertex_normals(soup.positions, soup.triangles);
   for (const Vec3& n : vn) CHECK(n.norm() == Approx(1.0));
   CHECK(triangle_normal(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(2, 0, 0)) == Vec3::Zero());
+}
+
+TEST_CASE("sort_edge_uses gives std::sort's order by key and face", "[core]") {
+  // The edges of random triangles over few vertices (many shared edges,
+  // repeated keys within a face too), appended in face order as the callers do.
+  std::mt19937 random(7);
+  for (int vertices : {1, 2, 5, 40}) {
+    std::uniform_int_distribution<int> corner(0, vertices - 1);
+    std::vector<std::pair<std::uint64_t, int>> uses;
+    for (int f = 0; f < 500; ++f) {
+      const int t[3] = {corner(random), corner(random), corner(random)};
+      for (int c = 0; c < 3; ++c) {
+        const auto a = static_cast<std::uint32_t>(t[c]), b = static_cast<std::uint32_t>(t[(c + 1) % 3]);
+        uses.emplace_back((std::uint64_t{std::min(a, b)} << 32) | std::max(a, b), f);
+      }
+    }
+    std::vector<std::pair<std::uint64_t, int>> expected = uses;
+    std::sort(expected.begin(), expected.end());
+    sort_edge_uses(uses, static_cast<std::size_t>(vertices), [](const auto& u) { return u.first; });
+    CHECK(uses == expected);
+  }
+  std::vector<std::pair<std::uint64_t, int>> none;
+  sort_edge_uses(none, 3, [](const auto& u) { return u.first; });
+  CHECK(none.empty());
 }
 
 TEST_CASE("keep_whole_components: the halfedge structure of inserting the kept faces alone", "[core]") {

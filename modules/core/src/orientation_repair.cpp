@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "gmnf/core/clean_soup.hpp"
+#include "gmnf/core/edge_use_sort.hpp"
 #include "gmnf/core/geometry.hpp"
 
 namespace gmnf {
@@ -39,29 +40,10 @@ OrientationRepairReport repair_triangle_orientation(const std::vector<Vec3>& pos
       uses.push_back({key, static_cast<int>(f), a < b});
     }
   }
-  // Sorted by (key, face). With every index a vertex: a counting sort by the
-  // smaller vertex, which leaves each vertex's uses in face order, then an
-  // insertion sort by the key within each vertex's few uses (stable, so equal
-  // keys stay in face order): the same order as std::sort (the mug scan's
-  // orientation repair, 400,000 faces, 0.20 -> 0.14 s with it).
+  // Sorted by (key, face): in linear time when every index is a vertex (the
+  // mug scan's orientation repair, 400,000 faces, 0.20 -> 0.14 s with it).
   if (indices_in_range) {
-    std::vector<std::uint32_t> end(vertex_count + 1, 0);
-    for (const EdgeUse& u : uses) ++end[static_cast<std::size_t>(u.key >> 32) + 1];
-    for (std::size_t v = 0; v < vertex_count; ++v) end[v + 1] += end[v];
-    std::vector<EdgeUse> sorted(uses.size());
-    for (const EdgeUse& u : uses) sorted[end[static_cast<std::size_t>(u.key >> 32)]++] = u;
-    // end[v] is now where vertex v's uses end (and v + 1's begin).
-    std::size_t begin = 0;
-    for (std::size_t v = 0; v < vertex_count; ++v) {
-      for (std::size_t i = begin + 1; i < end[v]; ++i) {
-        const EdgeUse u = sorted[i];
-        std::size_t j = i;
-        for (; j > begin && sorted[j - 1].key > u.key; --j) sorted[j] = sorted[j - 1];
-        sorted[j] = u;
-      }
-      begin = end[v];
-    }
-    uses.swap(sorted);
+    sort_edge_uses(uses, vertex_count, [](const EdgeUse& u) { return u.key; });
   } else {
     std::sort(uses.begin(), uses.end(), [](const EdgeUse& x, const EdgeUse& y) {
       return x.key != y.key ? x.key < y.key : x.face < y.face;

@@ -1,0 +1,39 @@
+#pragma once
+/// Sorting the edge uses of a triangle soup (one entry per edge of every face,
+/// keyed by the edge's two vertices) in linear time: the order std::sort gives
+/// by (key, face), used to group the uses of each edge.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace gmnf {
+
+/// Sorts `uses` by key_of(use), a 64-bit key of (smaller vertex << 32 |
+/// larger vertex), keeping the given order among equal keys. With the uses
+/// given in face order this is the order of std::sort by (key, face). Every
+/// smaller vertex must be below `vertex_bound`. A counting sort on the smaller
+/// vertex (stable), then an insertion sort by key within each vertex's few
+/// uses (stable too).
+template <typename Use, typename KeyOf>
+void sort_edge_uses(std::vector<Use>& uses, std::size_t vertex_bound, KeyOf key_of) {
+  std::vector<std::uint32_t> end(vertex_bound + 1, 0);
+  for (const Use& u : uses) ++end[static_cast<std::size_t>(key_of(u) >> 32) + 1];
+  for (std::size_t v = 0; v < vertex_bound; ++v) end[v + 1] += end[v];
+  std::vector<Use> sorted(uses.size());
+  for (const Use& u : uses) sorted[end[static_cast<std::size_t>(key_of(u) >> 32)]++] = u;
+  // end[v] is now where vertex v's uses end (and v + 1's begin).
+  std::size_t begin = 0;
+  for (std::size_t v = 0; v < vertex_bound; ++v) {
+    for (std::size_t i = begin + 1; i < end[v]; ++i) {
+      const Use u = sorted[i];
+      const std::uint64_t key = key_of(u);
+      std::size_t j = i;
+      for (; j > begin && key_of(sorted[j - 1]) > key; --j) sorted[j] = sorted[j - 1];
+      sorted[j] = u;
+    }
+    begin = end[v];
+  }
+  uses.swap(sorted);
+}
+
+}  // namespace gmnf
