@@ -51,6 +51,12 @@ class TriangleSet {
 }  // namespace
 
 Mesh make_mesh(const TriangleSoup& soup, FaceInsertionReport* report) {
+  Mesh mesh;
+  make_mesh_into(soup, mesh, report);
+  return mesh;  // named return value: not copied
+}
+
+void make_mesh_into(const TriangleSoup& soup, Mesh& mesh, FaceInsertionReport* report) {
   // OpenMesh prints "complex edge" warnings for refused faces; we count them instead.
   omerr().disable();
   FaceInsertionReport local;
@@ -65,7 +71,7 @@ Mesh make_mesh(const TriangleSoup& soup, FaceInsertionReport* report) {
   // slack is address space only until it is used. Faces get slack for the
   // hole filling that may follow.
   const std::size_t faces = soup.triangles.size();
-  Mesh mesh;
+  mesh.clear();
   mesh.reserve(soup.positions.size(), faces * 3 / 2 + faces / 4 + 3, faces + faces / 16 + 1);
   std::vector<Mesh::VertexHandle> handles;
   handles.reserve(soup.positions.size());
@@ -103,7 +109,6 @@ Mesh make_mesh(const TriangleSoup& soup, FaceInsertionReport* report) {
       ++r.faces_zero_area;
   }
   omerr().enable();
-  return mesh;
 }
 
 bool is_clean_oriented_manifold(const TriangleSoup& soup) {

@@ -51,7 +51,7 @@ MeshReadResult read_mesh(const fs::path& path) {
   MeshReadResult result;
   result.file = read_oriented_mesh_file(path);
   try {
-    result.mesh = make_mesh(result.file.soup, &result.faces);
+    make_mesh_into(result.file.soup, result.mesh, &result.faces);  // `result.mesh = make_mesh(...)` would copy it
     result.faces.faces_reoriented = result.file.faces_reoriented;
   } catch (const Error& e) {
     throw Error(e.reason(), path.string(), e.element());

@@ -368,7 +368,8 @@ TriangulateResult triangulate(const PointCloud& cloud, const TriangulateParams& 
                                            soup.triangles.end());
   soup.triangles.resize(kept_faces);
   FaceInsertionReport insertion;
-  Mesh mesh = make_mesh(soup, &insertion);
+  Mesh& mesh = result.mesh;  // built where it is returned (a Mesh "move" is a copy)
+  make_mesh_into(soup, mesh, &insertion);
   r.faces_refused = insertion.faces_refused;
   r.faces_degenerate = insertion.faces_degenerate;
   r.faces_duplicate = insertion.faces_duplicate;
@@ -425,7 +426,6 @@ TriangulateResult triangulate(const PointCloud& cloud, const TriangulateParams& 
     for (std::size_t v = 0; v < kept_vertices.size(); ++v) kept_source[v] = source[static_cast<std::size_t>(kept_vertices[v])];
     source.swap(kept_source);
   }
-  result.mesh = std::move(mesh);
   result.source_indices = std::move(source);
   r.faces = result.mesh.n_faces();
   r.vertices = result.mesh.n_vertices();

@@ -2,6 +2,7 @@
 #include "gmnf/triangulate/triangulate.hpp"
 
 #include <cmath>
+#include <memory>
 
 #include "stages/builtin.hpp"
 
@@ -54,8 +55,10 @@ void register_filters_triangulate(StageRegistry& registry) {
     p.max_hole_edges = static_cast<std::size_t>(ctx.integer("max_hole_edges"));
     p.min_component_faces = static_cast<std::size_t>(ctx.integer("min_component_faces"));
     p.threads = static_cast<int>(ctx.integer("threads"));
-    TriangulateResult result = triangulate(ctx.input_cloud(), p, ctx.progress());
-    const TriangulateReport& r = result.report;
+    // Constructed in place from the returned value (a Mesh "move" is a copy),
+    // the mesh artifact then shares it; the rest of the result is small.
+    const std::shared_ptr<TriangulateResult> result(new TriangulateResult(triangulate(ctx.input_cloud(), p, ctx.progress())));
+    const TriangulateReport& r = result->report;
     ctx.parameter("search_radius", r.search_radius);
     ctx.parameter("mean_spacing", r.mean_spacing);
     ctx.parameter("points_used", r.points_used);
@@ -79,7 +82,7 @@ void register_filters_triangulate(StageRegistry& registry) {
                   std::to_string(r.faces_degenerate) + " degenerate, " + std::to_string(r.faces_duplicate) +
                   " duplicate");
     Artifact out;
-    out.mesh = std::make_shared<const Mesh>(std::move(result.mesh));
+    out.mesh = std::shared_ptr<const Mesh>(result, &result->mesh);
     return out;
   };
   registry.add(std::move(s));

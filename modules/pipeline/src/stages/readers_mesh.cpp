@@ -1,4 +1,6 @@
 // readers.mesh: a mesh file (OBJ, PLY, OFF, STL) -> mesh.
+#include <memory>
+
 #include "gmnf/io/mesh_io.hpp"
 #include "stages/builtin.hpp"
 
@@ -11,7 +13,10 @@ void register_readers_mesh(StageRegistry& registry) {
   s.options = {input_file_option("filename", "mesh file to read")};
   s.produces = kMesh;
   s.run = [](StageContext& ctx) {
-    MeshReadResult read = read_mesh(ctx.path("filename"));
+    // Constructed in place (a Mesh "move" is a copy); the mesh artifact shares
+    // it, so the soup as read is let go here.
+    const std::shared_ptr<MeshReadResult> result(new MeshReadResult(read_mesh(ctx.path("filename"))));
+    MeshReadResult& read = *result;
     ctx.read_file(ctx.path("filename"));
     ctx.parameter("vertices", read.mesh.n_vertices());
     ctx.parameter("faces", read.mesh.n_faces());
@@ -21,9 +26,10 @@ void register_readers_mesh(StageRegistry& registry) {
                   std::to_string(read.faces.faces_degenerate) + " degenerate, " +
                   std::to_string(read.faces.faces_duplicate) + " duplicate)");
     Artifact out;
-    out.mesh = std::make_shared<const Mesh>(std::move(read.mesh));
-    if (!read.file.vertex_colors.empty() && read.file.vertex_colors.size() == out.mesh->n_vertices())
+    if (!read.file.vertex_colors.empty() && read.file.vertex_colors.size() == read.mesh.n_vertices())
       out.vertex_colors = std::make_shared<const std::vector<Color>>(std::move(read.file.vertex_colors));
+    read.file = MeshFileData{};
+    out.mesh = std::shared_ptr<const Mesh>(result, &read.mesh);
     return out;
   };
   registry.add(std::move(s));

@@ -51,6 +51,13 @@ struct FaceInsertionReport {
 /// throw gmnf::Error naming the face.
 Mesh make_mesh(const TriangleSoup& soup, FaceInsertionReport* report = nullptr);
 
+/// make_mesh() into `mesh` (cleared first). OpenMesh's meshes have no move
+/// constructor or assignment: `a = std::move(b)`, `a = make_mesh(...)` and
+/// std::make_shared<Mesh>(std::move(b)) copy every element, into fresh
+/// memory (0.06 s for a 400,000-face scan), so a mesh that lives in a
+/// struct or behind a pointer is built where it lives.
+void make_mesh_into(const TriangleSoup& soup, Mesh& mesh, FaceInsertionReport* report = nullptr);
+
 /// Keeps the faces of `mesh` whose `keep_face` flag is set, with their
 /// vertices, edges, halfedges and every property, in their order, in place:
 /// what make_mesh() gives on the soup of those faces, without inserting them
