@@ -107,7 +107,7 @@ void register_filters_guided(StageRegistry& registry) {
     // face normals, and delta against the truth when the pipeline knows one
     // with the same triangles (face i against face i, as filters.evaluate).
     auto curve = std::make_shared<Convergence>();
-    const TriangleSoup input = to_soup(*mesh);
+    TriangleSoup input = to_soup(*mesh);  // filtered in place, then back into the output mesh
     std::vector<Vec3> previous = face_normals(input.positions, input.triangles), truth_normals;
     if (const Mesh* truth = ctx.known_truth()) {
       const TriangleSoup t = to_soup(*truth);
@@ -144,7 +144,8 @@ void register_filters_guided(StageRegistry& registry) {
       ctx.parameter("auto_normal_iterations", params.normal_iterations);  // with auto_count_by_whiteness: the most
       ctx.parameter("auto_reason", chosen.reason);
     }
-    const FilterReport r = guided_filter(*mesh, params, ctx.progress(), observer);
+    const FilterReport r = guided_filter(input.positions, input.triangles, params, ctx.progress(), observer);
+    set_positions(*mesh, input.positions);
     if (params.stop_when_residual_white) {
       ctx.parameter("residual_white", r.residual_white);
       if (!r.residual_correlation.empty()) {
