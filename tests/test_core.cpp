@@ -142,6 +142,19 @@ TEST_CASE("sort_edge_uses gives std::sort's order by key and face", "[core]") {
     sort_edge_uses(uses, static_cast<std::size_t>(vertices), [](const auto& u) { return u.first; });
     CHECK(uses == expected);
   }
+  // A fan: one vertex in 3,000 faces (its uses past the insertion sort's run).
+  std::vector<std::pair<std::uint64_t, int>> fan;
+  std::uniform_int_distribution<std::uint32_t> rim(1, 400);
+  for (int f = 0; f < 3000; ++f) {
+    const std::uint32_t a = rim(random), b = rim(random);
+    fan.emplace_back(std::uint64_t{a}, f);  // (0, a)
+    fan.emplace_back((std::uint64_t{std::min(a, b)} << 32) | std::max(a, b), f);
+    fan.emplace_back(std::uint64_t{b}, f);  // (0, b)
+  }
+  std::vector<std::pair<std::uint64_t, int>> fan_expected = fan;
+  std::sort(fan_expected.begin(), fan_expected.end());
+  sort_edge_uses(fan, 401, [](const auto& u) { return u.first; });
+  CHECK(fan == fan_expected);
   std::vector<std::pair<std::uint64_t, int>> none;
   sort_edge_uses(none, 3, [](const auto& u) { return u.first; });
   CHECK(none.empty());
@@ -216,6 +229,47 @@ TEST_CASE("keep_whole_components: the halfedge structure of inserting the kept f
   for (const auto fh : mesh.faces()) CHECK(mesh.halfedge_handle(fh) == expected.halfedge_handle(fh));
   const TriangleSoup back = to_soup(mesh);
   CHECK(back.triangles == to_soup(expected).triangles);
+
+  // After deletions and garbage collection (which reorders), as fill_holes
+  // leaves a mesh: the soup of the kept faces, and a consistent structure.
+  Mesh collected = make_mesh(soup);
+  OpenMesh::VPropHandleT<int> part;  // follows its vertex through the garbage collection
+  collected.add_property(part);
+  for (const auto vh : collected.vertices())
+    collected.property(part, vh) = vh.idx() >= offset[2] ? 2 : vh.idx() >= offset[1] ? 1 : 0;
+  collected.delete_face(Mesh::FaceHandle(3), false);  // faces 0 and 3: the first grid
+  collected.delete_face(Mesh::FaceHandle(0), false);
+  collected.garbage_collection();
+  const TriangleSoup before = to_soup(collected);
+  std::vector<char> keep_collected(collected.n_faces());
+  std::size_t dropped = 0;
+  for (const auto fh : collected.faces()) {
+    keep_collected[static_cast<std::size_t>(fh.idx())] = collected.property(part, *collected.fv_range(fh).begin()) != 1;
+    dropped += !keep_collected[static_cast<std::size_t>(fh.idx())];
+  }
+  CHECK(dropped == parts[1].triangles.size());
+  std::vector<int> kept_collected;
+  keep_whole_components(collected, keep_collected, &kept_collected);
+  const TriangleSoup after = to_soup(collected);
+  std::vector<int> renumber(before.positions.size(), -1);
+  for (std::size_t v = 0; v < kept_collected.size(); ++v) {
+    renumber[static_cast<std::size_t>(kept_collected[v])] = static_cast<int>(v);
+    CHECK(after.positions[v] == before.positions[static_cast<std::size_t>(kept_collected[v])]);
+  }
+  std::vector<Triangle> expected_faces;
+  for (std::size_t f = 0; f < keep_collected.size(); ++f)
+    if (keep_collected[f]) {
+      Triangle t = before.triangles[f];
+      for (int& v : t) v = renumber[static_cast<std::size_t>(v)];
+      expected_faces.push_back(t);
+    }
+  CHECK(after.triangles == expected_faces);
+  for (const auto hh : collected.halfedges()) {
+    CHECK(collected.prev_halfedge_handle(collected.next_halfedge_handle(hh)) == hh);
+    CHECK(collected.to_vertex_handle(hh) == collected.from_vertex_handle(collected.next_halfedge_handle(hh)));
+    CHECK(collected.face_handle(hh) == collected.face_handle(collected.next_halfedge_handle(hh)));
+  }
+  for (const auto vh : collected.vertices()) CHECK(collected.from_vertex_handle(collected.halfedge_handle(vh)) == vh);
 
   // Faces of one component split between kept and dropped: refused, naming the vertex.
   Mesh again = make_mesh(soup);

@@ -16,12 +16,15 @@
 // next large request it fits, best fit, its tail beyond the request returned.
 // When no kept block fits, the largest is grown to the request (mremap: its
 // pages move as they are, only the extension is fresh) and every other kept
-// block is returned, so the resident memory grows no more than it would
-// without the cache, which would have unmapped the largest block and mapped
-// the whole request fresh. (Returning all of them and mapping fresh, as
-// before, mapped 514 MB for a peak of 297 MB in a `gmnf denoise --auto` of the
-// mug scan's mesh: a request a little larger than any kept block, 22 MB
-// against 20, left every following request without a block.) Between fresh mappings the kept blocks
+// block is returned. Without the cache the largest block would have been
+// unmapped and the whole request mapped fresh, so once the requester has
+// written its block the resident memory is no more than it would be then
+// (before that, the grown block's resident head counts where fresh pages
+// would not). Returning all of them and mapping fresh, as before, left every
+// request after one a little larger than any kept block (22 MB against 20)
+// without a block: `strace` of a `gmnf denoise --auto` of the mug scan's mesh
+// counted 610 MB of fresh mappings before and 541 MB with the growth, for a
+// peak RSS of 297 MB. Between fresh mappings the kept blocks
 // stay resident, so memory that grows elsewhere meanwhile (malloc, or a
 // vector regrowing into a kept block, whose unwritten tail is resident where
 // fresh pages would not be) can take the total above that; the peak RSS
@@ -104,7 +107,8 @@ void trim(const Reservation& r, std::size_t bytes) {
   if (end > tail) munmap(reinterpret_cast<void*>(tail), end - tail);
 }
 
-// `block` grown to `bytes` (more than it has): in place when the address space
+// `block` grown (or, if another thread kept a larger one meanwhile, shrunk)
+// to `bytes`: in place when the address space
 // after it is free, else moved to a 2 MiB-aligned range. Its pages move with
 // it; nullptr (the block unmapped) on failure.
 void* grow(const gmnf::MappedBlock& block, std::size_t bytes) {
@@ -117,12 +121,15 @@ void* grow(const gmnf::MappedBlock& block, std::size_t bytes) {
       return nullptr;
     }
     grown = mremap(old, block.bytes, bytes, MREMAP_MAYMOVE | MREMAP_FIXED, reinterpret_cast<void*>(r.aligned));
+    // The reservation's head and tail are ours either way. Its middle is the
+    // block's now, or, on failure, may already have been unmapped by the
+    // kernel and taken by another thread's mapping: it is left as it is (at
+    // worst address space without memory stays reserved).
+    trim(r, bytes);
     if (grown == MAP_FAILED) {
-      munmap(reinterpret_cast<void*>(r.start), bytes + kHugePage);
-      unmap(block);
+      unmap(block);  // a failed mremap leaves the old mapping as it was
       return nullptr;
     }
-    trim(r, bytes);
   }
   gmnf::advise_huge_pages(grown, bytes);
   return grown;

@@ -68,8 +68,9 @@ void make_mesh_into(const TriangleSoup& soup, Mesh& mesh, FaceInsertionReport* r
   // edges; a scan's thousands of holes push it past 3F/2, and a vector that
   // outgrows its reserve doubles: a fresh copy of every edge and its status,
   // whose page zeroing cost more than the insertion itself (mug scan). The
-  // slack is address space only until it is used. Faces get slack for the
-  // hole filling that may follow.
+  // slack is address space only until it is used (unless the block comes
+  // from memory already resident). Faces get slack for the hole filling that
+  // may follow.
   const std::size_t faces = soup.triangles.size();
   mesh.clear();
   mesh.reserve(soup.positions.size(), faces * 3 / 2 + faces / 4 + 3, faces + faces / 16 + 1);

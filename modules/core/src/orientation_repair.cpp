@@ -40,8 +40,9 @@ OrientationRepairReport repair_triangle_orientation(const std::vector<Vec3>& pos
       uses.push_back({key, static_cast<int>(f), a < b});
     }
   }
-  // Sorted by (key, face): in linear time when every index is a vertex (the
-  // mug scan's orientation repair, 400,000 faces, 0.20 -> 0.14 s with it).
+  // Sorted by (key, face): in linear time at the usual valences when every
+  // index is a vertex (the mug scan's orientation repair, 400,000 faces,
+  // 0.20 -> 0.14 s with it).
   if (indices_in_range) {
     sort_edge_uses(uses, vertex_count, [](const EdgeUse& u) { return u.key; });
   } else {

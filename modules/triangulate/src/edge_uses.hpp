@@ -30,8 +30,9 @@ inline std::vector<std::pair<std::uint64_t, int>> sorted_edge_uses(const std::ve
       lowest = std::min({lowest, a, b}), highest = std::max({highest, a, b});
     }
   // In face order, so the linear sort gives std::sort's order; a negative index
-  // (a key past every vertex) takes std::sort.
-  if (lowest >= 0) sort_edge_uses(uses, static_cast<std::size_t>(highest) + 1, [](const auto& u) { return u.first; });
+  // (a key past every vertex), or one far beyond the uses' count (a counting
+  // table mostly empty), takes std::sort.
+  if (lowest >= 0 && static_cast<std::size_t>(highest) <= 4 * uses.size() + 64) sort_edge_uses(uses, static_cast<std::size_t>(highest) + 1, [](const auto& u) { return u.first; });
   else std::sort(uses.begin(), uses.end());
   return uses;
 }

@@ -56,7 +56,7 @@ void register_filters_triangulate(StageRegistry& registry) {
     p.min_component_faces = static_cast<std::size_t>(ctx.integer("min_component_faces"));
     p.threads = static_cast<int>(ctx.integer("threads"));
     // Constructed in place from the returned value (a Mesh "move" is a copy),
-    // the mesh artifact then shares it; the rest of the result is small.
+    // the mesh artifact then shares it.
     const std::shared_ptr<TriangulateResult> result(new TriangulateResult(triangulate(ctx.input_cloud(), p, ctx.progress())));
     const TriangulateReport& r = result->report;
     ctx.parameter("search_radius", r.search_radius);
@@ -82,6 +82,7 @@ void register_filters_triangulate(StageRegistry& registry) {
                   std::to_string(r.faces_degenerate) + " degenerate, " + std::to_string(r.faces_duplicate) +
                   " duplicate");
     Artifact out;
+    std::vector<std::size_t>().swap(result->source_indices);  // held with the mesh otherwise
     out.mesh = std::shared_ptr<const Mesh>(result, &result->mesh);
     return out;
   };

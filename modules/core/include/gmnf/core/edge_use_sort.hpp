@@ -1,7 +1,8 @@
 #pragma once
 /// Sorting the edge uses of a triangle soup (one entry per edge of every face,
-/// keyed by the edge's two vertices) in linear time: the order std::sort gives
-/// by (key, face), used to group the uses of each edge.
+/// keyed by the edge's two vertices) in linear time at the usual valences: the
+/// order std::sort gives by (key, face), used to group the uses of each edge.
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -12,11 +13,14 @@ namespace gmnf {
 /// larger vertex), keeping the given order among equal keys. With the uses
 /// given in face order this is the order of std::sort by (key, face). Every
 /// smaller vertex must be below `vertex_bound`. A counting sort on the smaller
-/// vertex (stable), then an insertion sort by key within each vertex's few
-/// uses (stable too).
+/// vertex (stable), then, within each vertex's uses, an insertion sort by key
+/// where they are few (the usual valences) and std::stable_sort where they
+/// are many (a fan of 100,000 faces around one vertex would take the
+/// insertion sort quadratic time), both stable.
 template <typename Use, typename KeyOf>
 void sort_edge_uses(std::vector<Use>& uses, std::size_t vertex_bound, KeyOf key_of) {
-  std::vector<std::uint32_t> end(vertex_bound + 1, 0);
+  constexpr std::size_t kInsertionRun = 32;
+  std::vector<std::size_t> end(vertex_bound + 1, 0);
   for (const Use& u : uses) ++end[static_cast<std::size_t>(key_of(u) >> 32) + 1];
   for (std::size_t v = 0; v < vertex_bound; ++v) end[v + 1] += end[v];
   std::vector<Use> sorted(uses.size());
@@ -24,6 +28,13 @@ void sort_edge_uses(std::vector<Use>& uses, std::size_t vertex_bound, KeyOf key_
   // end[v] is now where vertex v's uses end (and v + 1's begin).
   std::size_t begin = 0;
   for (std::size_t v = 0; v < vertex_bound; ++v) {
+    if (end[v] - begin > kInsertionRun) {
+      std::stable_sort(sorted.begin() + static_cast<std::ptrdiff_t>(begin),
+                       sorted.begin() + static_cast<std::ptrdiff_t>(end[v]),
+                       [&](const Use& a, const Use& b) { return key_of(a) < key_of(b); });
+      begin = end[v];
+      continue;
+    }
     for (std::size_t i = begin + 1; i < end[v]; ++i) {
       const Use u = sorted[i];
       const std::uint64_t key = key_of(u);

@@ -59,12 +59,13 @@ Mesh make_mesh(const TriangleSoup& soup, FaceInsertionReport* report = nullptr);
 void make_mesh_into(const TriangleSoup& soup, Mesh& mesh, FaceInsertionReport* report = nullptr);
 
 /// Keeps the faces of `mesh` whose `keep_face` flag is set, with their
-/// vertices, edges, halfedges and every property, in their order, in place:
-/// what make_mesh() gives on the soup of those faces, without inserting them
-/// again. The kept faces must be whole components (no vertex has both a kept
-/// and a dropped face; gmnf::Error names the vertex otherwise), so their
-/// connectivity carries over unchanged; in a mesh built by make_mesh() alone
-/// the halfedge structure is the one make_mesh() gives on the kept faces' soup.
+/// vertices, edges, halfedges and every property, in their order, in place,
+/// without inserting them again. The kept faces must be whole components (no
+/// vertex has both a kept and a dropped face; gmnf::Error names the vertex
+/// otherwise), so their connectivity carries over unchanged: to_soup() of
+/// the result is the kept faces' soup, and in a mesh built by make_mesh()
+/// alone the halfedge structure is the one make_mesh() gives on that soup
+/// (after deletions and garbage collection it is the mesh's own).
 /// Vertices without a kept face go; `kept_vertices`, if given, receives the
 /// former index of each vertex left. `mesh` must hold no deleted elements
 /// (garbage-collected).
