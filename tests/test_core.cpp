@@ -139,7 +139,7 @@ TEST_CASE("sort_edge_uses gives std::sort's order by key and face", "[core]") {
     }
     std::vector<std::pair<std::uint64_t, int>> expected = uses;
     std::sort(expected.begin(), expected.end());
-    sort_edge_uses(uses, static_cast<std::size_t>(vertices), [](const auto& u) { return u.first; });
+    sort_edge_uses(uses, [](const auto& u) { return u.first; });
     CHECK(uses == expected);
   }
   // A fan: one vertex in 3,000 faces (its uses past the insertion sort's run).
@@ -153,10 +153,19 @@ TEST_CASE("sort_edge_uses gives std::sort's order by key and face", "[core]") {
   }
   std::vector<std::pair<std::uint64_t, int>> fan_expected = fan;
   std::sort(fan_expected.begin(), fan_expected.end());
-  sort_edge_uses(fan, 401, [](const auto& u) { return u.first; });
+  sort_edge_uses(fan, [](const auto& u) { return u.first; });
   CHECK(fan == fan_expected);
+  // A negative index (cast to unsigned: a key past every vertex) takes the
+  // sort by key alone, with the same order.
+  std::vector<std::pair<std::uint64_t, int>> wrapped{
+      {(std::uint64_t{5} << 32) | 9, 0}, {(std::uint64_t{0xFFFFFFFFu} << 32) | 0xFFFFFFFFu, 0},
+      {(std::uint64_t{5} << 32) | 9, 1}, {(std::uint64_t{1} << 32) | 5, 1}, {(std::uint64_t{1} << 32) | 5, 2}};
+  std::vector<std::pair<std::uint64_t, int>> wrapped_expected = wrapped;
+  std::sort(wrapped_expected.begin(), wrapped_expected.end());
+  sort_edge_uses(wrapped, [](const auto& u) { return u.first; });
+  CHECK(wrapped == wrapped_expected);
   std::vector<std::pair<std::uint64_t, int>> none;
-  sort_edge_uses(none, 3, [](const auto& u) { return u.first; });
+  sort_edge_uses(none, [](const auto& u) { return u.first; });
   CHECK(none.empty());
 }
 

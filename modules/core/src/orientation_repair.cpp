@@ -27,29 +27,19 @@ OrientationRepairReport repair_triangle_orientation(const std::vector<Vec3>& pos
   };
   std::vector<EdgeUse> uses;
   uses.reserve(3 * face_count);
-  const std::size_t vertex_count = positions.size();
-  bool indices_in_range = true;
   for (std::size_t f = 0; f < face_count; ++f) {
     const Triangle& t = triangles[f];
     for (int c = 0; c < 3; ++c) {
       const auto a = static_cast<std::uint32_t>(t[c]);
       const auto b = static_cast<std::uint32_t>(t[(c + 1) % 3]);
       if (a == b) continue;
-      indices_in_range = indices_in_range && std::max(a, b) < vertex_count;  // negative ones wrap to large
       const std::uint64_t key = (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
       uses.push_back({key, static_cast<int>(f), a < b});
     }
   }
-  // Sorted by (key, face): in linear time at the usual valences when every
-  // index is a vertex (the mug scan's orientation repair, 400,000 faces,
-  // 0.20 -> 0.14 s with it).
-  if (indices_in_range) {
-    sort_edge_uses(uses, vertex_count, [](const EdgeUse& u) { return u.key; });
-  } else {
-    std::sort(uses.begin(), uses.end(), [](const EdgeUse& x, const EdgeUse& y) {
-      return x.key != y.key ? x.key < y.key : x.face < y.face;
-    });
-  }
+  // Sorted by (key, face), in linear time at the usual valences (the mug
+  // scan's orientation repair, 400,000 faces, 0.20 -> 0.14 s with it).
+  sort_edge_uses(uses, [](const EdgeUse& u) { return u.key; });
 
   // Face adjacency over edges used by exactly two faces (manifold edges);
   // `same` marks neighbours that traverse the shared edge in the same direction.

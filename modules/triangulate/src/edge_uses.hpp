@@ -21,19 +21,12 @@ inline std::uint64_t edge_key(int a, int b) {
 inline std::vector<std::pair<std::uint64_t, int>> sorted_edge_uses(const std::vector<Triangle>& triangles) {
   std::vector<std::pair<std::uint64_t, int>> uses;
   uses.reserve(3 * triangles.size());
-  int lowest = 0, highest = -1;
   for (std::size_t f = 0; f < triangles.size(); ++f)
     for (int c = 0; c < 3; ++c) {
       const int a = triangles[f][c], b = triangles[f][(c + 1) % 3];
-      if (a == b) continue;
-      uses.emplace_back(edge_key(a, b), static_cast<int>(f));
-      lowest = std::min({lowest, a, b}), highest = std::max({highest, a, b});
+      if (a != b) uses.emplace_back(edge_key(a, b), static_cast<int>(f));
     }
-  // In face order, so the linear sort gives std::sort's order; a negative index
-  // (a key past every vertex), or one far beyond the uses' count (a counting
-  // table mostly empty), takes std::sort.
-  if (lowest >= 0 && static_cast<std::size_t>(highest) <= 4 * uses.size() + 64) sort_edge_uses(uses, static_cast<std::size_t>(highest) + 1, [](const auto& u) { return u.first; });
-  else std::sort(uses.begin(), uses.end());
+  sort_edge_uses(uses, [](const auto& u) { return u.first; });  // in face order: std::sort's order
   return uses;
 }
 

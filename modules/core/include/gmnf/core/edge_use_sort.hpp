@@ -10,16 +10,25 @@
 namespace gmnf {
 
 /// Sorts `uses` by key_of(use), a 64-bit key of (smaller vertex << 32 |
-/// larger vertex), keeping the given order among equal keys. With the uses
-/// given in face order this is the order of std::sort by (key, face). Every
-/// smaller vertex must be below `vertex_bound`. A counting sort on the smaller
-/// vertex (stable), then, within each vertex's uses, an insertion sort by key
-/// where they are few (the usual valences) and std::stable_sort where they
-/// are many (a fan of 100,000 faces around one vertex would take the
-/// insertion sort quadratic time), both stable.
+/// larger vertex; negative indices cast to unsigned), keeping the given order
+/// among equal keys. With the uses given in face order this is the order of
+/// std::sort by (key, face). A counting sort on the smaller vertex (stable),
+/// then, within each vertex's uses, an insertion sort by key where they are
+/// few (the usual valences) and std::stable_sort where they are many (a fan of
+/// 100,000 faces around one vertex would take the insertion sort quadratic
+/// time), both stable. Where the smaller vertices reach far beyond the uses'
+/// count (a negative index, or a counting table mostly empty), std::stable_sort
+/// by key alone.
 template <typename Use, typename KeyOf>
-void sort_edge_uses(std::vector<Use>& uses, std::size_t vertex_bound, KeyOf key_of) {
+void sort_edge_uses(std::vector<Use>& uses, KeyOf key_of) {
   constexpr std::size_t kInsertionRun = 32;
+  auto by_key = [&](const Use& a, const Use& b) { return key_of(a) < key_of(b); };
+  std::size_t vertex_bound = 0;  // one past the largest smaller vertex
+  for (const Use& u : uses) vertex_bound = std::max(vertex_bound, static_cast<std::size_t>(key_of(u) >> 32) + 1);
+  if (vertex_bound > 4 * uses.size() + 64) {
+    std::stable_sort(uses.begin(), uses.end(), by_key);
+    return;
+  }
   std::vector<std::size_t> end(vertex_bound + 1, 0);
   for (const Use& u : uses) ++end[static_cast<std::size_t>(key_of(u) >> 32) + 1];
   for (std::size_t v = 0; v < vertex_bound; ++v) end[v + 1] += end[v];
@@ -30,8 +39,7 @@ void sort_edge_uses(std::vector<Use>& uses, std::size_t vertex_bound, KeyOf key_
   for (std::size_t v = 0; v < vertex_bound; ++v) {
     if (end[v] - begin > kInsertionRun) {
       std::stable_sort(sorted.begin() + static_cast<std::ptrdiff_t>(begin),
-                       sorted.begin() + static_cast<std::ptrdiff_t>(end[v]),
-                       [&](const Use& a, const Use& b) { return key_of(a) < key_of(b); });
+                       sorted.begin() + static_cast<std::ptrdiff_t>(end[v]), by_key);
       begin = end[v];
       continue;
     }
