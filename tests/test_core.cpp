@@ -675,6 +675,39 @@ TEST_CASE("make_clean_soup skips OpenMesh only where OpenMesh would add every fa
     bowtie.triangles = {{0, 1, 2}, {0, 3, 4}};
     check_clean_soup_matches_openmesh(bowtie, false);
   }
+  SECTION("fans of many faces around one vertex (tested by sorting)") {
+    // Vertex 0 at the centre of `rings` rings of n vertices each, every ring
+    // a closed fan of n faces around it, or an open one without its last face.
+    auto fans = [](int n, int rings, bool closed) {
+      TriangleSoup soup;
+      soup.positions.emplace_back(0, 0, 0);
+      for (int r = 0; r < rings; ++r) {
+        const int first = static_cast<int>(soup.positions.size());
+        for (int i = 0; i < n; ++i) {
+          const double angle = 2.0 * 3.14159265358979 * i / n;
+          soup.positions.emplace_back(std::cos(angle), std::sin(angle), r);
+        }
+        for (int i = 0; i < (closed ? n : n - 1); ++i) soup.triangles.push_back({0, first + i, first + (i + 1) % n});
+      }
+      return soup;
+    };
+    for (const bool closed : {true, false}) {
+      INFO((closed ? "closed" : "open") << " fan");
+      check_clean_soup_matches_openmesh(fans(2000, 1, closed), true);
+      check_clean_soup_matches_openmesh(fans(20, 2, closed), false);  // two fans at one vertex, 40 faces
+      check_clean_soup_matches_openmesh(fans(1000, 2, closed), false);
+      TriangleSoup turned = fans(2000, 1, closed);  // one face against the others
+      std::swap(turned.triangles[700][1], turned.triangles[700][2]);
+      check_clean_soup_matches_openmesh(turned, false);
+      TriangleSoup twice = fans(2000, 1, closed);  // one face twice
+      twice.triangles.push_back(twice.triangles[1500]);
+      check_clean_soup_matches_openmesh(twice, false);
+    }
+    TriangleSoup shuffled = fans(5000, 1, true);  // the fan's faces in any order
+    std::mt19937 random(5);
+    std::shuffle(shuffled.triangles.begin(), shuffled.triangles.end(), random);
+    check_clean_soup_matches_openmesh(shuffled, true);
+  }
   SECTION("out-of-range indices are OpenMesh's error") {
     TriangleSoup bad = test::grid(2);
     bad.triangles.push_back({0, 1, 99});

@@ -8,6 +8,7 @@
 
 #include <omp.h>
 
+#include "gmnf/core/error.hpp"
 #include "gmnf/core/geometry.hpp"
 #include "gmnf/neighbors/face_neighborhoods.hpp"
 #include "gmnf/neighbors/mesh_adjacency.hpp"
@@ -144,6 +145,27 @@ TEST_CASE("mesh adjacency equals brute force on a mesh with fins, repeated corne
       CHECK(a.edge_neighbors[f][k] == expected);
     }
   }
+}
+
+TEST_CASE("face rings beyond the 32-bit lists are refused before they are built and name the vertex", "[neighbors]") {
+  // A fan of n faces around vertex 0: every ring holds the other n - 1 faces.
+  auto fan = [](int n) {
+    std::vector<Triangle> triangles;
+    for (int i = 0; i < n; ++i) triangles.push_back({0, 1 + i, 1 + (i + 1) % n});
+    return triangles;
+  };
+  // 46,342 x 46,341 entries is past 2^31 - 1; 46,341 x 46,340 is not, and is
+  // not built here (8.6 GB).
+  const std::vector<Triangle> too_many = fan(46342);
+  try {
+    mesh_adjacency(too_many, 46343);
+    FAIL("no error");
+  } catch (const Error& e) {
+    CHECK(e.element() == "vertex 0");
+    CHECK_THAT(e.reason(), Catch::Contains("2147534622 entries") && Catch::Contains("corner of 46342 faces"));
+  }
+  const MeshAdjacency fine = mesh_adjacency(fan(2000), 2001);
+  CHECK(fine.face_ring.count(0) == 1999);
 }
 
 TEST_CASE("topological neighbourhoods are the ring plus the face itself (Eq. 5)", "[neighbors]") {

@@ -112,6 +112,86 @@ void make_mesh_into(const TriangleSoup& soup, Mesh& mesh, FaceInsertionReport* r
   omerr().enable();
 }
 
+namespace {
+
+// Fans up to this many faces are tested pairwise, on the stack.
+constexpr int kPairwiseFan = 32;
+
+// The faces around one vertex v, given per face by the vertex after v (next)
+// and before it (prev): true when each outgoing and each incoming edge occurs
+// once (edge-manifold and oriented), no two faces lie on the same three
+// vertices, and the faces form one fan (walking from its boundary start, or
+// from any face of a closed fan, across shared edges visits every face).
+// Pairwise: for the usual valences.
+bool small_fan_is_one_disk(const int* next, const int* prev, int count) {
+  int starts = 0, start = 0;
+  for (int i = 0; i < count; ++i) {
+    bool prev_is_a_next = false;
+    for (int j = 0; j < count; ++j) {
+      if (j == i) continue;
+      if (next[j] == next[i] || prev[j] == prev[i] || (next[j] == prev[i] && prev[j] == next[i])) return false;
+      if (next[j] == prev[i]) prev_is_a_next = true;
+    }
+    if (!prev_is_a_next) {
+      ++starts;
+      start = i;
+    }
+  }
+  if (starts > 1) return false;
+  int visited = 1;
+  for (int i = start; visited <= count;) {
+    int following = -1;
+    for (int j = 0; j < count; ++j)
+      if (prev[j] == next[i]) following = j;
+    if (following < 0 || following == start) break;
+    i = following;
+    ++visited;
+  }
+  return visited == count;
+}
+
+// The same test by sorting, in O(count log count): a fan of 100,000 faces
+// around one vertex took the pairwise test about a minute.
+bool large_fan_is_one_disk(const int* next, const int* prev, int count) {
+  using Entry = std::pair<int, int>;  // (vertex, face of the fan)
+  std::vector<Entry> by_next(static_cast<std::size_t>(count)), by_prev(static_cast<std::size_t>(count));
+  for (int i = 0; i < count; ++i) {
+    by_next[static_cast<std::size_t>(i)] = {next[i], i};
+    by_prev[static_cast<std::size_t>(i)] = {prev[i], i};
+  }
+  std::sort(by_next.begin(), by_next.end());
+  std::sort(by_prev.begin(), by_prev.end());
+  for (int i = 1; i < count; ++i)
+    if (by_next[static_cast<std::size_t>(i)].first == by_next[static_cast<std::size_t>(i) - 1].first ||
+        by_prev[static_cast<std::size_t>(i)].first == by_prev[static_cast<std::size_t>(i) - 1].first)
+      return false;
+  // The fan's face whose `next` (or `prev`) is u; -1 if none (each is unique now).
+  auto find = [](const std::vector<Entry>& sorted, int u) {
+    const auto it = std::lower_bound(sorted.begin(), sorted.end(), Entry{u, std::numeric_limits<int>::min()});
+    return it != sorted.end() && it->first == u ? it->second : -1;
+  };
+  int starts = 0, start = 0;
+  for (int i = 0; i < count; ++i) {
+    const int before = find(by_next, prev[i]);  // the face across the edge (v, prev[i])
+    if (before >= 0 && prev[before] == next[i]) return false;  // the same three vertices as face i
+    if (before < 0) {
+      ++starts;
+      start = i;
+    }
+  }
+  if (starts > 1) return false;
+  int visited = 1;
+  for (int i = start; visited <= count;) {
+    const int following = find(by_prev, next[i]);
+    if (following < 0 || following == start) break;
+    i = following;
+    ++visited;
+  }
+  return visited == count;
+}
+
+}  // namespace
+
 bool is_clean_oriented_manifold(const TriangleSoup& soup) {
   const std::size_t vertex_count = soup.positions.size();
   const std::size_t face_count = soup.triangles.size();
@@ -144,11 +224,11 @@ bool is_clean_oriented_manifold(const TriangleSoup& soup) {
     if (count == 0) continue;
     // Per face around v: the vertex after v (next) and before it (prev).
     // Small fans (a few faces) on the stack; a large one is rare.
-    int next_small[32], prev_small[32];
+    int next_small[kPairwiseFan], prev_small[kPairwiseFan];
     std::vector<int> next_large, prev_large;
     int* next = next_small;
     int* prev = prev_small;
-    if (count > 32) {
+    if (count > kPairwiseFan) {
       next_large.resize(static_cast<std::size_t>(count));
       prev_large.resize(static_cast<std::size_t>(count));
       next = next_large.data();
@@ -160,37 +240,9 @@ bool is_clean_oriented_manifold(const TriangleSoup& soup) {
       next[i] = t[static_cast<std::size_t>((c % 3 + 1) % 3)];
       prev[i] = t[static_cast<std::size_t>((c % 3 + 2) % 3)];
     }
-    // Each outgoing and each incoming edge at most once (edge-manifold and
-    // oriented), and no two faces on the same three vertices.
-    int starts = 0, start = 0;
-    for (int i = 0; i < count && !bad; ++i) {
-      bool prev_is_a_next = false;
-      for (int j = 0; j < count; ++j) {
-        if (j == i) continue;
-        if (next[j] == next[i] || prev[j] == prev[i] || (next[j] == prev[i] && prev[j] == next[i])) bad = 1;
-        if (next[j] == prev[i]) prev_is_a_next = true;
-      }
-      if (!prev_is_a_next) {
-        ++starts;
-        start = i;
-      }
-    }
-    if (bad || starts > 1) {
-      bad = 1;
-      continue;
-    }
-    // One fan: walking from the boundary start (or any face of a closed fan)
-    // across shared edges visits every face.
-    int visited = 1;
-    for (int i = start; visited <= count;) {
-      int following = -1;
-      for (int j = 0; j < count; ++j)
-        if (prev[j] == next[i]) following = j;
-      if (following < 0 || following == start) break;
-      i = following;
-      ++visited;
-    }
-    if (visited != count) bad = 1;
+    const bool one_disk =
+        count <= kPairwiseFan ? small_fan_is_one_disk(next, prev, count) : large_fan_is_one_disk(next, prev, count);
+    if (!one_disk) bad = 1;
   }
   return bad == 0;
 }
@@ -344,8 +396,11 @@ MeshStatistics mesh_statistics(const Mesh& mesh) {
   for (const auto vh : mesh.vertices())
     if (mesh.is_isolated(vh)) ++s.isolated_vertices;
 
-  // Connected components of faces by a flood fill over shared vertices.
+  // Connected components of faces by a flood fill over shared vertices; each
+  // vertex's faces are walked once (a fan of 100,000 faces around one vertex
+  // made a walk per face take half a minute).
   std::vector<int> component(mesh.n_faces(), -1);
+  std::vector<std::uint8_t> vertex_done(mesh.n_vertices(), 0);
   std::vector<int> stack;
   for (const auto seed : mesh.faces()) {
     if (component[seed.idx()] >= 0) continue;
@@ -355,12 +410,15 @@ MeshStatistics mesh_statistics(const Mesh& mesh) {
     while (!stack.empty()) {
       const Mesh::FaceHandle fh(stack.back());
       stack.pop_back();
-      for (const auto vh : mesh.fv_range(fh))
+      for (const auto vh : mesh.fv_range(fh)) {
+        if (vertex_done[static_cast<std::size_t>(vh.idx())]) continue;
+        vertex_done[static_cast<std::size_t>(vh.idx())] = 1;
         for (const auto nh : mesh.vf_range(vh))
           if (component[nh.idx()] < 0) {
             component[nh.idx()] = id;
             stack.push_back(nh.idx());
           }
+      }
     }
   }
 

@@ -1,6 +1,7 @@
 #include "gmnf/neighbors/mesh_adjacency.hpp"
 
 #include <algorithm>
+#include <limits>
 
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/huge_pages.hpp"
@@ -60,6 +61,29 @@ void merge_corner_lists(const CsrLists& vertex_faces, const Triangle& t, int f, 
   for (int k = 0; k < 3; ++k) across[k] = matches[k] == 1 ? found[k] : -1;
 }
 
+// The face rings hold at least, per face, the faces of its corner with the
+// most faces, but itself. Where that alone passes the 32-bit lists' limit
+// (a fan of 100,000 faces around one vertex: 10^10 entries), the error comes
+// before any of it is built, naming the vertex, rather than after the memory
+// of the first 2^31 entries.
+void check_ring_size(const std::vector<Triangle>& triangles, const CsrLists& vertex_faces) {
+  unsigned long long at_least = 0;
+  for (const Triangle& t : triangles) {
+    std::size_t most = 0;
+    for (int v : t) most = std::max(most, vertex_faces.count(static_cast<std::size_t>(v)));
+    at_least += most - 1;
+  }
+  if (at_least <= static_cast<unsigned long long>(std::numeric_limits<int>::max())) return;
+  std::size_t busiest = 0;
+  for (std::size_t v = 1; v < vertex_faces.lists(); ++v)
+    if (vertex_faces.count(v) > vertex_faces.count(busiest)) busiest = v;
+  throw Error("the faces sharing a vertex with each face (the rings of Eq. 5) would hold at least " +
+                  std::to_string(at_least) +
+                  " entries, more than 32-bit index lists can (2^31); vertex " + std::to_string(busiest) +
+                  " is a corner of " + std::to_string(vertex_faces.count(busiest)) + " faces",
+              "", "vertex " + std::to_string(busiest));
+}
+
 }  // namespace
 
 CsrLists vertex_face_lists(const std::vector<Triangle>& triangles, std::size_t vertex_count) {
@@ -87,6 +111,7 @@ MeshAdjacency mesh_adjacency(const std::vector<Triangle>& triangles, std::size_t
   const long long face_count = static_cast<long long>(triangles.size());
 
   a.vertex_faces = vertex_face_lists(triangles, vertex_count);
+  check_ring_size(triangles, a.vertex_faces);
 
   // Face -> faces sharing a vertex (the ring of Eq. 5) and face -> face across
   // each edge, from one merge of the corners' ascending face lists.
