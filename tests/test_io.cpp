@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <random>
 #include <sstream>
@@ -493,6 +494,27 @@ TEST_CASE("organized clouds keep their grid and non-finite points through PCD", 
   CHECK(count_non_finite(back.points) == 1);
   CHECK(std::isnan(back.points[5].x()));
   CHECK(back.points[11] == Vec3(11, 22, 0.5));
+}
+
+TEST_CASE("binary PCD data whose first byte is '#' is data and not a comment", "[io]") {
+  // PCL skips comment lines after DATA but its data start right after the
+  // DATA line either way; only a header keyword there is refused.
+  test::TempDir dir;
+  PointCloud cloud;
+  const std::uint32_t bits = 0x3f800023u;  // little-endian, its first byte is '#' (0x23)
+  float x = 0.0f;
+  std::memcpy(&x, &bits, sizeof x);
+  for (int i = 0; i < 5; ++i) cloud.points.emplace_back(i == 0 ? x : i, 2.0 * i, -1.0);
+  write_cloud(cloud, dir / "hash.pcd");
+  std::ifstream in(dir / "hash.pcd", std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t data = text.find("DATA binary\n");
+  REQUIRE(data != std::string::npos);
+  REQUIRE(text[data + 12] == '#');
+  const PointCloud back = read_cloud(dir / "hash.pcd");
+  REQUIRE(back.points.size() == 5);
+  CHECK(back.points[0] == Vec3(static_cast<double>(x), 0.0, -1.0));
+  CHECK(back.points[4] == Vec3(4, 8, -1));
 }
 
 TEST_CASE("a PLY file with faces is not a cloud, a vertex-only one is", "[io]") {

@@ -253,6 +253,9 @@ std::vector<BadInput> corpus() {
                       "line 2", "starts with a blank"));
   c.push_back(refused("header_after_data.pcd", pcd_header("binary", 1, 1, 1) + "\nFIELDS a\n" + std::string(12, '\0'),
                       "data", "starts like a header line"));
+  c.push_back(refused("header_after_comment.pcd",
+                      pcd_header("binary", 1, 1, 1) + "#\x01\x02\nFIELDS a\n" + std::string(12, '\0'), "data",
+                      "starts like a header line"));
   c.push_back(refused("two_vertex.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
                                         "property float z\nelement vertex 1\nproperty float x\nproperty float y\n"
                                         "property float z\nend_header\n0 0 0\n0 0 0\n",

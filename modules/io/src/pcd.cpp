@@ -128,20 +128,25 @@ void check_pcd_header(const std::string& bytes, const std::string& name) {
       start = end + 1;
     }
   }
-  // PCL goes on parsing header lines after DATA (skipping empty ones) while
-  // they start like one: data bytes that read as "FIELDS..." redefine the
-  // cloud and crash it (fuzzing found it). Such data is refused here.
+  // PCL goes on parsing header lines after DATA (skipping empty ones and
+  // comments) while they start like one: data bytes that read as "FIELDS..."
+  // redefine the cloud and crash it (fuzzing found it). Such data is refused
+  // here. A comment ('#') changes nothing: PCL's data still start right after
+  // the DATA line, so binary data whose first byte is '#' (one file in about
+  // 256: gmnf's own scans of a torus, seed 1, were refused) is read as it is,
+  // and only the lines after it are checked, as PCL reads them.
   {
     LineCursor after(bytes, cursor.offset());
     std::string_view next;
     while (after.next(next)) {
-      // PCL trims blanks first: data bytes that are blanks then a keyword or
-      // '#' read as a header line; blanks then anything else are data (binary
+      // PCL trims blanks first: data bytes that are blanks then a keyword
+      // read as a header line; blanks then anything else are data (binary
       // floats often start with a byte such as 0x0d).
       const std::size_t text = next.find_first_not_of(" \t\r");
       if (text == std::string_view::npos) continue;
       next.remove_prefix(text);
-      bool header_like = next[0] == '#';
+      if (next[0] == '#') continue;
+      bool header_like = false;
       for (const char* keyword : {"VERSION", "FIELDS", "COLUMNS", "SIZE", "TYPE", "COUNT", "WIDTH", "HEIGHT",
                                   "VIEWPOINT", "POINTS", "DATA"})
         if (next.substr(0, std::strlen(keyword)) == keyword) header_like = true;
