@@ -252,6 +252,18 @@ TEST_CASE("mean nearest-neighbour spacing of a regular lattice", "[neighbors]") 
     for (int j = 0; j < 10; ++j) points.emplace_back(0.5 * i, 0.5 * j, 0.0);
   points.emplace_back(std::nan(""), 0.0, 0.0);  // ignored
   CHECK(mean_nearest_neighbor_spacing(points) == Approx(0.5));
+  // Isolated points (nearest neighbour beyond 10 x the median) are left out;
+  // at 10 x the median exactly, a point still counts.
+  std::vector<Vec3> strays = points;
+  strays.emplace_back(1000.0, 0.0, 0.0);
+  strays.emplace_back(-1000.0, 0.0, 0.0);
+  CHECK(mean_nearest_neighbor_spacing(strays) == Approx(0.5));
+  std::vector<Vec3> edge = points;
+  edge.emplace_back(4.5 + 5.0, 0.0, 0.0);  // 5.0 = 10 x 0.5 from (4.5, 0)
+  CHECK(mean_nearest_neighbor_spacing(edge) == Approx((100 * 0.5 + 5.0) / 101));
+  // Mostly coincident points: a median of 0 leaves nothing out.
+  const std::vector<Vec3> coincident = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}, {3, 0, 0}};
+  CHECK(mean_nearest_neighbor_spacing(coincident) == Approx(0.75));
 }
 
 TEST_CASE("Morton order is a permutation that follows the Z curve", "[neighbors]") {

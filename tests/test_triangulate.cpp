@@ -168,6 +168,32 @@ TEST_CASE("a densely sampled sphere becomes one outward oriented surface with at
   CHECK(inward * 100 <= normals.size());
 }
 
+TEST_CASE("one stray point far from the surface changes neither the search radius nor the mesh much", "[triangulate]") {
+  const PointCloud clean = sampled_sphere(4000, 1.0);
+  const TriangulateReport alone = triangulate(clean).report;
+  // A stray point stretched the bounding box (a float origin at 5e7, where the
+  // sphere collapsed) or the mean spacing (the search radius with it).
+  for (const double far : {1e3, 1e6, 1e8, 1e12}) {
+    INFO("stray point at " << far);
+    PointCloud cloud = clean;
+    cloud.points.emplace_back(far, far, far);
+    cloud.width += 1;
+    const TriangulateReport r = triangulate(cloud).report;
+    INFO("faces " << r.faces << " (alone " << alone.faces << "), folded " << r.faces_folded << " ("
+                  << alone.faces_folded << ")");
+    CHECK(r.mean_spacing == Approx(alone.mean_spacing).epsilon(1e-3));
+    CHECK(r.search_radius == Approx(alone.search_radius).epsilon(1e-3));
+    CHECK(r.orientation == "outward");
+    CHECK(r.components == 1);
+    // The same triangles from greedy projection; at 1e6 the stray point's
+    // normal (PCA of neighbours 1.7e6 away, in float) joins the orientation
+    // graph and 194 more faces are removed as folded (measured), 1.4 %.
+    CHECK(r.triangles == alone.triangles);
+    CHECK(r.faces >= alone.faces * 97 / 100);
+    CHECK(r.faces <= alone.faces);
+  }
+}
+
 TEST_CASE("non-finite points are dropped and the mapping to the input is kept", "[triangulate]") {
   PointCloud cloud = sampled_plane(20, 0.01, 3);
   const double nan = std::numeric_limits<double>::quiet_NaN();

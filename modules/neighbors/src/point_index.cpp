@@ -1,6 +1,8 @@
 #include "gmnf/neighbors/point_index.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 #include <flann/flann.hpp>
 
@@ -94,19 +96,35 @@ double mean_nearest_neighbor_spacing(const std::vector<Vec3>& points) {
     if (p.allFinite()) finite.push_back(p);
   if (finite.size() < 2) return 0.0;
   const PointIndex index(finite);
-  double sum = 0.0;
-#pragma omp parallel reduction(+ : sum)
+  const long long count = static_cast<long long>(finite.size());
+  std::vector<double> spacing(finite.size());
+#pragma omp parallel
   {
     std::vector<int> found;
     std::vector<double> distances;
 #pragma omp for schedule(static)
-    for (long long i = 0; i < static_cast<long long>(finite.size()); ++i) {
+    for (long long i = 0; i < count; ++i) {
       index.nearest(finite[static_cast<std::size_t>(i)], 2, found, distances);
       // The nearest hit is the point itself (distance 0) unless a duplicate sits there too.
-      sum += distances.size() > 1 ? std::sqrt(distances[1]) : 0.0;
+      spacing[static_cast<std::size_t>(i)] = distances.size() > 1 ? std::sqrt(distances[1]) : 0.0;
     }
   }
-  return sum / static_cast<double>(finite.size());
+  std::vector<double> sorted = spacing;
+  auto middle = sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2);
+  std::nth_element(sorted.begin(), middle, sorted.end());
+  // With a median of 0 (mostly coincident points) nothing counts as isolated.
+  const double isolated = *middle > 0.0 ? kIsolatedSpacingFactor * *middle : std::numeric_limits<double>::infinity();
+  double sum = 0.0;
+  long long kept = 0;
+#pragma omp parallel for schedule(static) reduction(+ : sum, kept)
+  for (long long i = 0; i < count; ++i) {
+    const double d = spacing[static_cast<std::size_t>(i)];
+    if (d <= isolated) {
+      sum += d;
+      ++kept;
+    }
+  }
+  return sum / static_cast<double>(kept);
 }
 
 }  // namespace gmnf

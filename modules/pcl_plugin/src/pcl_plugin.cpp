@@ -25,17 +25,30 @@ namespace {
 
 // PCL works in float: shift the points to the centre of their bounding box
 // first so that scans in large coordinates (e.g. UTM) keep their precision.
+// On an axis where a few strays stretch the box far beyond the bulk (its
+// extent more than 4 times that of the central 98 % of the points), the
+// median instead: one point at 1e8 beside a unit sphere put the box's centre
+// at 5e7, where a float's step is 4, and the sphere collapsed to a point.
 Vec3 float_origin(const std::vector<Vec3>& points) {
-  bool any = false;
-  Vec3 lo, hi;
-  for (const Vec3& p : points) {
-    if (!p.allFinite()) continue;
-    if (!any) lo = hi = p;
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-    any = true;
+  std::vector<double> along;
+  along.reserve(points.size());
+  Vec3 origin = Vec3::Zero();
+  for (int axis = 0; axis < 3; ++axis) {
+    along.clear();
+    for (const Vec3& p : points)
+      if (p.allFinite()) along.push_back(p[axis]);
+    if (along.empty()) return Vec3::Zero();
+    const auto [lo, hi] = std::minmax_element(along.begin(), along.end());
+    const double centre = 0.5 * (*lo + *hi), extent = *hi - *lo;
+    auto at = [&](double q) {
+      auto it = along.begin() + static_cast<std::ptrdiff_t>(q * static_cast<double>(along.size() - 1));
+      std::nth_element(along.begin(), it, along.end());
+      return *it;
+    };
+    const double low = at(0.01), high = at(0.99);
+    origin[axis] = extent <= 4.0 * (high - low) ? centre : at(0.5);
   }
-  return any ? Vec3(0.5 * (lo + hi)) : Vec3::Zero();
+  return origin;
 }
 
 bool read_pcd(const std::string& path, PcdBlob& out, std::string& error) try {

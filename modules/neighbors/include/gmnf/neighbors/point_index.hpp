@@ -33,6 +33,12 @@ class PointIndex {
 
 /// Mean distance from each finite point to its nearest other finite point
 /// (0 for fewer than two finite points). Coincident points count as 0.
+/// Isolated points, whose nearest neighbour is more than
+/// kIsolatedSpacingFactor times the median distance away, are left out: a
+/// single stray point 1,000 units from a unit sphere of 20,000 points made the
+/// plain mean 8 times the sphere's spacing, and the triangulation's search
+/// radius with it.
 double mean_nearest_neighbor_spacing(const std::vector<Vec3>& points);
+inline constexpr double kIsolatedSpacingFactor = 10.0;
 
 }  // namespace gmnf
