@@ -132,6 +132,43 @@ void check_guidance_by_brute_force(const TriangleSoup& s, std::size_t listed_at_
   }
 }
 
+/// The guidance of `s` with every patch taking Phi(P) from its corners' face
+/// lists (large_patch 0) equals, bit for bit, the one of the pairwise path
+/// (large_patch beyond every patch).
+void check_large_patch_path(const TriangleSoup& s) {
+  const MeshAdjacency a = mesh_adjacency(s.triangles, s.positions.size());
+  const auto normals = face_normals(s.positions, s.triangles);
+  const auto areas = face_areas(s.positions, s.triangles);
+  const GuidancePatches patches = guidance_patches(s.triangles, a);
+  std::vector<Vec3> pairwise, by_corners;
+  std::vector<int> chosen_pairwise, chosen_by_corners;
+  GuidanceWorkspace w_pairwise, w_by_corners;
+  w_pairwise.large_patch = std::numeric_limits<std::size_t>::max();
+  w_by_corners.large_patch = 0;
+  patch_guidance_normals(normals, areas, s.triangles, a, patches, pairwise, w_pairwise, 0, &chosen_pairwise);
+  patch_guidance_normals(normals, areas, s.triangles, a, patches, by_corners, w_by_corners, 0, &chosen_by_corners);
+  CHECK(w_by_corners.consistency == w_pairwise.consistency);
+  CHECK(chosen_by_corners == chosen_pairwise);
+  CHECK(by_corners == pairwise);
+}
+
+/// Two apexes over a ring of n vertices (a double cone, closed), the ring
+/// jittered: every face's patch holds the n faces around its apex.
+TriangleSoup double_cone(int n) {
+  TriangleSoup s;
+  for (int i = 0; i < n; ++i) {
+    const double angle = 2.0 * 3.14159265358979323846 * i / n;
+    s.positions.emplace_back(std::cos(angle), std::sin(angle), 0.02 * std::sin(7.0 * i));
+  }
+  s.positions.emplace_back(0.0, 0.0, 1.0);
+  s.positions.emplace_back(0.0, 0.0, -1.0);
+  for (int i = 0; i < n; ++i) {
+    s.triangles.push_back({i, (i + 1) % n, n});
+    s.triangles.push_back({(i + 1) % n, i, n + 1});
+  }
+  return s;
+}
+
 
 }  // namespace
 
@@ -254,6 +291,15 @@ TEST_CASE("guidance equals a brute-force evaluation of Eq. 7-11 and Algorithm 2"
   s.triangles.push_back({v0 + 4, v0 + 3, v0 + 1});
 
   check_guidance_by_brute_force(s, 2, 101);  // the fold and the repeated corner take the listed path
+  check_large_patch_path(s);  // fins, zero area, repeated corners, duplicates: the same by the corners' lists
+}
+
+TEST_CASE("guidance of patches around a vertex of many faces: Phi from the corners' lists is the pairwise one", "[filter]") {
+  // 600 faces around each apex: beyond the default large_patch (256), so
+  // the default run takes the corners' lists and must match brute force.
+  check_guidance_by_brute_force(double_cone(600), 0, 1);
+  check_large_patch_path(double_cone(600));
+  check_large_patch_path(double_cone(40));  // corners of at most 32 faces too
 }
 
 TEST_CASE("guidance: a repeated-corner face that doubles an edge of a patch with a fold", "[filter]") {

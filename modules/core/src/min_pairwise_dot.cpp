@@ -145,4 +145,20 @@ bool min_pairwise_dot_lanes(const double* x, const double* y, const double* z, s
 }
 }  // namespace detail
 
+double min_cross_dot(const double* x1, const double* y1, const double* z1, const int* id1, std::size_t m1,
+                     const double* x2, const double* y2, const double* z2, const int* id2, std::size_t m2) {
+  double smallest = 1.0;
+  for (std::size_t a = 0; a < m1; ++a) {
+    const double xa = x1[a], ya = y1[a], za = z1[a];
+    const int ida = id1[a];
+    double row = 1.0;
+    for (std::size_t b = 0; b < m2; ++b) {
+      const double d = xa * x2[b] + ya * y2[b] + za * z2[b];
+      row = id2[b] != ida && d < row ? d : row;
+    }
+    smallest = row < smallest ? row : smallest;
+  }
+  return smallest;
+}
+
 }  // namespace gmnf

@@ -149,8 +149,56 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
   resize_huge(guidance, static_cast<std::size_t>(face_count));
   if (chosen_patch) chosen_patch->resize(static_cast<std::size_t>(face_count));
   const std::size_t largest_patch = adjacency.face_ring.max_count() + 1;
+  const CsrLists& vertex_faces = adjacency.vertex_faces;
+  const std::size_t largest_fan = vertex_faces.max_count();
+  // Corners of large patches with more faces than this keep their pairs'
+  // minimum (computed once per vertex); fewer are done per patch.
+  constexpr std::size_t kKeptFan = 32;
+  const bool any_large = largest_patch > w.large_patch;
+  if (any_large) resize_huge(w.vertex_min_dot, static_cast<std::size_t>(vertex_count));
+  // The members add_face below takes: non-zero area and normal.
+  auto valid_face = [&](int f) {
+    return !(areas[static_cast<std::size_t>(f)] == 0.0 || normals[static_cast<std::size_t>(f)].squaredNorm() == 0.0);
+  };
 #pragma omp parallel num_threads(team)
   {
+    // A corner's faces that count (non-zero area and normal): ids and one
+    // array per coordinate, padded for min_pairwise_dot.
+    struct Fan {
+      std::vector<int> id;
+      std::vector<double> x, y, z;
+      std::size_t m = 0;
+      void fill(const CsrLists& lists, std::size_t v, const std::vector<Vec3>& n, const std::vector<double>& area,
+                std::size_t room) {
+        if (id.size() < room) {
+          id.resize(room);
+          x.resize(room + kPairwisePadding);
+          y.resize(room + kPairwisePadding);
+          z.resize(room + kPairwisePadding);
+        }
+        m = 0;
+        for (const int* f = lists.begin(v); f != lists.end(v); ++f) {
+          const Vec3& nf = n[static_cast<std::size_t>(*f)];
+          if (area[static_cast<std::size_t>(*f)] == 0.0 || nf.squaredNorm() == 0.0) continue;
+          id[m] = *f;
+          x[m] = nf.x();
+          y[m] = nf.y();
+          z[m] = nf.z();
+          ++m;
+        }
+      }
+      double self_min() const { return min_pairwise_dot(x.data(), y.data(), z.data(), m); }
+    };
+    std::array<Fan, 3> fans;
+    if (any_large) {
+#pragma omp for schedule(dynamic, 256)
+      for (long long v = 0; v < vertex_count; ++v) {
+        const std::size_t vs = static_cast<std::size_t>(v);
+        if (vertex_faces.count(vs) <= kKeptFan) continue;
+        fans[0].fill(vertex_faces, vs, normals, areas, largest_fan);
+        w.vertex_min_dot[vs] = fans[0].self_min();
+      }
+    }
     // phi(e) = |n_e1 - n_e2|; -1 marks edges next to a zero-normal face (left out of R).
 #pragma omp for schedule(static)
     for (long long e = 0; e < edge_count; ++e) {
@@ -192,9 +240,38 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
         ++m;
         mean += area * n;
       };
-      add_face(static_cast<int>(k));
-      for (const int* f = adjacency.face_ring.begin(ks); f != adjacency.face_ring.end(ks); ++f) add_face(*f);
-      const double min_dot = min_pairwise_dot(member_x, member_y, member_z, m);
+      double min_dot = 1.0;
+      if (adjacency.face_ring.count(ks) + 1 > w.large_patch) {
+        // P_k is the union of its corners' faces: the minimum over each
+        // corner's pairs, then over the pairs of each two corners.
+        // The mean in the order of the small path: f_k, then its ring.
+        if (valid_face(static_cast<int>(k))) mean += areas[ks] * normals[ks];
+        for (const int* f = adjacency.face_ring.begin(ks); f != adjacency.face_ring.end(ks); ++f)
+          if (valid_face(*f)) mean += areas[static_cast<std::size_t>(*f)] * normals[static_cast<std::size_t>(*f)];
+        const Triangle& t = triangles[ks];
+        std::array<int, 3> corners{};
+        std::size_t distinct = 0;
+        for (int c : t)
+          if (std::find(corners.begin(), corners.begin() + static_cast<std::ptrdiff_t>(distinct), c) ==
+              corners.begin() + static_cast<std::ptrdiff_t>(distinct))
+            corners[distinct++] = c;
+        for (std::size_t c = 0; c < distinct; ++c) {
+          const std::size_t v = static_cast<std::size_t>(corners[c]);
+          fans[c].fill(vertex_faces, v, normals, areas, largest_fan);
+          const double own = vertex_faces.count(v) > kKeptFan ? w.vertex_min_dot[v] : fans[c].self_min();
+          min_dot = std::min(min_dot, own);
+        }
+        for (std::size_t c = 0; c < distinct; ++c)
+          for (std::size_t d = c + 1; d < distinct; ++d)
+            min_dot = std::min(min_dot, min_cross_dot(fans[c].x.data(), fans[c].y.data(), fans[c].z.data(),
+                                                      fans[c].id.data(), fans[c].m, fans[d].x.data(),
+                                                      fans[d].y.data(), fans[d].z.data(), fans[d].id.data(),
+                                                      fans[d].m));
+      } else {
+        add_face(static_cast<int>(k));
+        for (const int* f = adjacency.face_ring.begin(ks); f != adjacency.face_ring.end(ks); ++f) add_face(*f);
+        min_dot = min_pairwise_dot(member_x, member_y, member_z, m);
+      }
       const double phi_patch = std::sqrt(std::max(0.0, 2.0 - 2.0 * min_dot));  // Phi(P)
 
       double max_saliency = 0.0, sum_saliency = 0.0;  // R(P)

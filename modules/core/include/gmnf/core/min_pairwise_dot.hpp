@@ -20,6 +20,15 @@ constexpr std::size_t kPairwisePadding = 8;
 /// is chosen at run time, otherwise plain C++.
 double min_pairwise_dot(const double* x, const double* y, const double* z, std::size_t m);
 
+/// min over a < m1, b < m2 with id1[a] != id2[b] of x1[a] x2[b] + y1[a] y2[b]
+/// + z1[a] z2[b], rounded as min_pairwise_dot rounds (so the minimum over a
+/// union of lists, taken list by list and pair of lists by pair of lists, is
+/// the one min_pairwise_dot gives on the union); 1 when there is no such pair.
+/// Plain C++: for the rare patches too large for the pairwise kernels (a
+/// vertex with thousands of faces).
+double min_cross_dot(const double* x1, const double* y1, const double* z1, const int* id1, std::size_t m1,
+                     const double* x2, const double* y2, const double* z2, const int* id2, std::size_t m2);
+
 namespace detail {
 /// min_pairwise_dot with a given kernel, for tests: `lanes` 1 (plain C++),
 /// 4 (AVX2) or 8 (AVX-512). Returns false, leaving `result` alone, when this

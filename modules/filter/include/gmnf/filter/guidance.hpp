@@ -36,6 +36,14 @@ struct GuidanceWorkspace {
   std::vector<double> spoke_max;      ///< per vertex: the largest phi(e) over its spokes
   std::vector<double> consistency;    ///< H(P_k) per patch
   std::vector<Vec3> mean_normal;      ///< area-weighted mean normal of P_k, normalized
+  std::vector<double> vertex_min_dot; ///< per vertex of many faces: min n_a . n_b over its faces' pairs
+  /// Patches of more members than this take Phi(P) from their corners' face
+  /// lists: the minimum over each list's pairs and each two lists' pairs is
+  /// the minimum over the patch's pairs, bit for bit, but a vertex of valence
+  /// V costs O(V^2) in all instead of O(V^3) (a cone of 5,000 faces around
+  /// each of two apexes took 17 s an iteration). 0 takes that path for every
+  /// patch (tests).
+  std::size_t large_patch = 256;
 };
 
 /// Regularity measure of the patches and the guidance normal of every face:
