@@ -526,6 +526,20 @@ pipeline:
   require_one(problems_of("pipeline:\n  - type: readers.cloud\n    filename: plane_in.pcd\n"
                           "  - type: filters.normals\n    orientation: outward\n"),
               5, "orientation");
+
+  // A cloud on one line: no point gets a normal, and the stage says so (the
+  // next one used to report an empty cloud).
+  PointCloud line;
+  for (int i = 0; i < 50; ++i) line.points.emplace_back(0.01 * i, 0.0, 0.0);
+  line.width = static_cast<std::uint32_t>(line.points.size());
+  write_cloud(line, "line.xyz");
+  const Pipeline on_line = Pipeline::from_string(
+      "pipeline:\n  - type: readers.cloud\n    filename: line.xyz\n  - type: filters.normals\n"
+      "  - type: writers.cloud\n    filename: line_normals.ply\n",
+      test_options(), "line.yaml");
+  CHECK_THROWS_WITH(on_line.run(), Catch::Contains("stage 2 (filters.normals)") &&
+                                       Catch::Contains("none of the 50 finite points got a normal"));
+  CHECK_FALSE(fs::exists("line_normals.ply"));
 }
 
 // --- the shipped pipelines ------------------------------------------------------------

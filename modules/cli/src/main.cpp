@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <exception>
+#include <string>
 
 #include "command.hpp"
 #include "gmnf/core/error.hpp"
@@ -40,7 +41,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "gmnf: error: %s\n", e.what());
     return kRuntimeError;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "gmnf: error: %s\n", e.what());
+    std::fprintf(stderr, "gmnf: error: %s%s\n", argc > 1 ? (std::string(argv[1]) + ": ").c_str() : "",
+                 gmnf::exception_reason(e).c_str());
     return kRuntimeError;
   }
   return kSuccess;

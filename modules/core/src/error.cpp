@@ -1,5 +1,7 @@
 #include "gmnf/core/error.hpp"
 
+#include <new>
+
 namespace gmnf {
 namespace {
 std::string compose(const std::string& reason, const std::string& file, const std::string& element) {
@@ -16,5 +18,12 @@ Error::Error(std::string reason, std::string file, std::string element)
       reason_(std::move(reason)),
       file_(std::move(file)),
       element_(std::move(element)) {}
+
+std::string exception_reason(const std::exception& e) {
+  if (dynamic_cast<const std::bad_alloc*>(&e))
+    return "out of memory: the input needs more memory than this machine, or the process's limit (ulimit -v), "
+           "can give";
+  return e.what();
+}
 
 }  // namespace gmnf

@@ -96,7 +96,7 @@ class PipelineRunner {
       try {
         out = spec->run(ctx);
       } catch (const std::exception& e) {
-        throw Error(e.what(), impl_.name, element);
+        throw Error(exception_reason(e), impl_.name, element);
       }
       // A stage that computed a non-finite metric or parameter fails here, before
       // a later writer puts it in a table or the report (as a silent null).

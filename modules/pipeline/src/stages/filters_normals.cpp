@@ -1,4 +1,5 @@
 // filters.normals: point cloud -> the same cloud with oriented normals (gmnf::estimate_normals).
+#include "gmnf/core/error.hpp"
 #include "gmnf/triangulate/normals.hpp"
 #include "stages/builtin.hpp"
 
@@ -33,6 +34,11 @@ void register_filters_normals(StageRegistry& registry) {
     ctx.parameter("points_without_normal", r.points_without_normal);
     ctx.parameter("points_non_finite", r.points_non_finite);
     ctx.parameter("orientation", r.orientation);
+    // Said here, not by the next stage as "the point cloud is empty".
+    if (r.points_with_normal == 0 && r.points_without_normal > 0)
+      throw Error("none of the " + std::to_string(r.points_without_normal) +
+                      " finite points got a normal: their neighbours are too few, or all at one point or on one line",
+                  "", "cloud");
     if (r.points_without_normal > 0) {
       if (ctx.flag("drop_without_normal")) {
         // Non-finite points stay (an organized cloud keeps its grid only if nothing else goes).

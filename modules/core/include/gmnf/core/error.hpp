@@ -1,5 +1,6 @@
 #pragma once
 /// The one error type of gmnf: what went wrong, in which file, at which element.
+#include <exception>
 #include <stdexcept>
 #include <string>
 
@@ -21,5 +22,9 @@ class Error : public std::runtime_error {
   std::string file_;
   std::string element_;
 };
+
+/// What an exception says, for a one-line error message: e.what(), except
+/// for std::bad_alloc, whose what() ("std::bad_alloc") says nothing to a user.
+std::string exception_reason(const std::exception& e);
 
 }  // namespace gmnf
