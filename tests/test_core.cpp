@@ -307,9 +307,10 @@ TEST_CASE("Error composes file, element and reason on one line", "[core]") {
   CHECK(std::string(e.what()) == "a.ply: line 3: bad thing");
   CHECK(std::string(Error("only reason").what()) == "only reason");
   // What a user reads of an exception: its what(), but a plain word for std::bad_alloc.
-  CHECK(exception_reason(e) == "a.ply: line 3: bad thing");
-  CHECK(exception_reason(std::runtime_error("x")) == "x");
-  CHECK_THAT(exception_reason(std::bad_alloc()), Catch::StartsWith("out of memory: "));
+  CHECK(std::string(exception_reason(e)) == "a.ply: line 3: bad thing");
+  CHECK(std::string(exception_reason(std::runtime_error("x"))) == "x");
+  CHECK_THAT(std::string(exception_reason(std::bad_alloc())), Catch::StartsWith("out of memory: "));
+  CHECK_THAT(std::string(exception_reason(std::bad_array_new_length())), !Catch::StartsWith("out of memory"));
 }
 
 TEST_CASE("huge-page reservations keep the contents and only grow", "[core]") {

@@ -299,7 +299,7 @@ TEST_CASE("guidance of patches around a vertex of many faces: Phi from the corne
   // the default run takes the corners' lists and must match brute force.
   check_guidance_by_brute_force(double_cone(600), 0, 1);
   check_large_patch_path(double_cone(600));
-  check_large_patch_path(double_cone(40));  // corners of at most 32 faces too
+  check_large_patch_path(double_cone(40));  // apexes of 40 faces (kept per vertex) beside ring vertices of 4
 }
 
 TEST_CASE("guidance: a repeated-corner face that doubles an edge of a patch with a fold", "[filter]") {

@@ -164,6 +164,15 @@ TEST_CASE("face rings beyond the 32-bit lists are refused before they are built 
     CHECK(e.element() == "vertex 0");
     CHECK_THAT(e.reason(), Catch::Contains("2147534622 entries") && Catch::Contains("corner of 46342 faces"));
   }
+  // A face with a repeated corner is one face at that corner, not two.
+  std::vector<Triangle> repeated = too_many;
+  for (int i = 0; i < 10; ++i) repeated.push_back({0, 0, 1 + i});
+  try {
+    mesh_adjacency(repeated, 46343);
+    FAIL("no error");
+  } catch (const Error& e) {
+    CHECK_THAT(e.reason(), Catch::Contains("corner of 46352 faces"));
+  }
   const MeshAdjacency fine = mesh_adjacency(fan(2000), 2001);
   CHECK(fine.face_ring.count(0) == 1999);
 }

@@ -253,6 +253,12 @@ std::vector<BadInput> corpus() {
                       "line 2", "starts with a blank"));
   c.push_back(refused("header_after_data.pcd", pcd_header("binary", 1, 1, 1) + "\nFIELDS a\n" + std::string(12, '\0'),
                       "data", "starts like a header line"));
+  c.push_back(refused("ascii_comment.pcd", pcd_header("ascii", 4, 1, 4) + "# a comment\n1 2 3\n4 5 6\n7 8 9\n10 11 12\n",
+                      "line 12", "'#' in ASCII data"));
+  c.push_back(refused("ascii_comment_later.pcd", pcd_header("ascii", 3, 1, 3) + "1 2 3\n4 5 6\n# late\n7 8 9\n",
+                      "line 14", "'#' in ASCII data"));
+  c.push_back(refused("header_after_vtab.pcd", pcd_header("binary", 1, 1, 1) + "\vFIELDS a\n" + std::string(12, '\0'),
+                      "data", "starts like a header line"));
   c.push_back(refused("header_after_comment.pcd",
                       pcd_header("binary", 1, 1, 1) + "#\x01\x02\nFIELDS a\n" + std::string(12, '\0'), "data",
                       "starts like a header line"));

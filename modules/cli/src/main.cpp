@@ -2,7 +2,6 @@
 #include <algorithm>
 #include <cstdio>
 #include <exception>
-#include <string>
 
 #include "command.hpp"
 #include "gmnf/core/error.hpp"
@@ -41,8 +40,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "gmnf: error: %s\n", e.what());
     return kRuntimeError;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "gmnf: error: %s%s\n", argc > 1 ? (std::string(argv[1]) + ": ").c_str() : "",
-                 gmnf::exception_reason(e).c_str());
+    // Nothing allocated here: the exception may be std::bad_alloc.
+    std::fprintf(stderr, "gmnf: error: %s%s%s\n", argc > 1 ? argv[1] : "", argc > 1 ? ": " : "",
+                 gmnf::exception_reason(e));
     return kRuntimeError;
   }
   return kSuccess;

@@ -19,7 +19,8 @@ Error::Error(std::string reason, std::string file, std::string element)
       file_(std::move(file)),
       element_(std::move(element)) {}
 
-std::string exception_reason(const std::exception& e) {
+const char* exception_reason(const std::exception& e) {
+  if (dynamic_cast<const std::bad_array_new_length*>(&e)) return e.what();  // a size bug, not a lack of memory
   if (dynamic_cast<const std::bad_alloc*>(&e))
     return "out of memory: the input needs more memory than this machine, or the process's limit (ulimit -v), "
            "can give";

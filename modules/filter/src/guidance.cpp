@@ -178,6 +178,7 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
         }
         m = 0;
         for (const int* f = lists.begin(v); f != lists.end(v); ++f) {
+          if (f != lists.begin(v) && *f == f[-1]) continue;  // a face with a repeated corner, listed twice
           const Vec3& nf = n[static_cast<std::size_t>(*f)];
           if (area[static_cast<std::size_t>(*f)] == 0.0 || nf.squaredNorm() == 0.0) continue;
           id[m] = *f;

@@ -131,21 +131,31 @@ void check_pcd_header(const std::string& bytes, const std::string& name) {
   // PCL goes on parsing header lines after DATA (skipping empty ones and
   // comments) while they start like one: data bytes that read as "FIELDS..."
   // redefine the cloud and crash it (fuzzing found it). Such data is refused
-  // here. A comment ('#') changes nothing: PCL's data still start right after
-  // the DATA line, so binary data whose first byte is '#' (one file in about
-  // 256: gmnf's own scans of a torus, seed 1, were refused) is read as it is,
-  // and only the lines after it are checked, as PCL reads them.
+  // here. For binary data a comment ('#') changes nothing: PCL's data still
+  // start right after the DATA line, so binary data whose first byte is '#'
+  // (one file in about 256: gmnf's own scans of a torus, seed 1, were
+  // refused) is read as it is, and only the lines after it are checked, as
+  // PCL reads them. ASCII data has no comments: PCL reads a '#' line there as
+  // a point of zeros and drops the last point, so it is refused.
+  if (data == "ascii") {
+    const std::size_t hash = bytes.find('#', cursor.offset());
+    if (hash != std::string::npos)
+      throw Error("a '#' in ASCII data (PCL would read its line as a point of zeros)", name,
+                  line_element(cursor.line_number() + 1 +
+                               static_cast<std::size_t>(std::count(bytes.begin() + static_cast<std::ptrdiff_t>(cursor.offset()),
+                                                                   bytes.begin() + static_cast<std::ptrdiff_t>(hash), '\n'))));
+  }
   {
     LineCursor after(bytes, cursor.offset());
     std::string_view next;
     while (after.next(next)) {
-      // PCL trims blanks first: data bytes that are blanks then a keyword
-      // read as a header line; blanks then anything else are data (binary
-      // floats often start with a byte such as 0x0d).
-      const std::size_t text = next.find_first_not_of(" \t\r");
+      // PCL trims blanks first (isspace: also \v and \f): data bytes that
+      // are blanks then a keyword read as a header line; blanks then anything
+      // else are data (binary floats often start with a byte such as 0x0d).
+      const std::size_t text = next.find_first_not_of(" \t\r\v\f");
       if (text == std::string_view::npos) continue;
       next.remove_prefix(text);
-      if (next[0] == '#') continue;
+      if (next[0] == '#') continue;  // binary data only: ASCII with a '#' was refused above
       bool header_like = false;
       for (const char* keyword : {"VERSION", "FIELDS", "COLUMNS", "SIZE", "TYPE", "COUNT", "WIDTH", "HEIGHT",
                                   "VIEWPOINT", "POINTS", "DATA"})

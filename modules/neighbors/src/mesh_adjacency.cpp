@@ -67,20 +67,28 @@ void merge_corner_lists(const CsrLists& vertex_faces, const Triangle& t, int f, 
 // before any of it is built, naming the vertex, rather than after the memory
 // of the first 2^31 entries.
 void check_ring_size(const std::vector<Triangle>& triangles, const CsrLists& vertex_faces) {
+  // Distinct faces per vertex: a face with a repeated corner is listed once per corner slot.
+  auto faces_at = [&](std::size_t v) {
+    std::size_t distinct = 0;
+    for (const int* f = vertex_faces.begin(v); f != vertex_faces.end(v); ++f)
+      distinct += f == vertex_faces.begin(v) || *f != f[-1];  // ascending lists
+    return distinct;
+  };
+  std::vector<std::size_t> distinct(vertex_faces.lists());
+  for (std::size_t v = 0; v < distinct.size(); ++v) distinct[v] = faces_at(v);
   unsigned long long at_least = 0;
   for (const Triangle& t : triangles) {
     std::size_t most = 0;
-    for (int v : t) most = std::max(most, vertex_faces.count(static_cast<std::size_t>(v)));
+    for (int v : t) most = std::max(most, distinct[static_cast<std::size_t>(v)]);
     at_least += most - 1;
   }
   if (at_least <= static_cast<unsigned long long>(std::numeric_limits<int>::max())) return;
-  std::size_t busiest = 0;
-  for (std::size_t v = 1; v < vertex_faces.lists(); ++v)
-    if (vertex_faces.count(v) > vertex_faces.count(busiest)) busiest = v;
+  const std::size_t busiest =
+      static_cast<std::size_t>(std::max_element(distinct.begin(), distinct.end()) - distinct.begin());
   throw Error("the faces sharing a vertex with each face (the rings of Eq. 5) would hold at least " +
                   std::to_string(at_least) +
                   " entries, more than 32-bit index lists can (2^31); vertex " + std::to_string(busiest) +
-                  " is a corner of " + std::to_string(vertex_faces.count(busiest)) + " faces",
+                  " is a corner of " + std::to_string(distinct[busiest]) + " faces",
               "", "vertex " + std::to_string(busiest));
 }
 

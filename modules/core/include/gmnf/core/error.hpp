@@ -24,7 +24,8 @@ class Error : public std::runtime_error {
 };
 
 /// What an exception says, for a one-line error message: e.what(), except
-/// for std::bad_alloc, whose what() ("std::bad_alloc") says nothing to a user.
-std::string exception_reason(const std::exception& e);
+/// for std::bad_alloc, whose what() ("std::bad_alloc") says nothing to a user
+/// (a fixed text then: nothing is allocated while memory has run out).
+const char* exception_reason(const std::exception& e);
 
 }  // namespace gmnf

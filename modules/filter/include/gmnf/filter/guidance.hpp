@@ -40,9 +40,9 @@ struct GuidanceWorkspace {
   /// Patches of more members than this take Phi(P) from their corners' face
   /// lists: the minimum over each list's pairs and each two lists' pairs is
   /// the minimum over the patch's pairs, bit for bit, but a vertex of valence
-  /// V costs O(V^2) in all instead of O(V^3) (a cone of 5,000 faces around
-  /// each of two apexes took 17 s an iteration). 0 takes that path for every
-  /// patch (tests).
+  /// V costs O(V^2) in all instead of O(V^3) when no face has two such
+  /// corners (a cone of 5,000 faces around each of two apexes took 17 s an
+  /// iteration). 0 takes that path for every patch (tests).
   std::size_t large_patch = 256;
 };
 
