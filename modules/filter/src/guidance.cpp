@@ -9,6 +9,7 @@
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/huge_pages.hpp"
 #include "gmnf/core/min_pairwise_dot.hpp"
+#include "gmnf/core/prefetch.hpp"
 
 namespace gmnf {
 namespace {
@@ -149,6 +150,7 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
   resize_huge(guidance, static_cast<std::size_t>(face_count));
   if (chosen_patch) chosen_patch->resize(static_cast<std::size_t>(face_count));
   const std::size_t largest_patch = adjacency.face_ring.max_count() + 1;
+  const int* const ring_end = adjacency.face_ring.indices.data() + adjacency.face_ring.indices.size();
   const CsrLists& vertex_faces = adjacency.vertex_faces;
   const std::size_t largest_fan = vertex_faces.max_count();
   // Corners of large patches with more faces than this keep their pairs'
@@ -203,6 +205,11 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
     // phi(e) = |n_e1 - n_e2|; -1 marks edges next to a zero-normal face (left out of R).
 #pragma omp for schedule(static)
     for (long long e = 0; e < edge_count; ++e) {
+      if (e + kGatherPrefetchDistance < edge_count) {
+        const auto& ahead = adjacency.interior_edges[static_cast<std::size_t>(e + kGatherPrefetchDistance)];
+        prefetch_record(normals.data() + ahead[0]);
+        prefetch_record(normals.data() + ahead[1]);
+      }
       const auto& faces = adjacency.interior_edges[static_cast<std::size_t>(e)];
       const Vec3& n0 = normals[static_cast<std::size_t>(faces[0])];
       const Vec3& n1 = normals[static_cast<std::size_t>(faces[1])];
@@ -270,7 +277,11 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
                                                       fans[d].m));
       } else {
         add_face(static_cast<int>(k));
-        for (const int* f = adjacency.face_ring.begin(ks); f != adjacency.face_ring.end(ks); ++f) add_face(*f);
+        for (const int* f = adjacency.face_ring.begin(ks); f != adjacency.face_ring.end(ks); ++f) {
+          prefetch_ahead(normals.data(), f, ring_end);
+          prefetch_ahead(areas.data(), f, ring_end);
+          add_face(*f);
+        }
         min_dot = min_pairwise_dot(member_x, member_y, member_z, m);
       }
       const double phi_patch = std::sqrt(std::max(0.0, 2.0 - 2.0 * min_dot));  // Phi(P)
@@ -304,11 +315,13 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
       const std::size_t is = static_cast<std::size_t>(i);
       int best = static_cast<int>(i);
       double best_h = 1e300;
-      for (const int* k = adjacency.face_ring.begin(is); k != adjacency.face_ring.end(is); ++k)
+      for (const int* k = adjacency.face_ring.begin(is); k != adjacency.face_ring.end(is); ++k) {
+        prefetch_ahead(w.consistency.data(), k, ring_end);
         if (w.consistency[static_cast<std::size_t>(*k)] < best_h) {
           best_h = w.consistency[static_cast<std::size_t>(*k)];
           best = *k;
         }
+      }
       if (w.consistency[is] < best_h) best = static_cast<int>(i);
       guidance[is] = w.mean_normal[static_cast<std::size_t>(best)];
       if (chosen_patch) (*chosen_patch)[is] = best;

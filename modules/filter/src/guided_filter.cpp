@@ -18,6 +18,7 @@
 #include "gmnf/neighbors/face_neighborhoods.hpp"
 #include "gmnf/neighbors/mesh_adjacency.hpp"
 #include "gmnf/neighbors/spatial_order.hpp"
+#include "gmnf/core/prefetch.hpp"
 
 namespace gmnf {
 using detail::Clock;
@@ -303,6 +304,7 @@ void filter_in_place(std::vector<Vec3>& positions, GuidedFilterSetup::Data& s, b
         std::vector<double> turn_sin(static_cast<std::size_t>(faces_per_exp) + kExpPadding);
         std::vector<double> turn_cos(static_cast<std::size_t>(faces_per_exp) + kExpPadding);
         const long long blocks = (faces + faces_per_exp - 1) / faces_per_exp;
+        const int* const neighbor_end = neighborhoods.indices.data() + neighborhoods.indices.size();
 #pragma omp for schedule(static)
         for (long long b = 0; b < blocks; ++b) {
           const std::size_t block_begin = static_cast<std::size_t>(b * faces_per_exp);
@@ -311,6 +313,7 @@ void filter_in_place(std::vector<Vec3>& positions, GuidedFilterSetup::Data& s, b
           for (std::size_t i = block_begin; i < block_end; ++i) {
             const KernelPoint& pi = kernel_points[i];
             for (const int* j = neighborhoods.begin(i); j != neighborhoods.end(i); ++j) {
+              prefetch_ahead(kernel_points.data(), j, neighbor_end);
               const KernelPoint& pj = kernel_points[static_cast<std::size_t>(*j)];
               weight[static_cast<std::size_t>(j - entries)] =
                   spatial_factor * (pi.centroid - pj.centroid).squaredNorm() +

@@ -9,6 +9,7 @@
 #include "gmnf/filter/boundary_drift.hpp"
 #include "gmnf/core/geometry.hpp"
 #include "gmnf/core/huge_pages.hpp"
+#include "gmnf/core/prefetch.hpp"
 
 namespace gmnf {
 namespace {
@@ -73,6 +74,7 @@ void paper_update(std::vector<Vec3>& positions, const std::vector<Triangle>& tri
     // after every sweep; the barriers at the end of each loop order the steps.
     Vec3* current = positions.data();
     Vec3* next = w.next_positions.data();
+    const int* const index_end = vertex_faces.indices.data() + vertex_faces.indices.size();
     for (int step = 0; step < params.iterations; ++step) {
 #pragma omp for schedule(static)
       for (long long f = 0; f < face_count; ++f) {
@@ -91,8 +93,10 @@ void paper_update(std::vector<Vec3>& positions, const std::vector<Triangle>& tri
           continue;
         }
         Vec3 pull = Vec3::Zero();
-        for (const int* f = vertex_faces.begin(vi); f != vertex_faces.end(vi); ++f)
+        for (const int* f = vertex_faces.begin(vi); f != vertex_faces.end(vi); ++f) {
+          prefetch_ahead(w.face_pull.data(), f, index_end);
           pull += w.face_pull[static_cast<std::size_t>(*f)];
+        }
         next[vi] = Vec3(m[0] * p.x() + m[3] * p.y() + m[4] * p.z(), m[3] * p.x() + m[1] * p.y() + m[5] * p.z(),
                         m[4] * p.x() + m[5] * p.y() + m[2] * p.z()) +
                    m[6] * pull;
