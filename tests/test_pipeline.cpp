@@ -929,7 +929,7 @@ TEST_CASE("every stage option reaches its algorithm: non-default values change t
       {"filters.evaluate.color_max", "2.5"},
       {"filters.triangulate.voxel_size", "0.02"},
       {"filters.triangulate.normal_radius", "0.08"},
-      {"filters.triangulate.search_radius", "0.05"},
+      {"filters.triangulate.search_radius", "0.08"},  // 0.05 leaves only components below min_component_faces: an error
       {"filters.triangulate.max_nearest_neighbors", "8"},
       {"filters.triangulate.max_surface_angle", "20"},
       {"filters.triangulate.min_angle", "25"},

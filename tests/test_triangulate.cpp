@@ -284,6 +284,30 @@ TEST_CASE("triangulate rejects empty and all-non-finite clouds and bad parameter
   CHECK_THROWS_WITH(triangulate(plane, bad), Catch::Contains("max_hole_edges must be at most 100"));
 }
 
+TEST_CASE("a triangulation that leaves no face is an error that says why, not an empty mesh", "[triangulate]") {
+  // Three points make one triangle: a component below min_component_faces (20).
+  PointCloud three;
+  three.points = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)};
+  CHECK_THROWS_WITH(triangulate(three), Catch::Contains("no face is left") && Catch::Contains("the one face") &&
+                                            Catch::Contains("min_component_faces"));
+  TriangulateParams keep_all;
+  keep_all.min_component_faces = 0;
+  CHECK(triangulate(three, keep_all).report.faces == 1);
+
+  // A grid of 5 x 5 points a unit apart, searched within 0.5: no triangle.
+  PointCloud sparse;
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j) sparse.points.push_back(Vec3(i, j, 0.01 * ((i * 7 + j * 3) % 5)));
+  TriangulateParams small_radius;
+  small_radius.search_radius = 0.5;
+  CHECK_THROWS_WITH(triangulate(sparse, small_radius),
+                    Catch::Contains("greedy projection made no triangle from 25 points") &&
+                        Catch::Contains("search radius 0.5"));
+  small_radius.search_radius = 3.0;
+  small_radius.min_component_faces = 0;
+  CHECK(triangulate(sparse, small_radius).report.faces > 0);
+}
+
 TEST_CASE("triangle orientation repair makes a scrambled grid consistent", "[triangulate]") {
   TriangleSoup grid = test::grid(8);
   std::mt19937 rng(11);

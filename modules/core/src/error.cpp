@@ -1,5 +1,6 @@
 #include "gmnf/core/error.hpp"
 
+#include <cstdio>
 #include <new>
 
 namespace gmnf {
@@ -25,6 +26,12 @@ const char* exception_reason(const std::exception& e) {
     return "out of memory: the input needs more memory than this machine, or the process's limit (ulimit -v), "
            "can give";
   return e.what();
+}
+
+std::string number_text(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", value);
+  return text;
 }
 
 }  // namespace gmnf

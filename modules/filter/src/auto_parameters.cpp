@@ -16,12 +16,6 @@
 namespace gmnf {
 namespace {
 
-std::string number_text(double value) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%g", value);
-  return text;
-}
-
 struct MeshEvidence {
   double mean_edge_length = 0.0;
   double noise_estimate = 0.0;  // in mean edge lengths

@@ -292,6 +292,11 @@ TriangulateResult triangulate(const PointCloud& cloud, const TriangulateParams& 
   soup.triangles = detail::greedy_projection_pcl(points, normals, gp);
   soup.positions = std::move(points);
   r.triangles = soup.triangles.size();
+  if (soup.triangles.empty())
+    throw Error("greedy projection made no triangle from " + std::to_string(soup.positions.size()) +
+                    " points (search radius " + number_text(r.search_radius) + ", mu " + number_text(params.mu) +
+                    "): the points are too far apart for the radius, or lie on a line; raise search_radius or mu",
+                "", "triangulate");
   clock.lap("greedy_projection");
   progress(0.85, "greedy projection");
 
@@ -402,8 +407,10 @@ TriangulateResult triangulate(const PointCloud& cloud, const TriangulateParams& 
   for (const Triangle& t : accepted.triangles) sets.unite(t[0], t[1]), sets.unite(t[0], t[2]);
   std::vector<std::size_t> faces_per_root(accepted.positions.size(), 0);
   for (const Triangle& t : accepted.triangles) ++faces_per_root[sets.find(t[0])];
+  std::size_t largest_component = 0;
   for (std::size_t v = 0; v < faces_per_root.size(); ++v) {
     if (faces_per_root[v] == 0) continue;
+    largest_component = std::max(largest_component, faces_per_root[v]);
     if (faces_per_root[v] < params.min_component_faces) {
       ++r.components_removed;
       r.faces_removed += faces_per_root[v];
@@ -428,6 +435,20 @@ TriangulateResult triangulate(const PointCloud& cloud, const TriangulateParams& 
   }
   result.source_indices = std::move(source);
   r.faces = result.mesh.n_faces();
+  if (r.faces == 0 && r.faces_removed > 0)
+    throw Error("no face is left: " +
+                    (r.faces_removed == 1 ? std::string("the one face lies in a component")
+                                          : "all " + std::to_string(r.faces_removed) +
+                                                " faces lie in components (the largest of " +
+                                                std::to_string(largest_component) + ")") +
+                    " of fewer than " + std::to_string(params.min_component_faces) +
+                    " faces; lower min_component_faces (--min-component-faces; 0 keeps every face)",
+                "", "triangulate");
+  if (r.faces == 0)
+    throw Error("no face is left of the " + std::to_string(r.triangles) +
+                    " triangles greedy projection made (refused as non-manifold, degenerate or duplicate, or removed "
+                    "as folded)",
+                "", "triangulate");
   r.vertices = result.mesh.n_vertices();
   r.boundary_loops = count_boundary_loops(result.mesh);
   r.euler_characteristic = static_cast<long>(result.mesh.n_vertices()) - static_cast<long>(result.mesh.n_edges()) +

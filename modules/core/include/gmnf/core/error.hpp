@@ -28,4 +28,7 @@ class Error : public std::runtime_error {
 /// (a fixed text then: nothing is allocated while memory has run out).
 const char* exception_reason(const std::exception& e);
 
+/// A number as messages and reports print it: printf's %g (6 significant digits).
+std::string number_text(double value);
+
 }  // namespace gmnf
