@@ -306,6 +306,36 @@ TEST_CASE("a triangulation that leaves no face is an error that says why, not an
   small_radius.search_radius = 3.0;
   small_radius.min_component_faces = 0;
   CHECK(triangulate(sparse, small_radius).report.faces > 0);
+
+  // Components of a few faces each, none of the 20 the default keeps.
+  PointCloud patches;
+  for (int p = 0; p < 4; ++p)
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) patches.points.push_back(Vec3(100.0 * p + i, j, 0.01 * ((i + 2 * j) % 3)));
+  TriangulateParams apart;
+  apart.search_radius = 1.6;
+  const TriangulateResult kept = [&] {
+    TriangulateParams all = apart;
+    all.min_component_faces = 0;
+    return triangulate(patches, all);
+  }();
+  REQUIRE(kept.report.faces > 1);
+  REQUIRE(kept.report.components == 4);
+  CHECK_THROWS_WITH(triangulate(patches, apart),
+                    Catch::Contains("all " + std::to_string(kept.report.faces) + " faces lie in components") &&
+                        Catch::Contains("of the " + std::to_string(kept.report.triangles) + " triangles"));
+
+  // Every triangle removed as folded: the counts say where they went.
+  const PointCloud sphere = sampled_sphere(300, 1.0);  // every face's edge neighbours are tilted against it
+  TriangulateParams fold_all;
+  fold_all.fold_angle = 0.0;
+  fold_all.fold_angle_min = 0.0;
+  try {
+    const TriangulateResult r = triangulate(sphere, fold_all);
+    FAIL("expected no face to be left, got " << r.report.faces);
+  } catch (const Error& e) {
+    CHECK_THAT(e.what(), Catch::Contains("no face is left: of the") && Catch::Contains("removed as folded"));
+  }
 }
 
 TEST_CASE("triangle orientation repair makes a scrambled grid consistent", "[triangulate]") {

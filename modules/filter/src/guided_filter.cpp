@@ -11,6 +11,7 @@
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/geometry.hpp"
 #include "gmnf/core/huge_pages.hpp"
+#include "gmnf/core/prefetch.hpp"
 #include "gmnf/core/threads.hpp"
 #include "gmnf/filter/guidance.hpp"
 #include "gmnf/filter/residual_whiteness.hpp"
@@ -18,7 +19,6 @@
 #include "gmnf/neighbors/face_neighborhoods.hpp"
 #include "gmnf/neighbors/mesh_adjacency.hpp"
 #include "gmnf/neighbors/spatial_order.hpp"
-#include "gmnf/core/prefetch.hpp"
 
 namespace gmnf {
 using detail::Clock;

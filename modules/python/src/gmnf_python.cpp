@@ -361,7 +361,9 @@ PYBIND11_MODULE(gmnf, m) {
         "triangulate(points, normals=None, viewpoint=None, **params) -> (V, F, report)\n\n"
         "Greedy projection triangulation with normal estimation and orientation repair (the stage "
         "filters.triangulate; its options are the params: search_radius, normal_k, fold_angle, ...). "
-        "Non-finite points are dropped and counted.");
+        "Non-finite points are dropped and counted. Raises gmnf.Error when no face is left (the "
+        "message says why: no triangle within the search radius, or all in components below "
+        "min_component_faces).");
   m.def("add_noise", &add_noise, py::arg("V"), py::arg("F"),
         "add_noise(V, F, **params) -> (V2, report)\n\n"
         "Gaussian or impulsive noise (the stage filters.noise): kind='gaussian', level=0.3 (x mean edge length), "

@@ -28,7 +28,7 @@ inline void prefetch_record(const T* record) {
 /// a flat index array ending at `end`.
 template <class T>
 inline void prefetch_ahead(const T* records, const int* entry, const int* end) {
-  if (entry + kGatherPrefetchDistance < end) prefetch_record(records + entry[kGatherPrefetchDistance]);
+  if (end - entry > kGatherPrefetchDistance) prefetch_record(records + entry[kGatherPrefetchDistance]);
 }
 
 }  // namespace gmnf

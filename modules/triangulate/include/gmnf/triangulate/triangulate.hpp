@@ -134,7 +134,10 @@ struct TriangulateResult {
 
 /// Triangulates the finite points of `cloud`. Throws gmnf::Error when the
 /// cloud is empty, has no finite point, has fewer than three points left
-/// after clean-up, or a parameter is out of range.
+/// after clean-up, or a parameter is out of range; and when no face is left
+/// (greedy projection made none, or all were refused, removed as folded or
+/// in components below min_component_faces): the message says which, with
+/// the counts, instead of an empty mesh.
 TriangulateResult triangulate(const PointCloud& cloud, const TriangulateParams& params = {},
                               const Progress& progress = {});
 
