@@ -158,7 +158,7 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
   constexpr std::size_t kKeptFan = 32;
   const bool any_large = largest_patch > w.large_patch;
   if (any_large) resize_huge(w.vertex_min_dot, static_cast<std::size_t>(vertex_count));
-  // The members add_face below takes: non-zero area and normal.
+  // The members a patch takes (add_face, fill_fan below): non-zero area and normal.
   auto valid_face = [&](int f) {
     return !(areas[static_cast<std::size_t>(f)] == 0.0 || normals[static_cast<std::size_t>(f)].squaredNorm() == 0.0);
   };
@@ -170,27 +170,26 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
       std::vector<int> id;
       std::vector<double> x, y, z;
       std::size_t m = 0;
-      void fill(const CsrLists& lists, std::size_t v, const std::vector<Vec3>& n, const std::vector<double>& area,
-                std::size_t room) {
-        if (id.size() < room) {
-          id.resize(room);
-          x.resize(room + kPairwisePadding);
-          y.resize(room + kPairwisePadding);
-          z.resize(room + kPairwisePadding);
-        }
-        m = 0;
-        for (const int* f = lists.begin(v); f != lists.end(v); ++f) {
-          if (f != lists.begin(v) && *f == f[-1]) continue;  // a face with a repeated corner, listed twice
-          const Vec3& nf = n[static_cast<std::size_t>(*f)];
-          if (area[static_cast<std::size_t>(*f)] == 0.0 || nf.squaredNorm() == 0.0) continue;
-          id[m] = *f;
-          x[m] = nf.x();
-          y[m] = nf.y();
-          z[m] = nf.z();
-          ++m;
-        }
-      }
       double self_min() const { return min_pairwise_dot(x.data(), y.data(), z.data(), m); }
+    };
+    auto fill_fan = [&](Fan& fan, std::size_t v) {
+      if (fan.id.size() < largest_fan) {
+        fan.id.resize(largest_fan);
+        fan.x.resize(largest_fan + kPairwisePadding);
+        fan.y.resize(largest_fan + kPairwisePadding);
+        fan.z.resize(largest_fan + kPairwisePadding);
+      }
+      fan.m = 0;
+      for (const int* f = vertex_faces.begin(v); f != vertex_faces.end(v); ++f) {
+        if (f != vertex_faces.begin(v) && *f == f[-1]) continue;  // a face with a repeated corner, listed twice
+        if (!valid_face(*f)) continue;
+        const Vec3& nf = normals[static_cast<std::size_t>(*f)];
+        fan.id[fan.m] = *f;
+        fan.x[fan.m] = nf.x();
+        fan.y[fan.m] = nf.y();
+        fan.z[fan.m] = nf.z();
+        ++fan.m;
+      }
     };
     std::array<Fan, 3> fans;
     if (any_large) {
@@ -198,7 +197,7 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
       for (long long v = 0; v < vertex_count; ++v) {
         const std::size_t vs = static_cast<std::size_t>(v);
         if (vertex_faces.count(vs) <= kKeptFan) continue;
-        fans[0].fill(vertex_faces, vs, normals, areas, largest_fan);
+        fill_fan(fans[0], vs);
         w.vertex_min_dot[vs] = fans[0].self_min();
       }
     }
@@ -239,9 +238,9 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
       std::size_t m = 0;
       Vec3 mean = Vec3::Zero();
       auto add_face = [&](int f) {
+        if (!valid_face(f)) return;
         const double area = areas[static_cast<std::size_t>(f)];
         const Vec3& n = normals[static_cast<std::size_t>(f)];
-        if (area == 0.0 || n.squaredNorm() == 0.0) return;
         member_x[m] = n.x();
         member_y[m] = n.y();
         member_z[m] = n.z();
@@ -265,7 +264,7 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
             corners[distinct++] = c;
         for (std::size_t c = 0; c < distinct; ++c) {
           const std::size_t v = static_cast<std::size_t>(corners[c]);
-          fans[c].fill(vertex_faces, v, normals, areas, largest_fan);
+          fill_fan(fans[c], v);
           const double own = vertex_faces.count(v) > kKeptFan ? w.vertex_min_dot[v] : fans[c].self_min();
           min_dot = std::min(min_dot, own);
         }

@@ -438,10 +438,12 @@ TriangulateResult triangulate(const PointCloud& cloud, const TriangulateParams& 
   result.source_indices = std::move(source);
   r.faces = result.mesh.n_faces();
   // None left: say where the triangles went (the counts of the report).
-  const std::string made = "of the " + std::to_string(r.triangles) + " triangles greedy projection made, " +
-                           std::to_string(r.faces_refused) + " were refused as non-manifold, " +
-                           std::to_string(r.faces_degenerate) + " degenerate, " + std::to_string(r.faces_duplicate) +
-                           " duplicate, " + std::to_string(r.faces_folded) + " removed as folded";
+  auto made = [&] {
+    return "of the " + std::to_string(r.triangles) + " triangles greedy projection made, " +
+           std::to_string(r.faces_refused) + " were refused as non-manifold, " + std::to_string(r.faces_degenerate) +
+           " degenerate, " + std::to_string(r.faces_duplicate) + " duplicate, " + std::to_string(r.faces_folded) +
+           " removed as folded";
+  };
   if (r.faces == 0 && r.faces_removed > 0)
     throw Error("no face is left: " +
                     (r.faces_removed == 1 ? std::string("the one face lies in a component")
@@ -449,9 +451,9 @@ TriangulateResult triangulate(const PointCloud& cloud, const TriangulateParams& 
                                                 " faces lie in components (the largest of " +
                                                 std::to_string(largest_component) + ")") +
                     " of fewer than " + std::to_string(params.min_component_faces) +
-                    " faces; lower min_component_faces (--min-component-faces; 0 keeps every face); " + made,
+                    " faces; lower min_component_faces (--min-component-faces; 0 keeps every face); " + made(),
                 "", "triangulate");
-  if (r.faces == 0) throw Error("no face is left: " + made, "", "triangulate");
+  if (r.faces == 0) throw Error("no face is left: " + made(), "", "triangulate");
   r.vertices = result.mesh.n_vertices();
   r.boundary_loops = count_boundary_loops(result.mesh);
   r.euler_characteristic = static_cast<long>(result.mesh.n_vertices()) - static_cast<long>(result.mesh.n_edges()) +
