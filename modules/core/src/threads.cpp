@@ -60,11 +60,19 @@ int threads_for_free_cores(int requested, int readings) {
   int others = -1;
   for (int sample = 0; sample < std::max(1, readings); ++sample) {
     if (sample > 0) std::this_thread::sleep_for(std::chrono::microseconds(500));
+    // This process's own threads, before and after the machine's count: an
+    // OpenMP worker that was still spinning after the last parallel region
+    // when the machine's count was taken, and asleep when its state was read
+    // after it, counted as another process's (on an idle machine, between
+    // iterations, two readings in a row did so often enough that most
+    // iterations of a run went to one thread).
+    const int mine_before = own_runnable_threads();
     const int all = runnable_threads();
     if (all < 0) return requested;  // no /proc: trust the caller
-    const int mine = own_runnable_threads();
+    const int mine = std::max(mine_before, own_runnable_threads());
     const int theirs = std::max(0, all - mine);
     others = others < 0 ? theirs : std::min(others, theirs);
+    if (others == 0) break;  // no reading can show fewer
   }
   const int free_cores = std::max(1, usable_cores() - others);
   return std::min(wanted, free_cores);

@@ -10,20 +10,20 @@ namespace gmnf {
 /// The thread count to use for `requested` threads (0: all cores, as OpenMP's
 /// default): at most `requested`, at most the cores this process may run on
 /// minus those that other processes' runnable threads hold (from
-/// /proc/loadavg, the least of three readings 0.5 ms apart, less this
-/// process's own runnable threads), and at least 1. GMNF_ADAPTIVE_THREADS=0
-/// in the environment turns the adaptation off (then `requested`, or
-/// OpenMP's default for 0). `readings` 1 takes a single reading (about 50 us,
-/// for a check between iterations).
+/// /proc/loadavg, less this process's own runnable threads counted just
+/// before and just after it; the least of up to `readings` readings 0.5 ms
+/// apart, stopping at the first that shows no other runnable thread), and at
+/// least 1. GMNF_ADAPTIVE_THREADS=0 in the environment turns the adaptation
+/// off (then `requested`, or OpenMP's default for 0). On an idle machine one
+/// reading takes about 50 us.
 int threads_for_free_cores(int requested, int readings = 3);
 
-/// The thread count between iterations, from one reading of
-/// threads_for_free_cores each: a single reading sees whatever was runnable at
-/// that instant (the terminal or pipe woken by a progress line, a kernel
-/// thread), and on an idle machine such readings took most iterations of a
-/// run down to 1 thread. So the count falls only when two consecutive
-/// readings, an iteration apart, both see the load; it rises at once when one
-/// sees free cores.
+/// The thread count between iterations, from threads_for_free_cores(n, 2)
+/// each: a reading sees whatever was runnable at that instant (the terminal
+/// or pipe woken by a progress line, a kernel thread), and on an idle machine
+/// such readings took most iterations of a run down to 1 thread. So the count
+/// falls only when the readings of two consecutive iterations both see the
+/// load; it rises at once when one sees free cores.
 class FreeCoreFollower {
  public:
   /// `start`: the count in use (from the three readings at the start).
