@@ -52,11 +52,12 @@ void merge_corner_lists(const CsrLists& vertex_faces, const Triangle& t, int f, 
   merge_three(at, end, [&](int g, const std::array<int, 3>& held) {
     if (g == f) return;
     out.push_back(g);
-    for (int k = 0; k < 3; ++k)
-      if (held[k] > 0 && held[(k + 1) % 3] > 0) {
-        found[k] = g;
-        matches[k] += held[k];
-      }
+    for (int k = 0; k < 3; ++k) {
+      // Without a branch: whether g holds both ends of side k is unpredictable.
+      const bool both = (held[k] > 0) & (held[(k + 1) % 3] > 0);
+      found[k] = both ? g : found[k];
+      matches[k] += both ? held[k] : 0;
+    }
   });
   for (int k = 0; k < 3; ++k) across[k] = matches[k] == 1 ? found[k] : -1;
 }

@@ -45,14 +45,32 @@ inline void sort_unique_from(std::vector<int>& out, std::size_t start) {
 /// with held[c] the number of times list c holds it (repeats counted).
 template <typename Visit>
 void merge_three(std::array<const int*, 3> at, const std::array<const int*, 3>& end, Visit visit) {
+  // The lists' heads, kDone past the end. Which lists hold the smallest head
+  // is unpredictable, so they advance by the comparison's outcome rather
+  // than by a branch on it (the three-way merge of a face's corners was most
+  // of the face rings' time).
+  constexpr int kDone = std::numeric_limits<int>::max();
+  auto head = [&](int c) { return at[c] != end[c] ? *at[c] : kDone; };
+  int h0 = head(0), h1 = head(1), h2 = head(2);
   for (;;) {
-    int smallest = -1;
-    for (int c = 0; c < 3; ++c)
-      if (at[c] != end[c] && (smallest < 0 || *at[c] < smallest)) smallest = *at[c];
-    if (smallest < 0) return;
-    std::array<int, 3> held{};
-    for (int c = 0; c < 3; ++c)
-      for (; at[c] != end[c] && *at[c] == smallest; ++at[c]) ++held[c];
+    const int smallest = std::min(h0, std::min(h1, h2));
+    if (smallest == kDone) return;
+    std::array<int, 3> held{static_cast<int>(h0 == smallest), static_cast<int>(h1 == smallest),
+                            static_cast<int>(h2 == smallest)};
+    at[0] += held[0];
+    at[1] += held[1];
+    at[2] += held[2];
+    h0 = head(0);
+    h1 = head(1);
+    h2 = head(2);
+    // A list holds a value twice only where a face repeats a corner (rare).
+    if (h0 == smallest || h1 == smallest || h2 == smallest) {
+      for (int c = 0; c < 3; ++c)
+        for (; at[c] != end[c] && *at[c] == smallest; ++at[c]) ++held[c];
+      h0 = head(0);
+      h1 = head(1);
+      h2 = head(2);
+    }
     visit(smallest, held);
   }
 }
