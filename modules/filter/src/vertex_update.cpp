@@ -145,14 +145,30 @@ VertexUpdateReport flip_safe_update(std::vector<Vec3>& positions, const std::vec
   // moved away from its target beyond min(n0 . nbar, cos 60 degrees), which
   // covers the folds of count_folded_faces; a face whose corners all stay put
   // is as it was, which passes.
-  auto offends = [&](std::size_t f) {
-    const Triangle& t = triangles[f];
-    if (end[t[0]] == start[t[0]] && end[t[1]] == start[t[1]] && end[t[2]] == start[t[2]]) return false;
-    const Vec3 cross = area_vector(end, t);
+  // The test on face f's area vector `cross` with its corners somewhere.
+  auto fails = [&](std::size_t f, const Vec3& cross) {
     const Vec3& n0 = w.start_normals[f];
     if (n0.squaredNorm() > 0.0 && !(cross.dot(n0) > 0.0)) return true;
     const double before = n0.dot(normals[f]), along = cross.dot(normals[f]);
     return along < std::min(before, kAlignmentFloor) * cross.norm();
+  };
+  auto offends = [&](std::size_t f) {
+    const Triangle& t = triangles[f];
+    if (end[t[0]] == start[t[0]] && end[t[1]] == start[t[1]] && end[t[2]] == start[t[2]]) return false;
+    return fails(f, area_vector(end, t));
+  };
+  // True when face f fails even with its corners' moves (as they stand)
+  // shortened to 1 / 2^kMaxHalvings: it fails to first order in the move, so
+  // halving would only take it there, one round at a time, before cancelling
+  // (a face of zero area at the start whose moved normal is against its
+  // target, or one more than 60 degrees off that turns further away). On the
+  // mug scan's mesh these were about 3,000 faces per update, kept for 10
+  // rounds each.
+  auto fails_to_first_order = [&](std::size_t f) {
+    const Triangle& t = triangles[f];
+    constexpr double kShortest = 1.0 / (1 << kMaxHalvings);
+    auto near_start = [&](int v) { return Vec3(start[v] + kShortest * (end[v] - start[v])); };
+    return fails(f, triangle_area_vector(near_start(t[0]), near_start(t[1]), near_start(t[2])));
   };
   std::vector<std::vector<int>> found(static_cast<std::size_t>(threads));
 #pragma omp parallel num_threads(threads)
@@ -174,6 +190,7 @@ VertexUpdateReport flip_safe_update(std::vector<Vec3>& positions, const std::vec
   w.offending.clear();
   for (const std::vector<int>& list : found) w.offending.insert(w.offending.end(), list.begin(), list.end());
   w.vertex_mark.assign(vertex_count, 0);
+  w.vertex_cancel.assign(vertex_count, 0);
   w.thread_touched.resize(static_cast<std::size_t>(threads));
   w.thread_candidates.resize(static_cast<std::size_t>(threads));
   w.thread_offending.resize(static_cast<std::size_t>(threads));
@@ -194,12 +211,22 @@ VertexUpdateReport flip_safe_update(std::vector<Vec3>& positions, const std::vec
       candidates.clear();
       failing.clear();
 #pragma omp for schedule(static)
-      for (long long i = 0; i < offending; ++i)
-        for (int v : triangles[static_cast<std::size_t>(w.offending[static_cast<std::size_t>(i)])])
+      for (long long i = 0; i < offending; ++i) {
+        const std::size_t f = static_cast<std::size_t>(w.offending[static_cast<std::size_t>(i)]);
+        // The corners of a face that fails to first order are cancelled at
+        // once (a flag, set by any such face: the same whichever thread sees it).
+        const bool cancel = fails_to_first_order(f);
+        for (int v : triangles[f]) {
           // A corner that stays put has nothing to halve.
-          if (end[v] != start[v] && claim(w.vertex_mark[static_cast<std::size_t>(v)])) touched.push_back(v);
+          if (end[v] == start[v]) continue;
+          if (cancel) __atomic_store_n(&w.vertex_cancel[static_cast<std::size_t>(v)], 1, __ATOMIC_RELAXED);
+          if (claim(w.vertex_mark[static_cast<std::size_t>(v)])) touched.push_back(v);
+        }
+      }
+      // (The loop's barrier: every flag of the round is set.)
       for (int v : touched) {
         const std::size_t vs = static_cast<std::size_t>(v);
+        if (w.vertex_cancel[vs]) w.halvings[vs] = kMaxHalvings - 1;
         ++w.halvings[vs];
         end[vs] = w.halvings[vs] >= kMaxHalvings ? start[vs] : Vec3(start[vs] + 0.5 * (end[vs] - start[vs]));
         for (const int* f = vertex_faces.begin(vs); f != vertex_faces.end(vs); ++f)
@@ -212,7 +239,10 @@ VertexUpdateReport flip_safe_update(std::vector<Vec3>& positions, const std::vec
 #pragma omp barrier
       // Every claim of the round is made: the marks are cleared.
       for (int f : candidates) clear(w.face_mark[static_cast<std::size_t>(f)]);
-      for (int v : touched) clear(w.vertex_mark[static_cast<std::size_t>(v)]);
+      for (int v : touched) {
+        clear(w.vertex_mark[static_cast<std::size_t>(v)]);
+        clear(w.vertex_cancel[static_cast<std::size_t>(v)]);
+      }
     }
     w.offending.clear();
     for (std::size_t t = 0; t < w.thread_offending.size(); ++t) {

@@ -42,6 +42,7 @@ struct VertexUpdateWorkspace {
   std::vector<Vec3> start_positions, start_normals;  ///< before the update
   std::vector<std::uint8_t> halvings;                ///< per vertex
   std::vector<std::uint8_t> face_mark, vertex_mark;  ///< claimed in the current round
+  std::vector<std::uint8_t> vertex_cancel;           ///< per vertex: cancelled in the current round
   std::vector<int> offending;                        ///< the faces that fail
   std::vector<std::vector<int>> thread_touched, thread_candidates, thread_offending;  ///< per thread, per round
 };
