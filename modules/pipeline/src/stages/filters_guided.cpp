@@ -1,6 +1,8 @@
 // filters.guided: mesh -> denoised mesh (gmnf::guided_filter, Zhang et al. 2015, Algorithm 1).
+#include <algorithm>
 #include <cmath>
 
+#include "gmnf/core/batch_math.hpp"
 #include "gmnf/core/geometry.hpp"
 #include "gmnf/filter/auto_parameters.hpp"
 #include "gmnf/filter/guided_filter.hpp"
@@ -35,22 +37,43 @@ GuidedFilterParams guided_params(const StageContext& ctx) {
 }
 
 /// Mean angle in degrees between normals a[i] and b[i], over the pairs where both are non-zero.
-// The angles are taken on all threads, the sum in order: the same value on
-// any number of threads. Faces with a zero normal on either side are left out.
+// atan2(|a x b|, a . b) in blocks through the vector atan2 (the curve is
+// taken after every iteration: with std::atan2 one face at a time it cost
+// about a tenth of the filter's own time on the mug scan's mesh), on all
+// threads; the blocks' sums are added in block order, so the value is the
+// same on any number of threads. Faces with a zero normal on either side are
+// left out.
 double mean_angle_deg(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
-  const long long count = static_cast<long long>(a.size());
-  std::vector<double> angle(a.size());
-#pragma omp parallel for schedule(static) if (count >= 65536)
-  for (long long k = 0; k < count; ++k) {
-    const std::size_t i = static_cast<std::size_t>(k);
-    const double la = a[i].norm(), lb = b[i].norm();
-    angle[i] = (la > 0) && (lb > 0) ? std::atan2(a[i].cross(b[i]).norm(), a[i].dot(b[i])) * 180.0 / M_PI : -1.0;
+  constexpr std::size_t kBlock = 4096;
+  const std::size_t count = a.size();
+  const long long blocks = static_cast<long long>((count + kBlock - 1) / kBlock);
+  std::vector<double> block_sum(static_cast<std::size_t>(blocks), 0.0);
+  std::vector<std::size_t> block_count(static_cast<std::size_t>(blocks), 0);
+#pragma omp parallel if (count >= 65536)
+  {
+    std::vector<double> sine(kBlock + kExpPadding), cosine(kBlock + kExpPadding);
+#pragma omp for schedule(static)
+    for (long long k = 0; k < blocks; ++k) {
+      const std::size_t first = static_cast<std::size_t>(k) * kBlock;
+      const std::size_t last = std::min(count, first + kBlock);
+      std::size_t m = 0;
+      for (std::size_t i = first; i < last; ++i) {
+        if (!(a[i].squaredNorm() > 0.0 && b[i].squaredNorm() > 0.0)) continue;
+        sine[m] = a[i].cross(b[i]).norm();
+        cosine[m] = a[i].dot(b[i]);
+        ++m;
+      }
+      atan2_in_place(sine.data(), cosine.data(), m);
+      double sum = 0.0;
+      for (std::size_t j = 0; j < m; ++j) sum += sine[j];
+      block_sum[static_cast<std::size_t>(k)] = sum;
+      block_count[static_cast<std::size_t>(k)] = m;
+    }
   }
   double sum = 0.0;
   std::size_t n = 0;
-  for (const double value : angle)
-    if (value >= 0.0) sum += value, ++n;
-  return n ? sum / n : 0.0;
+  for (std::size_t k = 0; k < block_sum.size(); ++k) sum += block_sum[k], n += block_count[k];
+  return n ? sum / static_cast<double>(n) * 180.0 / M_PI : 0.0;
 }
 
 }  // namespace
