@@ -73,9 +73,10 @@ bool share_a_vertex(const TriangleSoup& s, std::size_t f, std::size_t g) {
 }
 
 /// Also checks that at least `listed_at_least` patches keep an explicit edge
-/// list and at least `shortcut_at_least` take the spoke sums.
+/// list, at least `shortcut_at_least` take the spoke sums alone and at least
+/// `extra_at_least` the spoke sums and the edges with no corner end.
 void check_guidance_by_brute_force(const TriangleSoup& s, std::size_t listed_at_least,
-                                   std::size_t shortcut_at_least) {
+                                   std::size_t shortcut_at_least, std::size_t extra_at_least = 0) {
   const MeshAdjacency a = mesh_adjacency(s.triangles, s.positions.size());
   const auto normals = face_normals(s.positions, s.triangles);
   const auto areas = face_areas(s.positions, s.triangles);
@@ -83,8 +84,12 @@ void check_guidance_by_brute_force(const TriangleSoup& s, std::size_t listed_at_
   std::vector<int> chosen;
   GuidanceWorkspace workspace;
   const GuidancePatches patches = guidance_patches(s.triangles, a);
-  CHECK(static_cast<std::size_t>(std::count(patches.listed.begin(), patches.listed.end(), 1)) >= listed_at_least);
-  CHECK(static_cast<std::size_t>(std::count(patches.listed.begin(), patches.listed.end(), 0)) >= shortcut_at_least);
+  auto patches_of_kind = [&](std::uint8_t kind) {
+    return static_cast<std::size_t>(std::count(patches.listed.begin(), patches.listed.end(), kind));
+  };
+  CHECK(patches_of_kind(GuidancePatches::kListed) >= listed_at_least);
+  CHECK(patches_of_kind(GuidancePatches::kSpokes) >= shortcut_at_least);
+  CHECK(patches_of_kind(GuidancePatches::kSpokesAndExtra) >= extra_at_least);
   patch_guidance_normals(normals, areas, s.triangles, a, patches, guidance, workspace, 0, &chosen);
 
   // Brute force, straight from the definitions: P_k = the faces sharing a vertex with f_k.
@@ -290,7 +295,9 @@ TEST_CASE("guidance equals a brute-force evaluation of Eq. 7-11 and Algorithm 2"
   s.triangles.push_back({v0 + 3, v0 + 4, v0});
   s.triangles.push_back({v0 + 4, v0 + 3, v0 + 1});
 
-  check_guidance_by_brute_force(s, 2, 101);  // the fold and the repeated corner take the listed path
+  // The repeated corner takes the listed path; the fold (and the spike's
+  // valence-3 vertex) the spoke sums and the edges with no corner end.
+  check_guidance_by_brute_force(s, 1, 101, 2);
   check_large_patch_path(s);  // fins, zero area, repeated corners, duplicates: the same by the corners' lists
 }
 
@@ -323,8 +330,8 @@ TEST_CASE("guidance: a repeated-corner face that doubles an edge keeps its neigh
   const MeshAdjacency a = mesh_adjacency(s.triangles, s.positions.size());
   REQUIRE(a.interior_edges.size() == 2);
   const GuidancePatches patches = guidance_patches(s.triangles, a);
-  CHECK(patches.listed[0] == 1);  // a repeated corner
-  CHECK(patches.listed[1] == 1);  // the doubled edge
+  CHECK(patches.listed[0] == GuidancePatches::kListed);  // a repeated corner
+  CHECK(patches.listed[1] == GuidancePatches::kListed);  // the doubled edge
   check_guidance_by_brute_force(s, 2, 0);
 }
 

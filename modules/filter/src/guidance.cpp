@@ -27,36 +27,41 @@ void add_saliencies(const int* first, const int* last, const std::vector<double>
   }
 }
 
-/// True when the per-vertex spoke sums give R(P_k) exactly: f_k has three
-/// distinct corners, (1) the spokes of its corners are all the interior edges
-/// of P_k (no edge joins two members away from the corners, as at a fold), and
-/// (2) the spokes in two corners' lists (an edge has two ends, so never three)
-/// are just f_k's own interior edges, which R then subtracts once each.
+/// How R(P_k) is summed (GuidancePatches::listed). The interior edges of P_k
+/// (edges between two of its members) are (a) its corners' spokes and (b)
+/// edges with no corner end, whose two faces then hold one corner each, the
+/// edge lying opposite it (as at a fold, or around a vertex of valence 3 or
+/// 4). The per-vertex spoke sums give (a) exactly when f_k has three distinct
+/// corners and the spokes in two corners' lists (an edge has two ends, so
+/// never three) are just f_k's own interior edges, which R then subtracts
+/// once each; (b) is then appended to `extra`, each edge once (from the lower
+/// of its two faces), in ring order, and the patch is kSpokesAndExtra, or
+/// kSpokes when there are none. Otherwise the patch is kListed (its edges are
+/// listed in full by the caller).
 ///
-/// (2) can fail only where a face of the ring repeats a corner, so the merge
-/// that tests it runs only there (most meshes have no such face). A spoke in
-/// the lists of corners a and b is an interior edge with ends a and b, and
-/// (a, b) is an edge of f_k. Without a repeated corner among the faces that
-/// hold a and b (all of them in the ring), mesh_adjacency pairs two faces
-/// across (a, b) only when exactly two faces hold both ends, each once, so
-/// such an edge is f_k's own (a, b), or there is none. A face such as
-/// (a, b, b) can be paired with f_k across both of its sides that join a and
-/// b, which gives two interior edges with the same ends.
-bool spokes_cover_patch(const std::vector<Triangle>& triangles, const MeshAdjacency& adjacency,
-                        const CsrLists& vertex_spokes, std::size_t k) {
+/// The spoke condition can fail only where a face of the ring repeats a
+/// corner, so the merge that tests it runs only there (most meshes have no
+/// such face). A spoke in the lists of corners a and b is an interior edge
+/// with ends a and b, and (a, b) is an edge of f_k. Without a repeated corner
+/// among the faces that hold a and b (all of them in the ring),
+/// mesh_adjacency pairs two faces across (a, b) only when exactly two faces
+/// hold both ends, each once, so such an edge is f_k's own (a, b), or there is
+/// none. A face such as (a, b, b) can be paired with f_k across both of its
+/// sides that join a and b, which gives two interior edges with the same ends.
+std::uint8_t patch_sum_kind(const std::vector<Triangle>& triangles, const MeshAdjacency& adjacency,
+                            const CsrLists& vertex_spokes, std::size_t k, std::vector<int>& extra) {
   const Triangle& t = triangles[k];
-  if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) return false;
+  if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) return GuidancePatches::kListed;
   const int c0 = t[0], c1 = t[1], c2 = t[2];
   auto corners_of = [&](const Triangle& u, int slot) {
     const int v = u[static_cast<std::size_t>(slot)];
     return static_cast<int>(v == c0) + static_cast<int>(v == c1) + static_cast<int>(v == c2);
   };
+  const std::size_t first_extra = extra.size();
   bool repeated_corner_in_ring = false;
-  // (1) Every interior edge of P_k has a member on each side; those with a
-  // corner as an end are spokes, so look for one without: an edge of a ring
-  // face away from the corners whose other face is a member (has a corner).
-  // A ring face with two or three corners has no such edge; with one corner,
-  // at slot c, it is the edge opposite, (u[c + 1], u[c + 2]).
+  // (b): a ring face with one corner, at slot c, has one edge away from the
+  // corners, (u[c + 1], u[c + 2]); it is interior to P_k when the face across
+  // it is a member (has a corner). Faces with two or three corners have none.
   for (const int* f = adjacency.face_ring.begin(k); f != adjacency.face_ring.end(k); ++f) {
     const std::size_t fs = static_cast<std::size_t>(*f);
     const Triangle& u = triangles[fs];
@@ -65,12 +70,14 @@ bool spokes_cover_patch(const std::vector<Triangle>& triangles, const MeshAdjace
     if (held0 + held1 + held2 != 1) continue;
     const int away = held0 ? 1 : held1 ? 2 : 0;  // the slot of the edge opposite the corner
     const int across = adjacency.edge_neighbors[fs][static_cast<std::size_t>(away)];
-    if (across < 0) continue;
+    if (across <= *f) continue;  // none, or counted from the lower face
     const Triangle& w = triangles[static_cast<std::size_t>(across)];
-    if (corners_of(w, 0) + corners_of(w, 1) + corners_of(w, 2) > 0) return false;
+    if (corners_of(w, 0) + corners_of(w, 1) + corners_of(w, 2) > 0)
+      extra.push_back(adjacency.edge_ids[fs][static_cast<std::size_t>(away)]);
   }
-  if (!repeated_corner_in_ring) return true;
-  // (2) By a merge of the three ascending spoke lists, counting each edge once.
+  const std::uint8_t found = extra.size() > first_extra ? GuidancePatches::kSpokesAndExtra : GuidancePatches::kSpokes;
+  if (!repeated_corner_in_ring) return found;
+  // The spoke condition, by a merge of the three ascending spoke lists, counting each edge once.
   std::size_t in_lists = 0, distinct_spokes = 0;
   std::array<const int*, 3> at, end;
   for (int c = 0; c < 3; ++c) {
@@ -81,7 +88,9 @@ bool spokes_cover_patch(const std::vector<Triangle>& triangles, const MeshAdjace
   merge_three(at, end, [&](int, const std::array<int, 3>&) { ++distinct_spokes; });
   std::size_t own_edges = 0;
   for (int c = 0; c < 3; ++c) own_edges += adjacency.edge_ids[k][c] >= 0;
-  return in_lists - distinct_spokes == own_edges;
+  if (in_lists - distinct_spokes == own_edges) return found;
+  extra.resize(first_extra);
+  return GuidancePatches::kListed;
 }
 
 }  // namespace
@@ -103,12 +112,13 @@ GuidancePatches guidance_patches(const std::vector<Triangle>& triangles, const M
     sort_unique_from(out, start);
   }, /*expected_per_item=*/8);
 
-  // The interior edges of each patch, listed only where they are not its corners' spokes.
+  // Per patch: how R(P) is summed; the edges with no corner end, or every
+  // interior edge where the spoke sums do not apply.
   assign_huge(p.listed, face_count, std::uint8_t{0});
   std::vector<std::vector<int>> stamps(static_cast<std::size_t>(omp_get_max_threads()));
   p.listed_edges = build_csr_parallel(face_count, [&](std::size_t k, std::vector<int>& out) {
-    if (spokes_cover_patch(triangles, adjacency, p.vertex_spokes, k)) return;
-    p.listed[k] = 1;
+    p.listed[k] = patch_sum_kind(triangles, adjacency, p.vertex_spokes, k, out);
+    if (p.listed[k] != GuidancePatches::kListed) return;
     // stamp[f] == k + 1 marks f as a member of P_k (no clearing per patch).
     std::vector<int>& stamp = stamps[static_cast<std::size_t>(omp_get_thread_num())];
     if (stamp.size() != face_count) assign_huge(stamp, face_count, 0);
@@ -286,7 +296,7 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
       const double phi_patch = std::sqrt(std::max(0.0, 2.0 - 2.0 * min_dot));  // Phi(P)
 
       double max_saliency = 0.0, sum_saliency = 0.0;  // R(P)
-      if (patches.listed[ks]) {
+      if (patches.listed[ks] == GuidancePatches::kListed) {
         add_saliencies(patches.listed_edges.begin(ks), patches.listed_edges.end(ks), w.edge_saliency, sum_saliency,
                        max_saliency);
       } else {
@@ -301,6 +311,9 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
           const int e = adjacency.edge_ids[ks][c];
           if (e >= 0 && w.edge_saliency[static_cast<std::size_t>(e)] > 0.0) sum_saliency -= w.edge_saliency[static_cast<std::size_t>(e)];
         }
+        // The interior edges with no corner end.
+        add_saliencies(patches.listed_edges.begin(ks), patches.listed_edges.end(ks), w.edge_saliency, sum_saliency,
+                       max_saliency);
         sum_saliency = std::max(0.0, sum_saliency);  // round-off of the subtraction
       }
       w.consistency[ks] = phi_patch * max_saliency / (kSaliencyEpsilon + sum_saliency);

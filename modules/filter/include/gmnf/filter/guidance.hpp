@@ -22,8 +22,13 @@ namespace gmnf {
 struct GuidancePatches {
   /// The interior edges at each vertex (indices into MeshAdjacency::interior_edges).
   CsrLists vertex_spokes;
-  /// 1 for the patches whose interior edges are listed in `listed_edges`
-  /// (empty lists for all other patches).
+  /// How R(P_k) (Eq. 9) is summed over the interior edges of each patch:
+  /// kSpokes, from its corners' spoke sums (less its own edges, which two
+  /// corners share); kSpokesAndExtra, the same plus the edges in
+  /// `listed_edges` (those with no corner end, as at a fold or around a
+  /// vertex of valence 3 or 4); kListed, over `listed_edges`, which holds
+  /// them all (where a face repeats a corner and the spoke sums do not apply).
+  static constexpr std::uint8_t kSpokes = 0, kListed = 1, kSpokesAndExtra = 2;
   std::vector<std::uint8_t> listed;
   CsrLists listed_edges;
 };
