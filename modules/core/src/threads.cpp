@@ -44,6 +44,31 @@ int own_runnable_threads() {
   return std::max(count, 1);  // this thread runs
 }
 
+// Runnable threads of other processes, or -1 without /proc. The machine's
+// count includes this process's own: an OpenMP worker still spinning after
+// the last parallel region counts there, and goes to sleep a little later.
+// Taken between two readings of this process's own runnable threads, the
+// larger of which is subtracted, the estimate is right unless the worker fell
+// asleep after the first of them and before the machine's count (then it is
+// one too low: never too high, since nothing wakes the worker meanwhile).
+// Counting own threads only after the machine's count was wrong the other
+// way, and often: on an idle machine, between iterations, readings showed a
+// busy core in 6 of 12 iterations of a traced run, which the follower then
+// confirmed. Two such estimates in a row, the larger kept, are right, since
+// the worker falls asleep only once.
+int other_runnable_threads() {
+  int mine = own_runnable_threads();
+  int theirs = 0;
+  for (int half = 0; half < 2; ++half) {
+    const int all = runnable_threads();
+    if (all < 0) return -1;
+    const int mine_after = own_runnable_threads();
+    theirs = std::max(theirs, all - std::max(mine, mine_after));
+    mine = mine_after;
+  }
+  return theirs;
+}
+
 int usable_cores() {
   cpu_set_t set;
   CPU_ZERO(&set);
@@ -60,17 +85,8 @@ int threads_for_free_cores(int requested, int readings) {
   int others = -1;
   for (int sample = 0; sample < std::max(1, readings); ++sample) {
     if (sample > 0) std::this_thread::sleep_for(std::chrono::microseconds(500));
-    // This process's own threads, before and after the machine's count: an
-    // OpenMP worker that was still spinning after the last parallel region
-    // when the machine's count was taken, and asleep when its state was read
-    // after it, counted as another process's (on an idle machine, between
-    // iterations, two readings in a row did so often enough that most
-    // iterations of a run went to one thread).
-    const int mine_before = own_runnable_threads();
-    const int all = runnable_threads();
-    if (all < 0) return requested;  // no /proc: trust the caller
-    const int mine = std::max(mine_before, own_runnable_threads());
-    const int theirs = std::max(0, all - mine);
+    const int theirs = other_runnable_threads();
+    if (theirs < 0) return requested;  // no /proc: trust the caller
     others = others < 0 ? theirs : std::min(others, theirs);
     if (others == 0) break;  // no reading can show fewer
   }
