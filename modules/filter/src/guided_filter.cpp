@@ -207,9 +207,9 @@ void filter_in_place(std::vector<Vec3>& positions, GuidedFilterSetup::Data& s, b
   FreeCoreFollower free_cores(omp_get_max_threads());
   for (int iteration = 1; iteration <= params.normal_iterations; ++iteration) {
     // Load that comes or goes during the run: the team follows the free
-    // cores between iterations (up to two readings each, confirmed by the
-    // next iteration's; the result does not depend on it).
-    if (iteration > 1) omp_set_num_threads(free_cores.next(threads_for_free_cores(params.threads, 2)));
+    // cores between iterations (one reading each, about 0.1 ms, confirmed
+    // by the next; the result does not depend on it).
+    if (iteration > 1) omp_set_num_threads(free_cores.next(threads_for_free_cores(params.threads, 1)));
     IterationTiming timing;
     phase = Clock::now();
     if (iteration > 1)

@@ -14,11 +14,11 @@ namespace gmnf {
 /// before and just after it; the least of up to `readings` readings 0.5 ms
 /// apart, stopping at the first that shows no other runnable thread), and at
 /// least 1. GMNF_ADAPTIVE_THREADS=0 in the environment turns the adaptation
-/// off (then `requested`, or OpenMP's default for 0). On an idle machine one
-/// reading takes about 50 us.
+/// off (then `requested`, or OpenMP's default for 0). A reading takes about
+/// 0.1 ms.
 int threads_for_free_cores(int requested, int readings = 3);
 
-/// The thread count between iterations, from threads_for_free_cores(n, 2)
+/// The thread count between iterations, from threads_for_free_cores(n, 1)
 /// each: a reading sees whatever was runnable at that instant (the terminal
 /// or pipe woken by a progress line, a kernel thread), and on an idle machine
 /// such readings took most iterations of a run down to 1 thread. So the count
