@@ -335,17 +335,28 @@ TEST_CASE("guidance: a repeated-corner face that doubles an edge keeps its neigh
   check_guidance_by_brute_force(s, 2, 0);
 }
 
-TEST_CASE("the thread count does not change the result", "[filter]") {
-  TriangleSoup one = test::cube(12);
+TEST_CASE("the thread count changes neither the result nor the reported sums", "[filter]") {
+  // 19,200 faces: several groups of the ordered sums (4096 items each).
+  TriangleSoup one = test::cube(40);
   test::jitter(one, 0.01, 21);
   TriangleSoup two = one;
+  const test::FixedThreads fixed_threads;
   GuidedFilterParams params;
+  params.normal_iterations = 6;
+  params.stop_when_residual_white = true;  // its correlations are reported after every iteration
+  params.vertex_update = VertexUpdate::FlipSafe;
   params.threads = 1;
-  guided_filter(one.positions, one.triangles, params);
+  const FilterReport a = guided_filter(one.positions, one.triangles, params);
   params.threads = 2;
-  guided_filter(two.positions, two.triangles, params);
+  const FilterReport b = guided_filter(two.positions, two.triangles, params);
+  REQUIRE(b.threads == 2);
   // Every sum runs in an order fixed by the mesh alone, so the results are identical, not just close.
   CHECK(max_displacement(one.positions, two.positions) == 0.0);
+  CHECK(a.normal_change_deg == b.normal_change_deg);
+  CHECK(a.residual_correlation == b.residual_correlation);
+  CHECK(a.residual_value_correlation == b.residual_value_correlation);
+  CHECK(a.mean_centroid_distance == b.mean_centroid_distance);
+  CHECK(a.vertex_moves_shortened == b.vertex_moves_shortened);
 }
 
 TEST_CASE("a prepared setup serves several runs with the one-shot results, and checks its input", "[filter]") {
@@ -355,9 +366,6 @@ TEST_CASE("a prepared setup serves several runs with the one-shot results, and c
   GuidedFilterParams params;
   params.normal_iterations = 6;
   params.vertex_update = VertexUpdate::FlipSafe;
-  // One thread: the positions do not depend on the thread count, but the
-  // convergence measure's sum (an OpenMP reduction) does, in its last bits,
-  // and the count can differ between two runs on a loaded machine.
   params.threads = 1;
   const GuidedFilterSetup setup = prepare_guided_filter(noisy.positions, noisy.triangles, params);
   CHECK(setup.seconds() > 0.0);
@@ -939,6 +947,36 @@ TEST_CASE("flip-safe vertex update: no face folds where the paper update folds s
   CHECK_THROWS_WITH(parse_vertex_update("safe"), Catch::Contains("vertex_update"));
 }
 
+
+TEST_CASE("flip-safe vertex update: faces of zero area at the start end folded nowhere", "[filter]") {
+  // Rows 5 and 6 of the folding grid on one line (y = 5, z = 0): the 16
+  // faces between them have zero area, so any move of their corners gives
+  // them a normal, and the moves that turn one against its target fail at
+  // every fraction of the move (cancelled at once, not halved 10 times).
+  FoldingCase c;
+  TriangleSoup& s = c.mesh;
+  for (int i = 0; i <= 8; ++i) {
+    s.positions[static_cast<std::size_t>(5 * 9 + i)].y() = 5.0;
+    s.positions[static_cast<std::size_t>(6 * 9 + i)] = Vec3(s.positions[static_cast<std::size_t>(6 * 9 + i)].x(), 5.0, 0.0);
+  }
+  const std::vector<double> areas = face_areas(s.positions, s.triangles);
+  REQUIRE(std::count(areas.begin(), areas.end(), 0.0) == 16);
+  const MeshAdjacency a = mesh_adjacency(s.triangles, s.positions.size());
+  const std::vector<Vec3> before = face_normals(s.positions, s.triangles);
+  std::vector<Vec3> paper = s.positions;
+  update_vertices(paper, s.triangles, a, c.targets, {10, false, 0, VertexUpdate::Paper});
+  REQUIRE(count_folded_faces(paper, s.triangles, before, c.targets) > 0);
+  const test::FixedThreads fixed_threads;
+  std::vector<Vec3> one = s.positions, two = s.positions;
+  const VertexUpdateReport r1 = update_vertices(one, s.triangles, a, c.targets, {10, false, 1, VertexUpdate::FlipSafe});
+  const VertexUpdateReport r2 = update_vertices(two, s.triangles, a, c.targets, {10, false, 2, VertexUpdate::FlipSafe});
+  // A zero-area face that ends with a normal counts as folded when it is against its target.
+  CHECK(count_folded_faces(one, s.triangles, before, c.targets) == 0);
+  CHECK(r1.moves_shortened > 0);
+  CHECK(one == two);  // the same whatever the thread count
+  CHECK(r1.moves_shortened == r2.moves_shortened);
+  CHECK(max_displacement(one, s.positions) > 0.1);  // it did move
+}
 TEST_CASE("the filter reports the faces its vertex update folded", "[filter]") {
   TriangleSoup s = test::cube(6);
   test::jitter(s, 0.06, 41);
@@ -1356,11 +1394,7 @@ TEST_CASE("auto (recorrupted): the noise RMS follows the noise added, and the ch
     CHECK(a.probes.empty());
   }
   const TriangleSoup noisy = noisy_copy(make_shape(Shape::Torus, 3000), 0.2, 9);
-  // Fixed team sizes: on a loaded machine the adaptive count would give both runs 1 thread.
-  struct FixedThreads {
-    FixedThreads() { ::setenv("GMNF_ADAPTIVE_THREADS", "0", 1); }
-    ~FixedThreads() { ::unsetenv("GMNF_ADAPTIVE_THREADS"); }
-  } fixed_threads;
+  const test::FixedThreads fixed_threads;
   GuidedFilterParams one, two;
   one.threads = 1;
   two.threads = 2;

@@ -255,6 +255,22 @@ TEST_CASE("geometric neighbourhoods do not jump between components", "[neighbors
     for (const int* g = geometric.begin(f); g != geometric.end(f); ++g) CHECK((f < half) == (std::size_t(*g) < half));
 }
 
+TEST_CASE("mean nearest-neighbour spacing: the same on any thread count", "[neighbors]") {
+  // 20,000 scattered points: several groups of its ordered sum (4096 points each).
+  std::mt19937 random(5);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<Vec3> points(20000);
+  for (Vec3& p : points) p = Vec3(unit(random), unit(random), 0.1 * unit(random));
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const double one = mean_nearest_neighbor_spacing(points);
+  omp_set_num_threads(2);
+  const double two = mean_nearest_neighbor_spacing(points);
+  omp_set_num_threads(threads);
+  CHECK(one > 0.0);
+  CHECK(one == two);  // bit for bit
+}
+
 TEST_CASE("mean nearest-neighbour spacing of a regular lattice", "[neighbors]") {
   std::vector<Vec3> points;
   for (int i = 0; i < 10; ++i)

@@ -58,4 +58,7 @@ int run_command(const std::string& command, std::string* output) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
+FixedThreads::FixedThreads() { ::setenv("GMNF_ADAPTIVE_THREADS", "0", 1); }
+FixedThreads::~FixedThreads() { ::unsetenv("GMNF_ADAPTIVE_THREADS"); }
+
 }  // namespace gmnf::test

@@ -34,6 +34,17 @@ std::string gmnf_binary();
 /// Runs a shell command, capturing stdout and stderr together; returns the exit status.
 int run_command(const std::string& command, std::string* output = nullptr);
 
+/// While it lives, the filters use the thread counts they are given
+/// (GMNF_ADAPTIVE_THREADS=0): on a loaded machine the adaptive count would
+/// give a run asked for 2 threads 1, and a comparison of the two would
+/// compare nothing.
+struct FixedThreads {
+  FixedThreads();
+  ~FixedThreads();
+  FixedThreads(const FixedThreads&) = delete;
+  FixedThreads& operator=(const FixedThreads&) = delete;
+};
+
 }  // namespace gmnf::test
 
 /// Use at the top of a test case tagged [shared]: returns from it when the data is absent.

@@ -48,14 +48,16 @@ int own_runnable_threads() {
 // count includes this process's own: an OpenMP worker still spinning after
 // the last parallel region counts there, and goes to sleep a little later.
 // Taken between two readings of this process's own runnable threads, the
-// larger of which is subtracted, the estimate is right unless the worker fell
+// larger of which is subtracted, the estimate is right unless a worker fell
 // asleep after the first of them and before the machine's count (then it is
-// one too low: never too high, since nothing wakes the worker meanwhile).
-// Counting own threads only after the machine's count was wrong the other
-// way, and often: on an idle machine, between iterations, readings showed a
-// busy core in 6 of 12 iterations of a traced run, which the follower then
-// confirmed. Two such estimates in a row, the larger kept, are right, since
-// the worker falls asleep only once.
+// low by those workers; a thread woken meanwhile, which nothing here does,
+// would make it high). Counting own threads only after the machine's count
+// was wrong the other way, and often: on an idle machine, between
+// iterations, readings showed a busy core in 6 of 12 iterations of a traced
+// run, which the follower then confirmed. Of two such estimates in a row the
+// larger is kept: with one worker (two cores), which falls asleep once, one
+// of them is right. The kernel's counts are snapshots taken without a lock,
+// so this is an estimate, not an exact count.
 int other_runnable_threads() {
   int mine = own_runnable_threads();
   int theirs = 0;

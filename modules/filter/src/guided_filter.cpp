@@ -11,6 +11,7 @@
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/geometry.hpp"
 #include "gmnf/core/huge_pages.hpp"
+#include "gmnf/core/ordered_sums.hpp"
 #include "gmnf/core/prefetch.hpp"
 #include "gmnf/core/threads.hpp"
 #include "gmnf/filter/guidance.hpp"
@@ -274,16 +275,27 @@ void filter_in_place(std::vector<Vec3>& positions, GuidedFilterSetup::Data& s, b
       previous_filtered = filtered;
       const GlobalNormalReport solve =
           solve_global_normals(neighborhoods, global_weights, normals, global_params, filtered);
-#pragma omp parallel for schedule(static) reduction(+ : weighted_angle, area_sum)
+      OrderedSums<2> change(faces);
+#pragma omp parallel for schedule(static, change.group)
       for (long long f = 0; f < faces; ++f) {
         const std::size_t i = static_cast<std::size_t>(f);
-        weighted_angle += areas[i] * angle_between(previous_filtered[i], filtered[i]);
-        area_sum += areas[i];
+        change.add(f, {areas[i] * angle_between(previous_filtered[i], filtered[i]), areas[i]});
       }
+      const std::array<double, 2> total = change.total();
+      weighted_angle = total[0];
+      area_sum = total[1];
       report.solver_iterations += solve.iterations;
       report.solver_residual = std::max(report.solver_residual, solve.relative_residual);
     } else {
-#pragma omp parallel reduction(+ : weighted_angle, area_sum)
+      // The exponents of faces_per_exp consecutive faces, whose neighbour
+      // lists are consecutive in the CSR array, go through one exp_in_place
+      // call: up to 16 faces, fewer when the neighbourhoods are so large that
+      // one face alone fills the vectors.
+      const long long faces_per_exp =
+          std::clamp(static_cast<long long>(1024 / std::max<std::size_t>(largest_neighborhood, 1)), 1LL, 16LL);
+      const long long blocks = (faces + faces_per_exp - 1) / faces_per_exp;
+      OrderedSums<2> change(blocks, std::max(1LL, 4096 / faces_per_exp));  // by block: groups of about 4096 faces
+#pragma omp parallel
       {
         // What a neighbour j contributes, packed per face so that each loop
         // below reads one record per j: (c_j, g_j) for the exponents, A_j n_j for the sum.
@@ -293,19 +305,12 @@ void filter_in_place(std::vector<Vec3>& positions, GuidedFilterSetup::Data& s, b
           kernel_points[js] = {centroids[js], range_normals ? (*range_normals)[js] : Vec3::Zero(),
                                areas[js] * normals[js]};
         }
-        // The exponents of faces_per_exp consecutive faces, whose neighbour
-        // lists are consecutive in the CSR array, go through one exp_in_place
-        // call: up to 16 faces, fewer when the neighbourhoods are so large that
-        // one face alone fills the vectors.
-        const long long faces_per_exp =
-            std::clamp(static_cast<long long>(1024 / std::max<std::size_t>(largest_neighborhood, 1)), 1LL, 16LL);
         std::vector<double> weight(static_cast<std::size_t>(faces_per_exp) * largest_neighborhood + kExpPadding);
         // |n_old x n_new| and n_old . n_new of the block's faces, then their angle.
         std::vector<double> turn_sin(static_cast<std::size_t>(faces_per_exp) + kExpPadding);
         std::vector<double> turn_cos(static_cast<std::size_t>(faces_per_exp) + kExpPadding);
-        const long long blocks = (faces + faces_per_exp - 1) / faces_per_exp;
         const int* const neighbor_end = neighborhoods.indices.data() + neighborhoods.indices.size();
-#pragma omp for schedule(static)
+#pragma omp for schedule(static, change.group)
         for (long long b = 0; b < blocks; ++b) {
           const std::size_t block_begin = static_cast<std::size_t>(b * faces_per_exp);
           const std::size_t block_end = static_cast<std::size_t>(std::min(faces, (b + 1) * faces_per_exp));
@@ -333,12 +338,12 @@ void filter_in_place(std::vector<Vec3>& positions, GuidedFilterSetup::Data& s, b
             filtered[i] = next;
           }
           atan2_in_place(turn_sin.data(), turn_cos.data(), block_end - block_begin);
-          for (std::size_t i = block_begin; i < block_end; ++i) {
-            weighted_angle += areas[i] * turn_sin[i - block_begin];
-            area_sum += areas[i];
-          }
+          for (std::size_t i = block_begin; i < block_end; ++i) change.add(b, {areas[i] * turn_sin[i - block_begin], areas[i]});
         }
       }
+      const std::array<double, 2> total = change.total();
+      weighted_angle = total[0];
+      area_sum = total[1];
     }
     timing.filtering = seconds_since(phase);
     const double change_deg = area_sum > 0.0 ? weighted_angle / area_sum * (180.0 / 3.14159265358979323846) : 0.0;

@@ -7,6 +7,7 @@
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/geometry.hpp"
 #include "gmnf/core/huge_pages.hpp"
+#include "gmnf/core/ordered_sums.hpp"
 
 namespace gmnf {
 
@@ -23,8 +24,8 @@ ResidualCorrelation residual_correlation(const std::vector<Vec3>& input, const s
   const long long count = static_cast<long long>(n);
   const long long face_count = static_cast<long long>(triangles.size());
   long long agree = 0, edges = 0;
-  double product = 0.0, magnitude = 0.0;
-#pragma omp parallel reduction(+ : agree, edges, product, magnitude)
+  OrderedSums<2> products(count);  // sum of r_u r_v and of |r_u r_v|, the same on any thread count
+#pragma omp parallel reduction(+ : agree, edges)
   {
     // Each face's area vector once, then summed per vertex (gathered, so
     // without write conflicts).
@@ -42,7 +43,7 @@ ResidualCorrelation residual_correlation(const std::vector<Vec3>& input, const s
       const double length = normal.norm();
       w.residuals[v] = length > 0.0 ? normal.dot(input[v] - current[v]) / length : 0.0;
     }
-#pragma omp for schedule(static)
+#pragma omp for schedule(static, products.group)
     for (long long i = 0; i < count; ++i) {
       const std::size_t u = static_cast<std::size_t>(i);
       const double ru = w.residuals[u];
@@ -52,11 +53,12 @@ ResidualCorrelation residual_correlation(const std::vector<Vec3>& input, const s
         const double rv = w.residuals[static_cast<std::size_t>(*v)];
         agree += su * ((rv > 0.0) - (rv < 0.0));
         ++edges;
-        product += ru * rv;
-        magnitude += std::abs(ru * rv);
+        products.add(i, {ru * rv, std::abs(ru * rv)});
       }
     }
   }
+  const std::array<double, 2> sums = products.total();
+  const double product = sums[0], magnitude = sums[1];
   ResidualCorrelation c;
   if (edges > 0) c.by_sign = static_cast<double>(agree) / static_cast<double>(edges);
   if (magnitude > 0.0) c.by_value = product / magnitude;

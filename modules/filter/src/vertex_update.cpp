@@ -158,12 +158,14 @@ VertexUpdateReport flip_safe_update(std::vector<Vec3>& positions, const std::vec
     return fails(f, area_vector(end, t));
   };
   // True when face f fails even with its corners' moves (as they stand)
-  // shortened to 1 / 2^kMaxHalvings: it fails to first order in the move, so
-  // halving would only take it there, one round at a time, before cancelling
-  // (a face of zero area at the start whose moved normal is against its
-  // target, or one more than 60 degrees off that turns further away). On the
-  // mug scan's mesh these were about 3,000 faces per update, kept for 10
-  // rounds each.
+  // shortened to 1 / 2^kMaxHalvings: it fails to first order in the move (a
+  // face of zero area at the start whose moved normal is against its target,
+  // or one more than 60 degrees off that turns further away), and halving
+  // would most likely keep it failing, one round at a time, until the moves
+  // are cancelled. A heuristic: the test is not monotone in the fraction of
+  // the move, so a halving might have passed where this cancels; it only
+  // ever cancels, so no face ends folded. On the mug scan's mesh about 3,000
+  // faces per update failed in each of 10 rounds before.
   auto fails_to_first_order = [&](std::size_t f) {
     const Triangle& t = triangles[f];
     constexpr double kShortest = 1.0 / (1 << kMaxHalvings);

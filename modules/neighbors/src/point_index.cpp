@@ -7,6 +7,7 @@
 #include <flann/flann.hpp>
 
 #include "gmnf/core/error.hpp"
+#include "gmnf/core/ordered_sums.hpp"
 
 namespace gmnf {
 namespace {
@@ -114,17 +115,15 @@ double mean_nearest_neighbor_spacing(const std::vector<Vec3>& points) {
   std::nth_element(sorted.begin(), middle, sorted.end());
   // With a median of 0 (mostly coincident points) nothing counts as isolated.
   const double isolated = *middle > 0.0 ? kIsolatedSpacingFactor * *middle : std::numeric_limits<double>::infinity();
-  double sum = 0.0;
-  long long kept = 0;
-#pragma omp parallel for schedule(static) reduction(+ : sum, kept)
+  // The same sum on any thread count (the search radius of the triangulation follows it).
+  OrderedSums<2> kept(count);  // the spacings kept, and how many
+#pragma omp parallel for schedule(static, kept.group)
   for (long long i = 0; i < count; ++i) {
     const double d = spacing[static_cast<std::size_t>(i)];
-    if (d <= isolated) {
-      sum += d;
-      ++kept;
-    }
+    if (d <= isolated) kept.add(i, {d, 1.0});
   }
-  return sum / static_cast<double>(kept);
+  const std::array<double, 2> total = kept.total();
+  return total[0] / total[1];
 }
 
 }  // namespace gmnf

@@ -71,7 +71,8 @@ struct VertexUpdateReport {
 /// is cancelled, and so at once is every move of a face that would fail even
 /// with its corners' moves shortened to 1/1024 (it fails to first order in
 /// the move, as a face of zero area at the start whose moved normal is
-/// against its target does, and halving would only take it there). The loop ends because a face whose corners are all back at
+/// against its target does: a heuristic, since halving might pass at some
+/// fraction, but one that only cancels). The loop ends because a face whose corners are all back at
 /// the start is as it was, which passes; the check is on the final positions
 /// of all corners at once, so neighbours moving together (Jacobi) are
 /// accounted for. Vertices no failing face touches keep the paper's result

@@ -40,7 +40,7 @@ inline void sort_unique_from(std::vector<int>& out, std::size_t start) {
   out.erase(std::unique(out.begin() + static_cast<std::ptrdiff_t>(start), out.end()), out.end());
 }
 
-/// Merges three ascending lists of non-negative indices, [at[c], end[c]):
+/// Merges three ascending lists of indices in [0, INT_MAX), [at[c], end[c]):
 /// calls visit(value, held) once per distinct value, in ascending order,
 /// with held[c] the number of times list c holds it (repeats counted).
 template <typename Visit>
