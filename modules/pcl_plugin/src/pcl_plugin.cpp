@@ -8,6 +8,12 @@
 #include <flann/flann.hpp>
 #include <pcl/features/normal_3d.h>
 #include <pcl/features/normal_3d_omp.h>
+// PCL's own template code of the two normal estimators, instantiated here:
+// then libpcl_features.so, which holds nothing else this plugin uses, is not
+// loaded (50 of the plugin's 115 ms of loading, for its static objects and
+// relocations).
+#include <pcl/features/impl/normal_3d.hpp>
+#include <pcl/features/impl/normal_3d_omp.hpp>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
