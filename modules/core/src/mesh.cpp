@@ -249,7 +249,7 @@ bool is_clean_oriented_manifold(const TriangleSoup& soup) {
 
 TriangleSoup make_clean_soup(TriangleSoup soup, FaceInsertionReport* report) {
   if (!is_clean_oriented_manifold(soup)) {
-    const std::size_t reoriented = make_orderings_consistent(soup);
+    const std::size_t reoriented = repair_soup_orderings(soup);
     TriangleSoup result = to_soup(make_mesh(soup, report));
     if (report) report->faces_reoriented = reoriented;
     return result;

@@ -169,13 +169,16 @@ OrientationRepairReport repair_triangle_orientation(const std::vector<Vec3>& pos
   return report;
 }
 
-std::size_t make_orderings_consistent(TriangleSoup& soup) {
-  if (is_clean_oriented_manifold(soup)) return 0;
+std::size_t repair_soup_orderings(TriangleSoup& soup) {
   const long long n = static_cast<long long>(soup.positions.size());
   for (const Triangle& t : soup.triangles)
     for (int v : t)
       if (v < 0 || v >= n) return 0;
   return repair_triangle_orientation(soup.positions, soup.triangles).faces_flipped;
+}
+
+std::size_t make_orderings_consistent(TriangleSoup& soup) {
+  return is_clean_oriented_manifold(soup) ? 0 : repair_soup_orderings(soup);
 }
 
 }  // namespace gmnf

@@ -44,4 +44,8 @@ OrientationRepairReport repair_triangle_orientation(const std::vector<Vec3>& pos
 /// make_mesh then reports.
 std::size_t make_orderings_consistent(TriangleSoup& soup);
 
+/// make_orderings_consistent() for a soup already known not to be a clean
+/// oriented manifold (the test is skipped).
+std::size_t repair_soup_orderings(TriangleSoup& soup);
+
 }  // namespace gmnf
