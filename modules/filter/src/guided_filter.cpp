@@ -276,10 +276,14 @@ void filter_in_place(std::vector<Vec3>& positions, GuidedFilterSetup::Data& s, b
       const GlobalNormalReport solve =
           solve_global_normals(neighborhoods, global_weights, normals, global_params, filtered);
       OrderedSums<2> change(faces);
-#pragma omp parallel for schedule(static, change.group)
-      for (long long f = 0; f < faces; ++f) {
-        const std::size_t i = static_cast<std::size_t>(f);
-        change.add(f, {areas[i] * angle_between(previous_filtered[i], filtered[i]), areas[i]});
+#pragma omp parallel
+      {
+        OrderedSums<2>::Accumulator turned(change);
+#pragma omp for schedule(static, change.group)
+        for (long long f = 0; f < faces; ++f) {
+          const std::size_t i = static_cast<std::size_t>(f);
+          turned.add(f, {areas[i] * angle_between(previous_filtered[i], filtered[i]), areas[i]});
+        }
       }
       const std::array<double, 2> total = change.total();
       weighted_angle = total[0];
@@ -297,6 +301,7 @@ void filter_in_place(std::vector<Vec3>& positions, GuidedFilterSetup::Data& s, b
       OrderedSums<2> change(blocks, std::max(1LL, 4096 / faces_per_exp));  // by block: groups of about 4096 faces
 #pragma omp parallel
       {
+        OrderedSums<2>::Accumulator turned(change);
         // What a neighbour j contributes, packed per face so that each loop
         // below reads one record per j: (c_j, g_j) for the exponents, A_j n_j for the sum.
 #pragma omp for schedule(static)
@@ -338,7 +343,7 @@ void filter_in_place(std::vector<Vec3>& positions, GuidedFilterSetup::Data& s, b
             filtered[i] = next;
           }
           atan2_in_place(turn_sin.data(), turn_cos.data(), block_end - block_begin);
-          for (std::size_t i = block_begin; i < block_end; ++i) change.add(b, {areas[i] * turn_sin[i - block_begin], areas[i]});
+          for (std::size_t i = block_begin; i < block_end; ++i) turned.add(b, {areas[i] * turn_sin[i - block_begin], areas[i]});
         }
       }
       const std::array<double, 2> total = change.total();

@@ -27,6 +27,7 @@ ResidualCorrelation residual_correlation(const std::vector<Vec3>& input, const s
   OrderedSums<2> products(count);  // sum of r_u r_v and of |r_u r_v|, the same on any thread count
 #pragma omp parallel reduction(+ : agree, edges)
   {
+    OrderedSums<2>::Accumulator sum(products);
     // Each face's area vector once, then summed per vertex (gathered, so
     // without write conflicts).
 #pragma omp for schedule(static)
@@ -53,7 +54,7 @@ ResidualCorrelation residual_correlation(const std::vector<Vec3>& input, const s
         const double rv = w.residuals[static_cast<std::size_t>(*v)];
         agree += su * ((rv > 0.0) - (rv < 0.0));
         ++edges;
-        products.add(i, {ru * rv, std::abs(ru * rv)});
+        sum.add(i, {ru * rv, std::abs(ru * rv)});
       }
     }
   }

@@ -117,10 +117,14 @@ double mean_nearest_neighbor_spacing(const std::vector<Vec3>& points) {
   const double isolated = *middle > 0.0 ? kIsolatedSpacingFactor * *middle : std::numeric_limits<double>::infinity();
   // The same sum on any thread count (the search radius of the triangulation follows it).
   OrderedSums<2> kept(count);  // the spacings kept, and how many
-#pragma omp parallel for schedule(static, kept.group)
-  for (long long i = 0; i < count; ++i) {
-    const double d = spacing[static_cast<std::size_t>(i)];
-    if (d <= isolated) kept.add(i, {d, 1.0});
+#pragma omp parallel
+  {
+    OrderedSums<2>::Accumulator sum(kept);
+#pragma omp for schedule(static, kept.group)
+    for (long long i = 0; i < count; ++i) {
+      const double d = spacing[static_cast<std::size_t>(i)];
+      if (d <= isolated) sum.add(i, {d, 1.0});
+    }
   }
   const std::array<double, 2> total = kept.total();
   return total[0] / total[1];

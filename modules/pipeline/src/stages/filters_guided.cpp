@@ -4,6 +4,7 @@
 
 #include "gmnf/core/batch_math.hpp"
 #include "gmnf/core/geometry.hpp"
+#include "gmnf/core/ordered_sums.hpp"
 #include "gmnf/filter/auto_parameters.hpp"
 #include "gmnf/filter/guided_filter.hpp"
 #include "stages/builtin.hpp"
@@ -47,12 +48,12 @@ double mean_angle_deg(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
   constexpr std::size_t kBlock = 4096;
   const std::size_t count = a.size();
   const long long blocks = static_cast<long long>((count + kBlock - 1) / kBlock);
-  std::vector<double> block_sum(static_cast<std::size_t>(blocks), 0.0);
-  std::vector<std::size_t> block_count(static_cast<std::size_t>(blocks), 0);
+  OrderedSums<2> angles(blocks, 1);  // per block: the angles' sum and how many
 #pragma omp parallel if (count >= 65536)
   {
     std::vector<double> sine(kBlock + kExpPadding), cosine(kBlock + kExpPadding);
-#pragma omp for schedule(static)
+    OrderedSums<2>::Accumulator block_sums(angles);
+#pragma omp for schedule(static, angles.group)
     for (long long k = 0; k < blocks; ++k) {
       const std::size_t first = static_cast<std::size_t>(k) * kBlock;
       const std::size_t last = std::min(count, first + kBlock);
@@ -66,14 +67,11 @@ double mean_angle_deg(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
       atan2_in_place(sine.data(), cosine.data(), m);
       double sum = 0.0;
       for (std::size_t j = 0; j < m; ++j) sum += sine[j];
-      block_sum[static_cast<std::size_t>(k)] = sum;
-      block_count[static_cast<std::size_t>(k)] = m;
+      block_sums.add(k, {sum, static_cast<double>(m)});
     }
   }
-  double sum = 0.0;
-  std::size_t n = 0;
-  for (std::size_t k = 0; k < block_sum.size(); ++k) sum += block_sum[k], n += block_count[k];
-  return n ? sum / static_cast<double>(n) * 180.0 / M_PI : 0.0;
+  const std::array<double, 2> total = angles.total();
+  return total[1] > 0.0 ? total[0] / total[1] * 180.0 / M_PI : 0.0;
 }
 
 }  // namespace

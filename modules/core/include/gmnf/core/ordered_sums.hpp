@@ -11,23 +11,50 @@ namespace gmnf {
 /// N running sums over the items [0, n) of a loop run as
 ///   #pragma omp for schedule(static, sums.group)
 /// so that each group of `group` consecutive items runs on one thread, in
-/// order: add(i, ...) adds to the sums of item i's group, and total() adds
-/// the groups' sums in group order.
+/// order. Each thread adds through its own Accumulator (in registers; it
+/// hands a group's sums over when the next group starts and when it dies),
+/// and total() adds the groups' sums in group order. `group` is
+/// `group_items` rounded down to a power of two (a shift per item, not a
+/// division).
 template <std::size_t N>
 class OrderedSums {
  public:
   explicit OrderedSums(long long items, long long group_items = 4096)
-      : group(group_items > 0 ? group_items : 1),
-        partial_(static_cast<std::size_t>((items + group - 1) / group)) {}
+      : group(1LL << floor_log2(group_items)),
+        shift_(floor_log2(group_items)),
+        partial_(static_cast<std::size_t>((items + group - 1) >> shift_)) {}
 
   /// The loop's chunk: one group per chunk.
   const long long group;
 
-  /// Adds values[k] to sum k, for item i (from the thread that runs i's group).
-  void add(long long i, const std::array<double, N>& values) {
-    std::array<double, N>& sums = partial_[static_cast<std::size_t>(i / group)].sums;
-    for (std::size_t k = 0; k < N; ++k) sums[k] += values[k];
-  }
+  /// One thread's running sums of the group it is in.
+  class Accumulator {
+   public:
+    explicit Accumulator(OrderedSums& sums) : sums_(sums) {}
+    ~Accumulator() { hand_over(); }
+    Accumulator(const Accumulator&) = delete;
+    Accumulator& operator=(const Accumulator&) = delete;
+    /// Adds values[k] to sum k, for item i (items in ascending order).
+    void add(long long i, const std::array<double, N>& values) {
+      const long long g = i >> sums_.shift_;
+      if (g != current_) {
+        hand_over();
+        current_ = g;
+      }
+      for (std::size_t k = 0; k < N; ++k) running_[k] += values[k];
+    }
+
+   private:
+    void hand_over() {
+      if (current_ < 0) return;
+      std::array<double, N>& sums = sums_.partial_[static_cast<std::size_t>(current_)].sums;
+      for (std::size_t k = 0; k < N; ++k) sums[k] += running_[k];
+      running_ = {};
+    }
+    OrderedSums& sums_;
+    long long current_ = -1;
+    std::array<double, N> running_{};
+  };
 
   /// The sums of every item, group by group in order.
   std::array<double, N> total() const {
@@ -38,9 +65,15 @@ class OrderedSums {
   }
 
  private:
+  static int floor_log2(long long value) {
+    int bits = 0;
+    for (; value > 1; value >>= 1) ++bits;
+    return bits;
+  }
   struct alignas(64) Group {  // a cache line each: neighbouring groups run on different threads
     std::array<double, N> sums{};
   };
+  const int shift_;
   std::vector<Group> partial_;
 };
 
