@@ -433,13 +433,11 @@ TEST_CASE("the executables' operator new reuses a released large block unless fr
       if (bytes[k] != value) return false;
     return bytes[size - 1] == value;
   };
-  {
-    // Whatever earlier tests left kept is returned by the next request that
-    // fits nothing (a fresh mapping); this 2 MiB block is then kept alone.
-    const FreshPagesScope fresh;
-    ::operator delete(::operator new(std::size_t{2} << 20));
-  }
-  void* first = ::operator new(size);  // fits nothing kept: the 2 MiB block grows, everything else is returned
+  // A request larger than everything kept takes every kept block's pages and
+  // is then kept alone (1 GiB of address space; only the moved pages are resident).
+  auto keep_one_block = [] { ::operator delete(::operator new(std::size_t{1} << 30)); };
+  keep_one_block();
+  void* first = ::operator new(size);  // the head of that block, its tail returned: nothing else is kept
   std::memset(first, 0x5a, size);
   ::operator delete(first);
   void* again = ::operator new(size);  // the released block, as it was left
@@ -455,8 +453,9 @@ TEST_CASE("the executables' operator new reuses a released large block unless fr
   }
   CHECK(!fresh_pages_requested());
   {
-    // A request larger than every kept block grows the largest: its pages
-    // come along (the head as it was left), the rest is usable.
+    // A request larger than every kept block takes their pages at its front
+    // (as they were left), and the rest is fresh.
+    keep_one_block();
     const std::size_t larger = 7u << 20;
     unsigned char* small = static_cast<unsigned char*>(::operator new(size));
     std::memset(small, 0x3c, size);
@@ -467,6 +466,32 @@ TEST_CASE("the executables' operator new reuses a released large block unless fr
     CHECK((grown[0] == 0x11 && grown[larger - 1] == 0x11));
     CHECK(reinterpret_cast<std::uintptr_t>(grown) % (std::uintptr_t{2} << 20) == 0);
     ::operator delete(grown);
+    // `grown` is two mappings now (moved pages and fresh ones); a larger
+    // request moves it 2 MiB at a time.
+    unsigned char* again_larger = static_cast<unsigned char*>(::operator new(larger + (4u << 20)));
+    bool head_kept = true;
+    for (std::size_t k = 0; k < larger; k += 4093) head_kept = head_kept && again_larger[k] == 0x11;
+    CHECK(head_kept);
+    std::memset(again_larger, 0x22, larger + (4u << 20));
+    ::operator delete(again_larger);
+  }
+  {
+    // Kept: 16 MiB of 0x44 and 4 MiB of 0x66. 18 MiB takes all of the first
+    // and the head of the second, whose tail stays kept.
+    keep_one_block();
+    unsigned char* big = static_cast<unsigned char*>(::operator new(16u << 20));
+    unsigned char* four = static_cast<unsigned char*>(::operator new(4u << 20));
+    std::memset(big, 0x44, 16u << 20);
+    std::memset(four, 0x66, 4u << 20);
+    ::operator delete(big);
+    ::operator delete(four);
+    unsigned char* both = static_cast<unsigned char*>(::operator new(18u << 20));
+    CHECK((both[0] == 0x44 && both[(16u << 20) - 1] == 0x44));
+    CHECK((both[16u << 20] == 0x66 && both[(18u << 20) - 1] == 0x66));
+    unsigned char* tail = static_cast<unsigned char*>(::operator new(2u << 20));  // the second block's tail
+    CHECK((tail[0] == 0x66 && tail[(2u << 20) - 1] == 0x66));
+    ::operator delete(tail);
+    ::operator delete(both);
   }
   // A block reused for a smaller request keeps its head; a larger request still succeeds.
   std::vector<char> large(9u << 20, 'a');

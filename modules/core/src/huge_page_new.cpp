@@ -12,26 +12,24 @@
 // 5 iterations) went to the kernel zeroing pages, for 1.2 GB mapped against a
 // peak of 0.59 GB.
 //
-// So a released mapping is kept (MappingCache, at most 32) and handed to the
-// next large request it fits, best fit, its tail beyond the request returned.
-// When no kept block fits, the largest is grown to the request (mremap: its
-// pages move as they are, only the extension is fresh) and every other kept
-// block is returned. Without the cache the largest block would have been
-// unmapped and the whole request mapped fresh, so once the requester has
-// written its block the resident memory is no more than it would be then
-// (before that, the grown block's resident head counts where fresh pages
-// would not). Returning all of them and mapping fresh, as before, left every
-// request after one a little larger than any kept block (22 MB against 20)
-// without a block: `strace` of a `gmnf denoise --auto` of the mug scan's mesh
-// counted 610 MB of fresh mappings before and 541 MB with the growth, for a
-// peak RSS of 297 MB. Between fresh mappings the kept blocks
-// stay resident, so memory that grows elsewhere meanwhile (malloc, or a
-// vector regrowing into a kept block, whose unwritten tail is resident where
-// fresh pages would not be) can take the total above that; the peak RSS
-// measured on the benchmark's meshes did not change (588 MB on the 1.1 M
-// mesh, 50 MB on Bunny0.2, 501 MB on the mug-scan pipeline). A block reserved
-// much larger than it is filled asks for fresh pages (FreshPagesScope,
-// gmnf/core/huge_pages.hpp), which skips the kept blocks.
+// So a released mapping is kept (MappingCache, at most 128) and handed to
+// the next large request it fits, best fit, its tail beyond the request
+// returned. When no kept block fits, the request is mapped and its front is
+// filled with the kept blocks' pages, the largest first (mremap moves them as
+// they are; a block larger than what is still needed keeps its tail), and
+// only the rest is fresh. Fresh memory is then mapped only once nothing is
+// kept, so the resident memory grows only where it would without the cache
+// (the kept blocks count where the requester has not written yet). Until
+// 2026-12-24 the largest kept block grew instead and the others were
+// returned: huge pages faulted in, counted in /proc/vmstat (thp_fault_alloc),
+// went from 632 to 494 MB for the mug-scan pipeline, 694 to 626 MB for a
+// `gmnf denoise` of the 1.1 M-face mesh and 426 to 334-344 MB for `gmnf
+// denoise --auto` of the mug scan's mesh, peak RSS unchanged (458 against 454,
+// 574 and 282 MB). Between fresh mappings the kept blocks stay resident, so
+// memory that grows elsewhere meanwhile (malloc, or a block reserved much
+// larger than it is filled, which asks for fresh pages with FreshPagesScope,
+// gmnf/core/huge_pages.hpp, and skips the kept blocks) can take the total
+// above what it would be without them.
 // Small blocks, and everything that is not a mapping of ours, go to malloc /
 // free as usual; malloc's own policy (its mmap threshold, used by C code and
 // Eigen) is left alone.
@@ -67,7 +65,7 @@ Mappings& mappings() {
 }
 
 // Released mappings kept for reuse; constructed like the table.
-using Kept = gmnf::MappingCache<32>;
+using Kept = gmnf::MappingCache<128>;
 Kept& kept() {
   alignas(Kept) static unsigned char storage[sizeof(Kept)];
   static Kept* const cache = new (storage) Kept();
@@ -86,7 +84,6 @@ void* reuse_kept(std::size_t bytes) {
   return reinterpret_cast<void*>(block.address);
 }
 
-void unmap(const gmnf::MappedBlock& b) { munmap(reinterpret_cast<void*>(b.address), b.bytes); }
 
 // `bytes` of address space and one huge page more, and the 2 MiB-aligned
 // address within it; {0, 0} when mmap fails.
@@ -107,63 +104,55 @@ void trim(const Reservation& r, std::size_t bytes) {
   if (end > tail) munmap(reinterpret_cast<void*>(tail), end - tail);
 }
 
-// `block` grown (or, if another thread kept a larger one meanwhile, shrunk)
-// to `bytes`: in place when the address space
-// after it is free, else moved to a 2 MiB-aligned range. Its pages move with
-// it; nullptr (the block unmapped) on failure.
-void* grow(const gmnf::MappedBlock& block, std::size_t bytes) {
-  void* old = reinterpret_cast<void*>(block.address);
-  void* grown = mremap(old, block.bytes, bytes, 0);
-  if (grown == MAP_FAILED) {
-    const Reservation r = reserve(bytes, PROT_NONE, MAP_NORESERVE);
-    if (r.start == 0) {
-      unmap(block);
-      return nullptr;
+// Moves the pages of [from, from + bytes) to `to`, replacing the fresh pages
+// mapped there (both 2 MiB-aligned, bytes a multiple of 2 MiB). A kept block
+// may span several mappings (it was assembled from others), which one mremap
+// cannot move; then it goes 2 MiB at a time (each of its huge pages lies in
+// one mapping). What cannot be moved is unmapped, and the fresh pages stay.
+void move_pages(std::uintptr_t from, std::uintptr_t to, std::size_t bytes) {
+  auto move = [](std::uintptr_t a, std::uintptr_t b, std::size_t n) {
+    return mremap(reinterpret_cast<void*>(a), n, n, MREMAP_MAYMOVE | MREMAP_FIXED, reinterpret_cast<void*>(b)) !=
+           MAP_FAILED;
+  };
+  if (move(from, to, bytes)) return;
+  for (std::size_t done = 0; done < bytes; done += kHugePage)
+    if (!move(from + done, to + done, kHugePage)) {
+      munmap(reinterpret_cast<void*>(from + done), bytes - done);
+      return;
     }
-    grown = mremap(old, block.bytes, bytes, MREMAP_MAYMOVE | MREMAP_FIXED, reinterpret_cast<void*>(r.aligned));
-    // The reservation's head and tail are ours either way. Its middle is the
-    // block's now, or, on failure, may already have been unmapped by the
-    // kernel and taken by another thread's mapping: it is left as it is (at
-    // worst address space without memory stays reserved).
-    trim(r, bytes);
-    if (grown == MAP_FAILED) {
-      unmap(block);  // a failed mremap leaves the old mapping as it was
-      return nullptr;
-    }
+}
+
+// Fills [block, block + bytes) from its start with kept blocks' pages, the
+// largest first, until it is covered or nothing is kept; a block larger than
+// what is left keeps its tail. Their pages move as they are (no fresh page is
+// zeroed for them); the rest of the block stays fresh.
+void fill_from_kept(std::uintptr_t block, std::size_t bytes) {
+  for (std::size_t offset = 0; offset < bytes;) {
+    const gmnf::MappedBlock b = kept().take_largest();
+    if (b.address == 0) return;
+    const std::size_t n = b.bytes < bytes - offset ? b.bytes : bytes - offset;
+    if (b.bytes > n && !kept().put({b.address + n, b.bytes - n}))
+      munmap(reinterpret_cast<void*>(b.address + n), b.bytes - n);
+    move_pages(b.address, block + offset, n);
+    offset += n;
   }
-  gmnf::advise_huge_pages(grown, bytes);
-  return grown;
 }
 
 void* map_huge(std::size_t size) {
   if (size > static_cast<std::size_t>(-1) / 2) return nullptr;
   const std::size_t bytes = (size + kHugePage - 1) / kHugePage * kHugePage;
-  void* block = nullptr;
-  if (!gmnf::fresh_pages_requested()) {
+  const bool fresh_only = gmnf::fresh_pages_requested();
+  if (!fresh_only)
     if (void* reused = reuse_kept(bytes)) return reused;
-    // Nothing kept fits: the largest kept block grows, the others go.
-    const gmnf::MappedBlock largest = kept().take_largest();
-    kept().drain(unmap);
-    if (largest.address != 0) {
-      if (mappings().full()) unmap(largest);
-      else block = grow(largest, bytes);
-    }
-  } else {
-    kept().drain(unmap);
-  }
-  // What is kept is returned also when the block then comes from malloc (the table is full).
-  if (mappings().full()) {
-    if (block) munmap(block, bytes);
-    return nullptr;
-  }
-  if (!block) {
-    const Reservation r = reserve(bytes, PROT_READ | PROT_WRITE, 0);
-    if (r.start == 0) return nullptr;
-    trim(r, bytes);
-    block = reinterpret_cast<void*>(r.aligned);
-    gmnf::advise_huge_pages(block, bytes);  // a hint: without it, ordinary pages
-  }
-  if (!mappings().insert(reinterpret_cast<std::uintptr_t>(block), bytes)) {
+  if (mappings().full()) return nullptr;
+  const Reservation r = reserve(bytes, PROT_READ | PROT_WRITE, 0);
+  if (r.start == 0) return nullptr;
+  trim(r, bytes);
+  void* const block = reinterpret_cast<void*>(r.aligned);
+  gmnf::advise_huge_pages(block, bytes);  // a hint: without it, ordinary pages
+  // Nothing kept fits: the block takes what is kept, and only the rest is fresh.
+  if (!fresh_only) fill_from_kept(r.aligned, bytes);
+  if (!mappings().insert(r.aligned, bytes)) {
     munmap(block, bytes);
     return nullptr;
   }
