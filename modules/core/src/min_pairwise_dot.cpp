@@ -37,10 +37,11 @@ double min_dot_plain(const double* x, const double* y, const double* z, std::siz
 
 #ifdef GMNF_HAVE_X86_KERNELS
 // Patches of 9 to 16 members (most: a face and its vertex ring hold 10 to
-// 20): both vectors of each coordinate stay in registers, loaded once, and
-// every row meets all columns. Columns b < a repeat pairs met before, with the
-// same products in the same order (x_a x_b = x_b x_a exactly), so only b = a
-// and b >= m are masked out.
+// 20): both vectors of each coordinate stay in registers, loaded once. Rows
+// 0-7 meet all columns, rows 8 and on only the high vector: their pairs with
+// columns 0-7 were met in rows 0-7. Columns b < a repeat pairs met before,
+// with the same products in the same order (x_a x_b = x_b x_a exactly), so
+// only b = a and b >= m are masked out.
 __attribute__((target("avx512f"))) double min_dot_avx512_two(const double* x, const double* y, const double* z,
                                                             std::size_t m) {
   const __m512d x0 = _mm512_loadu_pd(x), x1 = _mm512_loadu_pd(x + 8);
@@ -48,14 +49,18 @@ __attribute__((target("avx512f"))) double min_dot_avx512_two(const double* x, co
   const __m512d z0 = _mm512_loadu_pd(z), z1 = _mm512_loadu_pd(z + 8);
   const unsigned high = static_cast<unsigned>((1u << (m - 8)) - 1u);
   __m512d low_min = _mm512_set1_pd(1.0), high_min = _mm512_set1_pd(1.0);
-  for (std::size_t a = 0; a < m; ++a) {
+  for (std::size_t a = 0; a < 8; ++a) {
     const __m512d xa = _mm512_set1_pd(x[a]), ya = _mm512_set1_pd(y[a]), za = _mm512_set1_pd(z[a]);
-    const unsigned self = 1u << a;  // bits 0-15: lane a of the two vectors
-    const __mmask8 low_wanted = static_cast<__mmask8>(0xFFu & ~self);
-    const __mmask8 high_wanted = static_cast<__mmask8>(high & ~(self >> 8));
+    const __mmask8 low_wanted = static_cast<__mmask8>(0xFFu & ~(1u << a));
     const __m512d d0 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(xa, x0), _mm512_mul_pd(ya, y0)), _mm512_mul_pd(za, z0));
     const __m512d d1 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(xa, x1), _mm512_mul_pd(ya, y1)), _mm512_mul_pd(za, z1));
     low_min = _mm512_mask_min_pd(low_min, low_wanted, low_min, d0);
+    high_min = _mm512_mask_min_pd(high_min, static_cast<__mmask8>(high), high_min, d1);
+  }
+  for (std::size_t a = 8; a < m; ++a) {
+    const __m512d xa = _mm512_set1_pd(x[a]), ya = _mm512_set1_pd(y[a]), za = _mm512_set1_pd(z[a]);
+    const __mmask8 high_wanted = static_cast<__mmask8>(high & ~(1u << (a - 8)));
+    const __m512d d1 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(xa, x1), _mm512_mul_pd(ya, y1)), _mm512_mul_pd(za, z1));
     high_min = _mm512_mask_min_pd(high_min, high_wanted, high_min, d1);
   }
   return _mm512_reduce_min_pd(_mm512_mask_min_pd(low_min, 0xFF, low_min, high_min));
