@@ -609,12 +609,13 @@ TEST_CASE("demo.yaml runs end to end into a temporary folder", "[pipeline]") {
   const auto& metrics = r.report["metrics"];
   REQUIRE(metrics.contains("noisy_error"));
   REQUIRE(metrics.contains("denoised_error"));
-  // Measured 10.261 deg (11.537 before the fold angle followed the noise: the noise-free scan's
+  // Measured 9.924 deg (10.261 before holes of up to 100 edges, not 30, were closed: the truth
+  // and the scan have fewer holes; 11.537 before the fold angle followed the noise: the noise-free scan's
   // truth loses its folds at sharp edges below 90 degrees too; 11.077 before greedy projection
   // trusted the normal signs: 3 triangles fewer in the truth renumber the vertices, so the seeded
   // noise differs; 11.371 with ear-clip hole filling, 11.691 before folds were removed and holes
   // closed in the truth), the same with 1 and 2 threads; 1 % leaves room for round-off only.
-  CHECK(metrics["denoised_error"]["mean_angle_deg"].get<double>() == Approx(10.261).epsilon(0.01));
+  CHECK(metrics["denoised_error"]["mean_angle_deg"].get<double>() == Approx(9.924).epsilon(0.01));
   const nlohmann::json table = nlohmann::json::parse(read_text(out / "demo_metrics.json"));
   REQUIRE(table.size() == 2);
   CHECK(table[1]["stage"] == "denoised_error");

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <random>
 #include <set>
 
@@ -375,6 +376,95 @@ TEST_CASE("fill_holes follows a ridge across a hole: least largest dihedral angl
     INFO(normal.transpose());
     CHECK(std::max(normal.dot(below), normal.dot(above)) > 1.0 - 1e-9);
   }
+}
+
+TEST_CASE("fill_holes closes a loop longer than the exact filler's across a ridge (Liepa's cubic recursion)", "[scans]") {
+  // A roof z = 1 - |y| / 2 (two planes meeting at 53 degrees along y = 0) on
+  // a grid over [-w, w] x [-h, h], and a hole of 36 loop edges, more than the
+  // 30 of the exact filler: 16 x 2 cells along the ridge, or 2 x 16 across it.
+  // The best weight keeps every dihedral angle within the ridge's, and no
+  // face turns over (along the ridge the exact filler too leaves a few faces
+  // across it, where they have less area than faces in the planes).
+  auto check = [](int w, int h, double half_x, double half_y) {
+    TriangleSoup roof;
+    const int nx = 2 * w + 1, ny = 2 * h + 1;
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i)
+        roof.positions.emplace_back(i - double(w), j - double(h), 1.0 - 0.5 * std::abs(j - double(h)));
+    auto id = [&](int i, int j) { return j * nx + i; };
+    for (int j = 0; j + 1 < ny; ++j)
+      for (int i = 0; i + 1 < nx; ++i) {
+        const double cx = i + 0.5 - w, cy = j + 0.5 - h;
+        if (std::abs(cx) < half_x && std::abs(cy) < half_y) continue;  // the hole
+        roof.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+        roof.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+      }
+    Mesh mesh = make_mesh(roof);  // the vertices inside the hole have no face and are left out
+    REQUIRE(count_boundary_loops(mesh) == 2);
+    const std::size_t faces_before = mesh.n_faces();
+    CHECK(fill_holes(mesh, 35).holes_too_large == 2);  // 36 edges: too many
+    const HoleFillReport r = fill_holes(mesh, 36);
+    CHECK(r.holes_filled == 1);
+    CHECK(count_boundary_loops(mesh) == 1);
+    CHECK(mesh.n_faces() == faces_before + 34);  // 36 loop edges, no vertex inside: 34 triangles
+    const TriangleSoup filled = to_soup(mesh);
+    const std::vector<Vec3> normals = face_normals(filled.positions, filled.triangles);
+    const double ridge_cos = Vec3(0, -0.5, 1).normalized().dot(Vec3(0, 0.5, 1).normalized());
+    std::map<std::pair<int, int>, std::vector<std::size_t>> faces_of_edge;
+    for (std::size_t f = 0; f < filled.triangles.size(); ++f) {
+      REQUIRE(normals[f].z() > 0.0);  // nothing turned over
+      for (int c = 0; c < 3; ++c) {
+        const int a = filled.triangles[f][c], b = filled.triangles[f][(c + 1) % 3];
+        faces_of_edge[{std::min(a, b), std::max(a, b)}].push_back(f);
+      }
+    }
+    double smallest_cos = 1.0;
+    for (const auto& [edge, faces] : faces_of_edge)
+      if (faces.size() == 2) smallest_cos = std::min(smallest_cos, normals[faces[0]].dot(normals[faces[1]]));
+    CHECK(smallest_cos >= ridge_cos - 1e-9);
+  };
+  SECTION("along the ridge") { check(10, 4, 8.0, 1.0); }
+  SECTION("across the ridge") { check(4, 10, 1.0, 8.0); }
+}
+
+TEST_CASE("fill_holes closes a long saddle-shaped loop smoothly (the cubic recursion counts the angles between new faces)", "[scans]") {
+  // An annulus of 36 x 3 quads around a hole of 36 loop edges, everything on
+  // the saddle z = 0.3 r^2 cos(2 theta) / r_hole (r_hole = 6): a loop that no
+  // plane holds, longer than the exact filler's 30. Least area alone would
+  // take any triangulation across the saddle's two dips; counting the angles
+  // between new faces keeps them small.
+  TriangleSoup ring;
+  const int around = 36, rings = 4;
+  const double r_hole = 6.0;
+  for (int j = 0; j < rings; ++j)
+    for (int i = 0; i < around; ++i) {
+      const double t = 2.0 * M_PI * i / around, r = r_hole + j;
+      ring.positions.emplace_back(r * std::cos(t), r * std::sin(t), 0.3 * r * r * std::cos(2.0 * t) / r_hole);
+    }
+  auto id = [&](int i, int j) { return j * around + (i % around); };
+  for (int j = 0; j + 1 < rings; ++j)
+    for (int i = 0; i < around; ++i) {
+      ring.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      ring.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  Mesh mesh = make_mesh(ring);
+  REQUIRE(count_boundary_loops(mesh) == 2);
+  const HoleFillReport r = fill_holes(mesh, 36);
+  REQUIRE(r.holes_filled == 1);
+  const TriangleSoup filled = to_soup(mesh);
+  const std::vector<Vec3> normals = face_normals(filled.positions, filled.triangles);
+  std::map<std::pair<int, int>, std::vector<std::size_t>> faces_of_edge;
+  for (std::size_t f = ring.triangles.size(); f < filled.triangles.size(); ++f)
+    for (int c = 0; c < 3; ++c) {
+      const int a = filled.triangles[f][c], b = filled.triangles[f][(c + 1) % 3];
+      faces_of_edge[{std::min(a, b), std::max(a, b)}].push_back(f);
+    }
+  double smallest_cos = 1.0;  // between two new faces
+  for (const auto& [edge, faces] : faces_of_edge)
+    if (faces.size() == 2) smallest_cos = std::min(smallest_cos, normals[faces[0]].dot(normals[faces[1]]));
+  // Measured: 30.5 degrees at most (cos 0.862); 60.9 (cos 0.487) without
+  // the angles between new faces; the exact filler, allowed this loop: 25.5.
+  CHECK(smallest_cos > std::cos(40.0 * M_PI / 180.0));
 }
 
 namespace {

@@ -280,8 +280,8 @@ TEST_CASE("triangulate rejects empty and all-non-finite clouds and bad parameter
   bad.max_angle = 200.0;
   CHECK_THROWS_WITH(triangulate(plane, bad), Catch::Contains("max_angle"));
   bad = {};
-  bad.max_hole_edges = 101;  // hole filling's cost grows as n^4: bounded
-  CHECK_THROWS_WITH(triangulate(plane, bad), Catch::Contains("max_hole_edges must be at most 100"));
+  bad.max_hole_edges = 501;  // hole filling's cost grows as n^3: bounded
+  CHECK_THROWS_WITH(triangulate(plane, bad), Catch::Contains("max_hole_edges must be at most 500"));
 }
 
 TEST_CASE("a triangulation that leaves no face is an error that says why, not an empty mesh", "[triangulate]") {

@@ -272,6 +272,91 @@ std::vector<std::array<int, 3>> min_dihedral_fill(const std::vector<Vec3>& loop,
 
 namespace {
 
+/// The same weight (largest dihedral angle, then area) by Liepa's O(n^3)
+/// recursion (Liepa 2003, Sec. 3.1): each sub-polygon i..k keeps its best
+/// triangulation alone, and the angle across its closing edge (i, k) is
+/// counted by the triangle that takes it as a side. That choice ignores the
+/// triangle beyond, so the result can be worse than min_dihedral_fill's
+/// exact optimum; it is for loops too long for the exact O(n^4) recursion.
+/// The same inputs, conditions and result.
+std::vector<std::array<int, 3>> min_dihedral_fill_cubic(const std::vector<Vec3>& loop,
+                                                        const std::vector<Vec3>& outside, const Vec3& around,
+                                                        const std::vector<char>& is_edge) {
+  const int n = static_cast<int>(loop.size());
+  Vec3 newell = Vec3::Zero();
+  for (int i = 0; i < n; ++i) newell += loop[i].cross(loop[(i + 1) % n]);
+  if (!(newell.norm() > 0.0) || !std::isfinite(newell.norm()) || !(newell.dot(around) > 0.0)) return {};
+  auto bend = [](const Vec3& a, const Vec3& b) {
+    const double norms = a.norm() * b.norm();
+    return norms > 0.0 ? 1.0 - a.dot(b) / norms : 0.0;
+  };
+  auto normal_of = [&](int i, int m, int k) { return Vec3((loop[m] - loop[i]).cross(loop[k] - loop[i])); };
+  double size2 = 0.0;
+  for (int i = 0; i < n; ++i) size2 = std::max(size2, (loop[i] - loop[0]).squaredNorm());
+  const double min_twice_area = 1e-12 * size2;
+  const auto un = static_cast<std::size_t>(n);
+  struct Best {
+    double worst = std::numeric_limits<double>::infinity();
+    double area = std::numeric_limits<double>::infinity();
+    int middle = -1;
+    Vec3 normal = Vec3::Zero();  // of the triangle (i, middle, k) closing i..k
+  };
+  std::vector<Best> best(un * un);
+  auto at = [&](int i, int k) -> Best& { return best[static_cast<std::size_t>(i) * un + static_cast<std::size_t>(k)]; };
+  constexpr double kTie = 1e-12;
+  for (int span = 2; span < n; ++span) {
+    for (int i = 0; i + span < n; ++i) {
+      const int k = i + span;
+      const bool root = i == 0 && k == n - 1;
+      if (!root && is_edge[static_cast<std::size_t>(i) * un + static_cast<std::size_t>(k)] != 0) continue;
+      Best& b = at(i, k);
+      for (int m = i + 1; m < k; ++m) {
+        const Vec3 normal = normal_of(i, m, k);
+        const double twice_area = normal.norm();
+        if (!(twice_area > min_twice_area)) continue;
+        double worst = root ? bend(normal, outside[un - 1]) : 0.0;
+        double area = 0.5 * twice_area;
+        // Each side (a, c): a loop edge, whose far side is the face across
+        // it, or a sub-polygon, whose closing triangle is across.
+        auto add_side = [&](int a, int c) {
+          if (c == a + 1) {
+            worst = std::max(worst, bend(normal, outside[static_cast<std::size_t>(a)]));
+          } else {
+            const Best& inner = at(a, c);
+            worst = std::max({worst, inner.worst, bend(normal, inner.normal)});
+            area += inner.area;
+          }
+        };
+        add_side(i, m);
+        add_side(m, k);
+        if (!std::isfinite(worst)) continue;
+        if (worst < b.worst - kTie || (worst <= b.worst + kTie && area < b.area)) b = Best{worst, area, m, normal};
+      }
+    }
+  }
+  if (at(0, n - 1).middle < 0) return {};
+  std::vector<std::array<int, 3>> faces;
+  std::vector<std::array<int, 2>> pending{{0, n - 1}};
+  while (!pending.empty()) {
+    const auto [i, k] = pending.back();
+    pending.pop_back();
+    if (k - i < 2) continue;
+    const int m = at(i, k).middle;
+    faces.push_back({i, m, k});
+    pending.push_back({i, m});
+    pending.push_back({m, k});
+  }
+  return faces;
+}
+
+}  // namespace
+
+namespace {
+
+/// Loops of up to this many edges get the exact filling (O(n^4) time, O(n^3)
+/// memory: 0.5 MB at 30), longer ones Liepa's cubic recursion.
+constexpr int kExactFillEdges = 30;
+
 /// One try at closing `loop`: the faces were added (filled), or not, with
 /// the loop edges whose new face would turn against the face across them.
 struct FillAttempt {
@@ -310,7 +395,9 @@ FillAttempt try_fill(Mesh& mesh, const std::vector<Mesh::HalfedgeHandle>& loop, 
     for (int b = a + 2; b < n; ++b)
       is_edge[static_cast<std::size_t>(a) * un + static_cast<std::size_t>(b)] =
           mesh.find_halfedge(corners[a], corners[b]).is_valid();  // an edge has both halfedges
-  const std::vector<std::array<int, 3>> faces = min_dihedral_fill(points, outside, around, is_edge);
+  const std::vector<std::array<int, 3>> faces = n <= kExactFillEdges
+                                                    ? min_dihedral_fill(points, outside, around, is_edge)
+                                                    : min_dihedral_fill_cubic(points, outside, around, is_edge);
   if (faces.empty()) return attempt;
   std::vector<Vec3> face_normal(faces.size());  // area normals of the new faces
   for (std::size_t j = 0; j < faces.size(); ++j) {

@@ -54,7 +54,7 @@ void validate(const TriangulateParams& p) {
   if (!(p.fold_angle_min >= 0.0 && p.fold_angle_min <= 180.0)) fail("fold_angle_min must be in [0, 180]");
   if (p.max_hole_edges > kMaxHoleEdges)
     fail("max_hole_edges must be at most " + std::to_string(kMaxHoleEdges) +
-         " (hole filling's exact programme grows as the fourth power of a loop's edges)");
+         " (hole filling's time grows as the third power of a loop's edges)");
 }
 
 /// Keeps the entries of `values` whose `keep` flag is set, in order.

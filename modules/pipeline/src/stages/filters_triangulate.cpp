@@ -29,7 +29,7 @@ void register_filters_triangulate(StageRegistry& registry) {
                     "(deg); 180: none"),
       double_option("fold_angle_min", 60.0, 0.0, 180.0,
                     "with little noise the fold angle drops towards this (deg); >= fold_angle: fixed"),
-      int_option("max_hole_edges", 30, 0, 100, "close boundary loops of at most this many edges; 0: none"),
+      int_option("max_hole_edges", 100, 0, static_cast<long long>(kMaxHoleEdges), "close boundary loops of at most this many edges; 0: none"),
       int_option("min_component_faces", 20, 0, 1000000000, "remove components with fewer faces; 0 keeps all"),
       int_option("threads", 0, 0, 4096, "OpenMP threads; 0: the default")};
   s.inputs = {{"cloud", kCloud}};

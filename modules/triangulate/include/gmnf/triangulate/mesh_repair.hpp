@@ -83,16 +83,20 @@ struct HoleFillReport {
   std::size_t faces_replaced = 0;   ///< faces removed by widenings and not back in the mesh (the new faces are in faces_added)
 };
 
-/// The largest max_hole_edges accepted: the exact programme below needs
-/// n^3 entries and n^4 steps for a loop of n edges (24 MB at 100).
-constexpr std::size_t kMaxHoleEdges = 100;
+/// The largest max_hole_edges accepted: loops of more than 30 edges are
+/// filled by a programme of n^2 entries and n^3 steps (12 MB and about 0.1 s
+/// at 500).
+constexpr std::size_t kMaxHoleEdges = 500;
 
 /// Closes every boundary loop of at most `max_hole_edges` edges (0: none)
 /// with triangles between its corners (no new vertices): of all the
 /// triangulations of the loop, the one whose largest dihedral angle (between
 /// new faces, and between a new face and the face across its loop edge) is
 /// smallest, then the one of least area (Liepa 2003, "Filling holes in
-/// meshes", Sec. 3.1; exact dynamic programming, O(n^4) per loop). Faces are
+/// meshes", Sec. 3.1; exact dynamic programming, O(n^4) per loop, for loops
+/// of up to 30 edges; longer ones by Liepa's O(n^3) recursion, which counts
+/// the angle across a sub-polygon's closing edge without the triangle beyond
+/// it and so may miss the exact optimum). Faces are
 /// ordered like their neighbours. A loop that visits a vertex twice, that
 /// turns against the faces around it (a pocket behind the surface), whose
 /// every triangulation would reuse an edge of the mesh, or whose best

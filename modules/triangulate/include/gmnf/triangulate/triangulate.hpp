@@ -54,10 +54,15 @@ struct TriangulateParams {
   double fold_angle_min = 60.0;
   /// Close boundary loops of at most this many edges (fill_holes()): the holes
   /// greedy projection and the fold removal leave; 0 fills none. The default
-  /// closes the small holes of a uniformly sampled surface and leaves the
-  /// outer boundary of a partial scan (hundreds of edges) open. At most
-  /// kMaxHoleEdges (100).
-  std::size_t max_hole_edges = 30;
+  /// closes the gaps of a randomly (uniformly) sampled surface, where greedy
+  /// projection's mu leaves holes of 30 to 100 edges (noise-free 20,000-point
+  /// scans of Bunny0.2 and Block0.4: boundary edges 5,125 -> 3,171 and 5,769
+  /// -> 3,914 against 30 edges, delta 5.747 -> 5.752 and 2.980 -> 2.990
+  /// degrees), and leaves the outer boundary of a partial scan (hundreds to
+  /// thousands of edges) open; a loop that runs the other way round than the
+  /// faces along it (the rim of a nearly flat patch) is refused whatever its
+  /// size. At most kMaxHoleEdges (500).
+  std::size_t max_hole_edges = 100;
   std::size_t min_component_faces = 20;  ///< remove components with fewer faces; 0 keeps all
 
   int threads = 0;                 ///< OpenMP threads; 0: omp_get_max_threads() (OMP_NUM_THREADS)
