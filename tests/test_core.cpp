@@ -726,6 +726,12 @@ TEST_CASE("make_clean_soup skips OpenMesh only where OpenMesh would add every fa
       check_clean_soup_matches_openmesh(fans(2000, 1, closed), true);
       check_clean_soup_matches_openmesh(fans(20, 2, closed), false);  // two fans at one vertex, 40 faces
       check_clean_soup_matches_openmesh(fans(1000, 2, closed), false);
+      TriangleSoup two_turned = fans(20, 2, closed);  // two fans, one face against its fan: repaired
+      std::swap(two_turned.triangles[5][1], two_turned.triangles[5][2]);
+      check_clean_soup_matches_openmesh(two_turned, false);
+      FaceInsertionReport two_turned_report;
+      CHECK(make_clean_soup(two_turned, &two_turned_report).triangles == make_clean_soup(fans(20, 2, closed)).triangles);
+      CHECK(two_turned_report.faces_reoriented == 1);
       TriangleSoup turned = fans(2000, 1, closed);  // one face against the others
       std::swap(turned.triangles[700][1], turned.triangles[700][2]);
       check_clean_soup_matches_openmesh(turned, false);

@@ -117,19 +117,23 @@ namespace {
 // Fans up to this many faces are tested pairwise, on the stack.
 constexpr int kPairwiseFan = 32;
 
-// The faces around one vertex v, given per face by the vertex after v (next)
-// and before it (prev): true when each outgoing and each incoming edge occurs
-// once (edge-manifold and oriented), no two faces lie on the same three
-// vertices, and the faces form one fan (walking from its boundary start, or
-// from any face of a closed fan, across shared edges visits every face).
-// Pairwise: for the usual valences.
-bool small_fan_is_one_disk(const int* next, const int* prev, int count) {
+// How the faces around one vertex v meet there: kOneFan when each outgoing
+// and each incoming edge occurs once (edge-manifold and oriented), no two
+// faces lie on the same three vertices, and the faces form one fan (walking
+// from its boundary start, or from any face of a closed fan, across shared
+// edges visits every face); kSeveralFans when only the last fails (v joins
+// two or more fans, as at a pinch of a scan's mesh); kBad otherwise.
+enum class FanCheck { kOneFan, kSeveralFans, kBad };
+
+// The test given per face around v by the vertex after v (next) and before
+// it (prev). Pairwise: for the usual valences.
+FanCheck check_small_fan(const int* next, const int* prev, int count) {
   int starts = 0, start = 0;
   for (int i = 0; i < count; ++i) {
     bool prev_is_a_next = false;
     for (int j = 0; j < count; ++j) {
       if (j == i) continue;
-      if (next[j] == next[i] || prev[j] == prev[i] || (next[j] == prev[i] && prev[j] == next[i])) return false;
+      if (next[j] == next[i] || prev[j] == prev[i] || (next[j] == prev[i] && prev[j] == next[i])) return FanCheck::kBad;
       if (next[j] == prev[i]) prev_is_a_next = true;
     }
     if (!prev_is_a_next) {
@@ -137,7 +141,7 @@ bool small_fan_is_one_disk(const int* next, const int* prev, int count) {
       start = i;
     }
   }
-  if (starts > 1) return false;
+  if (starts > 1) return FanCheck::kSeveralFans;
   int visited = 1;
   for (int i = start; visited <= count;) {
     int following = -1;
@@ -147,12 +151,12 @@ bool small_fan_is_one_disk(const int* next, const int* prev, int count) {
     i = following;
     ++visited;
   }
-  return visited == count;
+  return visited == count ? FanCheck::kOneFan : FanCheck::kSeveralFans;
 }
 
 // The same test by sorting, in O(count log count): a fan of 100,000 faces
 // around one vertex took the pairwise test about a minute.
-bool large_fan_is_one_disk(const int* next, const int* prev, int count) {
+FanCheck check_large_fan(const int* next, const int* prev, int count) {
   using Entry = std::pair<int, int>;  // (vertex, face of the fan)
   std::vector<Entry> by_next(static_cast<std::size_t>(count)), by_prev(static_cast<std::size_t>(count));
   for (int i = 0; i < count; ++i) {
@@ -164,7 +168,7 @@ bool large_fan_is_one_disk(const int* next, const int* prev, int count) {
   for (int i = 1; i < count; ++i)
     if (by_next[static_cast<std::size_t>(i)].first == by_next[static_cast<std::size_t>(i) - 1].first ||
         by_prev[static_cast<std::size_t>(i)].first == by_prev[static_cast<std::size_t>(i) - 1].first)
-      return false;
+      return FanCheck::kBad;
   // The fan's face whose `next` (or `prev`) is u; -1 if none (each is unique now).
   auto find = [](const std::vector<Entry>& sorted, int u) {
     const auto it = std::lower_bound(sorted.begin(), sorted.end(), Entry{u, std::numeric_limits<int>::min()});
@@ -173,13 +177,13 @@ bool large_fan_is_one_disk(const int* next, const int* prev, int count) {
   int starts = 0, start = 0;
   for (int i = 0; i < count; ++i) {
     const int before = find(by_next, prev[i]);  // the face across the edge (v, prev[i])
-    if (before >= 0 && prev[before] == next[i]) return false;  // the same three vertices as face i
+    if (before >= 0 && prev[before] == next[i]) return FanCheck::kBad;  // the same three vertices as face i
     if (before < 0) {
       ++starts;
       start = i;
     }
   }
-  if (starts > 1) return false;
+  if (starts > 1) return FanCheck::kSeveralFans;
   int visited = 1;
   for (int i = start; visited <= count;) {
     const int following = find(by_prev, next[i]);
@@ -187,21 +191,25 @@ bool large_fan_is_one_disk(const int* next, const int* prev, int count) {
     i = following;
     ++visited;
   }
-  return visited == count;
+  return visited == count ? FanCheck::kOneFan : FanCheck::kSeveralFans;
 }
 
 }  // namespace
 
-bool is_clean_oriented_manifold(const TriangleSoup& soup) {
+namespace {
+
+// The worst FanCheck over the vertices, and kBad for an index out of range, a
+// repeated index or more faces than int indices can count.
+FanCheck check_soup_fans(const TriangleSoup& soup) {
   const std::size_t vertex_count = soup.positions.size();
   const std::size_t face_count = soup.triangles.size();
-  if (face_count >= static_cast<std::size_t>(std::numeric_limits<int>::max() / 3)) return false;
+  if (face_count >= static_cast<std::size_t>(std::numeric_limits<int>::max() / 3)) return FanCheck::kBad;
   // Faces around each vertex (CSR, counting sort).
   std::vector<int> offsets(vertex_count + 1, 0);
   for (const Triangle& t : soup.triangles) {
     for (int v : t)
-      if (v < 0 || static_cast<std::size_t>(v) >= vertex_count) return false;
-    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) return false;
+      if (v < 0 || static_cast<std::size_t>(v) >= vertex_count) return FanCheck::kBad;
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) return FanCheck::kBad;
     for (int v : t) ++offsets[static_cast<std::size_t>(v) + 1];
   }
   for (std::size_t v = 0; v < vertex_count; ++v) offsets[v + 1] += offsets[v];
@@ -214,8 +222,8 @@ bool is_clean_oriented_manifold(const TriangleSoup& soup) {
             static_cast<int>(f * 3) + k;
   }
   const long long vertices = static_cast<long long>(vertex_count);
-  int bad = 0;
-#pragma omp parallel for schedule(static) reduction(| : bad)
+  int bad = 0, several = 0;  // any vertex kBad; any kSeveralFans
+#pragma omp parallel for schedule(static) reduction(| : bad, several)
   for (long long vl = 0; vl < vertices; ++vl) {
     if (bad) continue;
     const std::size_t v = static_cast<std::size_t>(vl);
@@ -240,16 +248,24 @@ bool is_clean_oriented_manifold(const TriangleSoup& soup) {
       next[i] = t[static_cast<std::size_t>((c % 3 + 1) % 3)];
       prev[i] = t[static_cast<std::size_t>((c % 3 + 2) % 3)];
     }
-    const bool one_disk =
-        count <= kPairwiseFan ? small_fan_is_one_disk(next, prev, count) : large_fan_is_one_disk(next, prev, count);
-    if (!one_disk) bad = 1;
+    const FanCheck fans = count <= kPairwiseFan ? check_small_fan(next, prev, count) : check_large_fan(next, prev, count);
+    bad |= fans == FanCheck::kBad;
+    several |= fans == FanCheck::kSeveralFans;
   }
-  return bad == 0;
+  return bad ? FanCheck::kBad : several ? FanCheck::kSeveralFans : FanCheck::kOneFan;
 }
 
+}  // namespace
+
+bool is_clean_oriented_manifold(const TriangleSoup& soup) { return check_soup_fans(soup) == FanCheck::kOneFan; }
+
 TriangleSoup make_clean_soup(TriangleSoup soup, FaceInsertionReport* report) {
-  if (!is_clean_oriented_manifold(soup)) {
-    const std::size_t reoriented = repair_soup_orderings(soup);
+  const FanCheck fans = check_soup_fans(soup);
+  if (fans != FanCheck::kOneFan) {
+    // Every directed edge once (kSeveralFans): the orderings agree across
+    // every shared edge already, and the repair would turn no face. Whether
+    // OpenMesh takes every face where fans meet is make_mesh's to say.
+    const std::size_t reoriented = fans == FanCheck::kBad ? repair_soup_orderings(soup) : 0;
     TriangleSoup result = to_soup(make_mesh(soup, report));
     if (report) report->faces_reoriented = reoriented;
     return result;
