@@ -19,17 +19,18 @@
 // they are; a block larger than what is still needed keeps its tail), and
 // only the rest is fresh. Fresh memory is then mapped only once nothing is
 // kept, so the resident memory grows only where it would without the cache
-// (the kept blocks count where the requester has not written yet). Until
-// 2026-12-24 the largest kept block grew instead and the others were
-// returned: huge pages faulted in, counted in /proc/vmstat (thp_fault_alloc),
-// went from 632 to 494 MB for the mug-scan pipeline, 694 to 626 MB for a
-// `gmnf denoise` of the 1.1 M-face mesh and 426 to 334-344 MB for `gmnf
-// denoise --auto` of the mug scan's mesh, peak RSS unchanged (458 against 454,
-// 574 and 282 MB). Between fresh mappings the kept blocks stay resident, so
-// memory that grows elsewhere meanwhile (malloc, or a block reserved much
-// larger than it is filled, which asks for fresh pages with FreshPagesScope,
-// gmnf/core/huge_pages.hpp, and skips the kept blocks) can take the total
-// above what it would be without them.
+// (the kept blocks count where the requester has not written yet). A block
+// reserved much larger than it is filled asks for fresh pages
+// (FreshPagesScope, gmnf/core/huge_pages.hpp): it skips the kept blocks, and
+// they are returned first, for the same reason. Until 2026-12-24 the largest
+// kept block grew instead and the others were returned: huge pages faulted
+// in (/proc/vmstat thp_fault_alloc) went from 632 to 522 MB for the
+// mug-scan pipeline, 694 to 686 MB for a `gmnf denoise` of the 1.1 M-face
+// mesh and 426 to 348 MB for `gmnf denoise --auto` of the mug scan's mesh,
+// peak RSS 454 -> 458 MB, 574, 282 and (Bunny0.2 `--auto`) 53 MB unchanged.
+// Between fresh mappings the kept blocks stay resident, so memory that grows
+// elsewhere meanwhile (malloc) can take the total above what it would be
+// without them.
 // Small blocks, and everything that is not a mapping of ours, go to malloc /
 // free as usual; malloc's own policy (its mmap threshold, used by C code and
 // Eigen) is left alone.
@@ -142,8 +143,13 @@ void* map_huge(std::size_t size) {
   if (size > static_cast<std::size_t>(-1) / 2) return nullptr;
   const std::size_t bytes = (size + kHugePage - 1) / kHugePage * kHugePage;
   const bool fresh_only = gmnf::fresh_pages_requested();
-  if (!fresh_only)
+  if (!fresh_only) {
     if (void* reused = reuse_kept(bytes)) return reused;
+  } else {
+    // Fresh pages while the kept blocks stay would raise the resident memory
+    // above what it would be without them (Bunny0.2 `--auto`: 69 MB against 53).
+    kept().drain([](const gmnf::MappedBlock& b) { munmap(reinterpret_cast<void*>(b.address), b.bytes); });
+  }
   if (mappings().full()) return nullptr;
   const Reservation r = reserve(bytes, PROT_READ | PROT_WRITE, 0);
   if (r.start == 0) return nullptr;
