@@ -154,6 +154,32 @@ std::vector<char> find_folded_faces(const std::vector<Vec3>& positions, const st
 
 namespace {
 
+/// True when the loop (3D points, in the order of the boundary halfedges)
+/// turns against `around`, the summed area normals of the faces along it, or
+/// has no area (Newell's normal): a pocket behind the surface (the back of a
+/// lone face, a tent of folded faces), which closing would fold.
+bool turns_against(const std::vector<Vec3>& loop, const Vec3& around) {
+  Vec3 newell = Vec3::Zero();
+  for (std::size_t i = 0; i < loop.size(); ++i) newell += loop[i].cross(loop[(i + 1) % loop.size()]);
+  return !(newell.norm() > 0.0) || !std::isfinite(newell.norm()) || !(newell.dot(around) > 0.0);
+}
+
+/// Cost of a dihedral: 1 - cos of the angle between the two normals (0 flat,
+/// 2 folded onto itself); an absent or zero-area neighbour costs 0.
+double bend(const Vec3& a, const Vec3& b) {
+  const double norms = a.norm() * b.norm();
+  return norms > 0.0 ? 1.0 - a.dot(b) / norms : 0.0;
+}
+
+/// Twice the area below which a new triangle counts as zero-area: three
+/// corners in a line (as along a straight side of the loop) would cost
+/// nothing and leave a degenerate face; "zero" is relative to the loop's size.
+double smallest_fill_twice_area(const std::vector<Vec3>& loop) {
+  double size2 = 0.0;
+  for (const Vec3& p : loop) size2 = std::max(size2, (p - loop[0]).squaredNorm());
+  return 1e-12 * size2;
+}
+
 /// Triangles closing the simple loop `loop` (3D points, in the order of the
 /// boundary halfedges), as index triples into `loop` ordered like the loop:
 /// among all triangulations of the polygon that use no diagonal marked in
@@ -171,24 +197,10 @@ namespace {
 /// tent of folded faces), and closing it would fold.
 std::vector<std::array<int, 3>> min_dihedral_fill(const std::vector<Vec3>& loop, const std::vector<Vec3>& outside,
                                                   const Vec3& around, const std::vector<char>& is_edge) {
+  if (turns_against(loop, around)) return {};
   const int n = static_cast<int>(loop.size());
-  Vec3 newell = Vec3::Zero();
-  for (int i = 0; i < n; ++i) newell += loop[i].cross(loop[(i + 1) % n]);
-  if (!(newell.norm() > 0.0) || !std::isfinite(newell.norm()) || !(newell.dot(around) > 0.0)) return {};
-
-  // Cost of a dihedral: 1 - cos of the angle between the two normals (0 flat,
-  // 2 folded onto itself); an absent or zero-area neighbour costs 0.
-  auto bend = [](const Vec3& a, const Vec3& b) {
-    const double norms = a.norm() * b.norm();
-    return norms > 0.0 ? 1.0 - a.dot(b) / norms : 0.0;
-  };
   auto normal_of = [&](int i, int m, int k) { return Vec3((loop[m] - loop[i]).cross(loop[k] - loop[i])); };
-  // Zero-area triangles (three corners in a line, as along a straight side of
-  // the loop) would cost nothing and leave a degenerate face; "zero" is
-  // relative to the loop's size.
-  double size2 = 0.0;
-  for (int i = 0; i < n; ++i) size2 = std::max(size2, (loop[i] - loop[0]).squaredNorm());
-  const double min_twice_area = 1e-12 * size2;
+  const double min_twice_area = smallest_fill_twice_area(loop);
   const auto un = static_cast<std::size_t>(n);
   auto diagonal_exists = [&](int i, int k) { return is_edge[static_cast<std::size_t>(i) * un + static_cast<std::size_t>(k)] != 0; };
 
@@ -282,18 +294,10 @@ namespace {
 std::vector<std::array<int, 3>> min_dihedral_fill_cubic(const std::vector<Vec3>& loop,
                                                         const std::vector<Vec3>& outside, const Vec3& around,
                                                         const std::vector<char>& is_edge) {
+  if (turns_against(loop, around)) return {};
   const int n = static_cast<int>(loop.size());
-  Vec3 newell = Vec3::Zero();
-  for (int i = 0; i < n; ++i) newell += loop[i].cross(loop[(i + 1) % n]);
-  if (!(newell.norm() > 0.0) || !std::isfinite(newell.norm()) || !(newell.dot(around) > 0.0)) return {};
-  auto bend = [](const Vec3& a, const Vec3& b) {
-    const double norms = a.norm() * b.norm();
-    return norms > 0.0 ? 1.0 - a.dot(b) / norms : 0.0;
-  };
   auto normal_of = [&](int i, int m, int k) { return Vec3((loop[m] - loop[i]).cross(loop[k] - loop[i])); };
-  double size2 = 0.0;
-  for (int i = 0; i < n; ++i) size2 = std::max(size2, (loop[i] - loop[0]).squaredNorm());
-  const double min_twice_area = 1e-12 * size2;
+  const double min_twice_area = smallest_fill_twice_area(loop);
   const auto un = static_cast<std::size_t>(n);
   struct Best {
     double worst = std::numeric_limits<double>::infinity();
