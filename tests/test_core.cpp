@@ -466,8 +466,8 @@ TEST_CASE("the executables' operator new reuses a released large block unless fr
     CHECK((grown[0] == 0x11 && grown[larger - 1] == 0x11));
     CHECK(reinterpret_cast<std::uintptr_t>(grown) % (std::uintptr_t{2} << 20) == 0);
     ::operator delete(grown);
-    // `grown` is two mappings now (moved pages and fresh ones); a larger
-    // request moves it 2 MiB at a time.
+    // `grown` is two mappings now (moved pages and fresh ones), which a
+    // larger request moves 2 MiB at a time.
     unsigned char* again_larger = static_cast<unsigned char*>(::operator new(larger + (4u << 20)));
     bool head_kept = true;
     for (std::size_t k = 0; k < larger; k += 4093) head_kept = head_kept && again_larger[k] == 0x11;

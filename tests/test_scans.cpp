@@ -449,8 +449,11 @@ TEST_CASE("fill_holes closes a long saddle-shaped loop smoothly (the cubic recur
     }
   Mesh mesh = make_mesh(ring);
   REQUIRE(count_boundary_loops(mesh) == 2);
+  // The outer loop has 36 edges too; it runs the other way round than the
+  // faces along it and is refused.
   const HoleFillReport r = fill_holes(mesh, 36);
   REQUIRE(r.holes_filled == 1);
+  REQUIRE(r.holes_refused == 1);
   const TriangleSoup filled = to_soup(mesh);
   const std::vector<Vec3> normals = face_normals(filled.positions, filled.triangles);
   std::map<std::pair<int, int>, std::vector<std::size_t>> faces_of_edge;

@@ -106,37 +106,49 @@ void trim(const Reservation& r, std::size_t bytes) {
 }
 
 // Moves the pages of [from, from + bytes) to `to`, replacing the fresh pages
-// mapped there (both 2 MiB-aligned, bytes a multiple of 2 MiB). A kept block
-// may span several mappings (it was assembled from others), which one mremap
-// cannot move; then it goes 2 MiB at a time (each of its huge pages lies in
-// one mapping). What cannot be moved is unmapped, and the fresh pages stay.
-void move_pages(std::uintptr_t from, std::uintptr_t to, std::size_t bytes) {
-  auto move = [](std::uintptr_t a, std::uintptr_t b, std::size_t n) {
-    return mremap(reinterpret_cast<void*>(a), n, n, MREMAP_MAYMOVE | MREMAP_FIXED, reinterpret_cast<void*>(b)) !=
-           MAP_FAILED;
-  };
-  if (move(from, to, bytes)) return;
-  for (std::size_t done = 0; done < bytes; done += kHugePage)
-    if (!move(from + done, to + done, kHugePage)) {
-      munmap(reinterpret_cast<void*>(from + done), bytes - done);
-      return;
-    }
+// mapped there (both 2 MiB-aligned, bytes a multiple of 2 MiB), 2 MiB at a
+// time: a kept block may span several mappings (it was assembled from
+// others), which one mremap moves only on kernels from 6.17, and each of its
+// huge pages lies in one mapping. Returns `bytes` when all moved, else the
+// offset of the 2 MiB whose move failed; the source's pages from there on
+// are then unmapped.
+std::size_t move_pages(std::uintptr_t from, std::uintptr_t to, std::size_t bytes) {
+  for (std::size_t done = 0; done < bytes; done += kHugePage) {
+    if (mremap(reinterpret_cast<void*>(from + done), kHugePage, kHugePage, MREMAP_MAYMOVE | MREMAP_FIXED,
+               reinterpret_cast<void*>(to + done)) != MAP_FAILED)
+      continue;
+    munmap(reinterpret_cast<void*>(from + done), bytes - done);
+    return done;
+  }
+  return bytes;
 }
 
 // Fills [block, block + bytes) from its start with kept blocks' pages, the
 // largest first, until it is covered or nothing is kept; a block larger than
 // what is left keeps its tail. Their pages move as they are (no fresh page is
-// zeroed for them); the rest of the block stays fresh.
-void fill_from_kept(std::uintptr_t block, std::size_t bytes) {
+// zeroed for them); the rest of the block stays fresh. False when a move
+// failed. A failed move may have unmapped its target first (kernels before
+// 6.11 do) and another thread's mmap may have taken that gap at once, so the
+// block cannot be handed out: all of it is unmapped then but that 2 MiB (at
+// worst 2 MiB of address space stays mapped).
+bool fill_from_kept(std::uintptr_t block, std::size_t bytes) {
   for (std::size_t offset = 0; offset < bytes;) {
     const gmnf::MappedBlock b = kept().take_largest();
-    if (b.address == 0) return;
+    if (b.address == 0) return true;
     const std::size_t n = b.bytes < bytes - offset ? b.bytes : bytes - offset;
     if (b.bytes > n && !kept().put({b.address + n, b.bytes - n}))
       munmap(reinterpret_cast<void*>(b.address + n), b.bytes - n);
-    move_pages(b.address, block + offset, n);
+    const std::size_t moved = move_pages(b.address, block + offset, n);
+    if (moved < n) {
+      const std::uintptr_t gap = block + offset + moved;
+      if (gap > block) munmap(reinterpret_cast<void*>(block), gap - block);
+      if (gap + kHugePage < block + bytes)
+        munmap(reinterpret_cast<void*>(gap + kHugePage), block + bytes - (gap + kHugePage));
+      return false;
+    }
     offset += n;
   }
+  return true;
 }
 
 void* map_huge(std::size_t size) {
@@ -157,7 +169,7 @@ void* map_huge(std::size_t size) {
   void* const block = reinterpret_cast<void*>(r.aligned);
   gmnf::advise_huge_pages(block, bytes);  // a hint: without it, ordinary pages
   // Nothing kept fits: the block takes what is kept, and only the rest is fresh.
-  if (!fresh_only) fill_from_kept(r.aligned, bytes);
+  if (!fresh_only && !fill_from_kept(r.aligned, bytes)) return nullptr;  // unmapped already
   if (!mappings().insert(r.aligned, bytes)) {
     munmap(block, bytes);
     return nullptr;

@@ -84,8 +84,7 @@ struct HoleFillReport {
 };
 
 /// The largest max_hole_edges accepted: loops of more than 30 edges are
-/// filled by a programme of n^2 entries and n^3 steps (12 MB and about 0.1 s
-/// at 500).
+/// filled by a programme of n^2 entries (12 MB at 500) and n^3 steps.
 constexpr std::size_t kMaxHoleEdges = 500;
 
 /// Closes every boundary loop of at most `max_hole_edges` edges (0: none)
