@@ -259,6 +259,8 @@ FanCheck check_soup_fans(const TriangleSoup& soup) {
 
 bool is_clean_oriented_manifold(const TriangleSoup& soup) { return check_soup_fans(soup) == FanCheck::kOneFan; }
 
+bool orderings_agree(const TriangleSoup& soup) { return check_soup_fans(soup) != FanCheck::kBad; }
+
 TriangleSoup make_clean_soup(TriangleSoup soup, FaceInsertionReport* report) {
   const FanCheck fans = check_soup_fans(soup);
   if (fans != FanCheck::kOneFan) {

@@ -177,8 +177,6 @@ std::size_t repair_soup_orderings(TriangleSoup& soup) {
   return repair_triangle_orientation(soup.positions, soup.triangles).faces_flipped;
 }
 
-std::size_t make_orderings_consistent(TriangleSoup& soup) {
-  return is_clean_oriented_manifold(soup) ? 0 : repair_soup_orderings(soup);
-}
+std::size_t make_orderings_consistent(TriangleSoup& soup) { return orderings_agree(soup) ? 0 : repair_soup_orderings(soup); }
 
 }  // namespace gmnf

@@ -35,17 +35,16 @@ OrientationRepairReport repair_triangle_orientation(const std::vector<Vec3>& pos
                                                     std::vector<int>* component_of_face = nullptr);
 
 /// For meshes read from files, whose exporter may have written each
-/// triangle's corners in either order: unless the soup is a clean oriented
-/// manifold already (is_clean_oriented_manifold(), the common case),
-/// repair_triangle_orientation() without point normals (each part keeps the
+/// triangle's corners in either order: unless the orderings agree already
+/// (orderings_agree(), the common case, scan meshes with pinched vertices
+/// included), repair_triangle_orientation() without point normals (each part keeps the
 /// order most of its faces had), so that make_mesh does not refuse the faces
 /// that run a shared edge the same way as a neighbour. Returns the faces
 /// turned; does nothing (returns 0) when an index is out of range, which
 /// make_mesh then reports.
 std::size_t make_orderings_consistent(TriangleSoup& soup);
 
-/// make_orderings_consistent() for a soup already known not to be a clean
-/// oriented manifold (the test is skipped).
+/// make_orderings_consistent() without the test (for a soup already known to fail it).
 std::size_t repair_soup_orderings(TriangleSoup& soup);
 
 }  // namespace gmnf
