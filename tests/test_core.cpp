@@ -8,6 +8,7 @@
 #include <limits>
 #include <map>
 #include <new>
+#include <numeric>
 #include <random>
 #include <vector>
 
@@ -612,9 +613,10 @@ TEST_CASE("sort_distinct equals std::sort, with every kernel", "[core]") {
 TEST_CASE("min_pairwise_dot equals the double loop over pairs, with every kernel", "[core]") {
   std::mt19937_64 engine(21);
   std::normal_distribution<double> gauss;
-  for (std::size_t m : {std::size_t{0}, std::size_t{1}, std::size_t{2}, std::size_t{3}, std::size_t{7}, std::size_t{8},
-                        std::size_t{9}, std::size_t{13}, std::size_t{16}, std::size_t{17}, std::size_t{40},
-                        std::size_t{301}}) {  // 301: a patch around a high-valence vertex
+  std::vector<std::size_t> sizes(41);  // every size to 40 (each kernel's special cases), and
+  std::iota(sizes.begin(), sizes.end(), std::size_t{0});
+  sizes.push_back(301);  // a patch around a high-valence vertex
+  for (std::size_t m : sizes) {
     for (int trial = 0; trial < (m > 100 ? 4 : 20); ++trial) {
       // Unit vectors, some in a narrow cone (as in a smooth patch), some repeated.
       std::vector<double> x(m + kPairwisePadding), y(m + kPairwisePadding), z(m + kPairwisePadding);
