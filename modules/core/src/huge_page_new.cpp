@@ -85,7 +85,6 @@ void* reuse_kept(std::size_t bytes) {
   return reinterpret_cast<void*>(block.address);
 }
 
-
 // `bytes` of address space and one huge page more, and the 2 MiB-aligned
 // address within it; {0, 0} when mmap fails.
 struct Reservation {
