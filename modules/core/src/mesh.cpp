@@ -194,10 +194,6 @@ FanCheck check_large_fan(const int* next, const int* prev, int count) {
   return visited == count ? FanCheck::kOneFan : FanCheck::kSeveralFans;
 }
 
-}  // namespace
-
-namespace {
-
 // The worst FanCheck over the vertices, and kBad for an index out of range, a
 // repeated index or more faces than int indices can count.
 FanCheck check_soup_fans(const TriangleSoup& soup) {

@@ -280,10 +280,6 @@ std::vector<std::array<int, 3>> min_dihedral_fill(const std::vector<Vec3>& loop,
   return faces;
 }
 
-}  // namespace
-
-namespace {
-
 /// The same weight (largest dihedral angle, then area) by Liepa's O(n^3)
 /// recursion (Liepa 2003, Sec. 3.1): each sub-polygon i..k keeps its best
 /// triangulation alone, and the angle across its closing edge (i, k) is
@@ -352,10 +348,6 @@ std::vector<std::array<int, 3>> min_dihedral_fill_cubic(const std::vector<Vec3>&
   }
   return faces;
 }
-
-}  // namespace
-
-namespace {
 
 /// Loops of up to this many edges get the exact filling (O(n^4) time, O(n^3)
 /// memory: 0.5 MB at 30), longer ones Liepa's cubic recursion.
