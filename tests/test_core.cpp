@@ -434,11 +434,14 @@ TEST_CASE("the executables' operator new reuses a released large block unless fr
       if (bytes[k] != value) return false;
     return bytes[size - 1] == value;
   };
-  // A request larger than everything kept takes every kept block's pages and
-  // is then kept alone (1 GiB of address space; only the moved pages are resident).
-  auto keep_one_block = [] { ::operator delete(::operator new(std::size_t{1} << 30)); };
-  keep_one_block();
-  void* first = ::operator new(size);  // the head of that block, its tail returned: nothing else is kept
+  // A fresh-pages request returns every kept block to the kernel: holding
+  // its block, nothing is kept.
+  auto forget_kept = [] {
+    const FreshPagesScope fresh;
+    return ::operator new(2u << 20);
+  };
+  void* hold = forget_kept();
+  void* first = ::operator new(size);  // fresh: nothing is kept
   std::memset(first, 0x5a, size);
   ::operator delete(first);
   void* again = ::operator new(size);  // the released block, as it was left
@@ -453,10 +456,11 @@ TEST_CASE("the executables' operator new reuses a released large block unless fr
     ::operator delete(zeroed);
   }
   CHECK(!fresh_pages_requested());
+  ::operator delete(hold);
   {
     // A request larger than every kept block takes their pages at its front
     // (as they were left), and the rest is fresh.
-    keep_one_block();
+    hold = forget_kept();
     const std::size_t larger = 7u << 20;
     unsigned char* small = static_cast<unsigned char*>(::operator new(size));
     std::memset(small, 0x3c, size);
@@ -475,11 +479,12 @@ TEST_CASE("the executables' operator new reuses a released large block unless fr
     CHECK(head_kept);
     std::memset(again_larger, 0x22, larger + (4u << 20));
     ::operator delete(again_larger);
+    ::operator delete(hold);
   }
   {
     // Kept: 16 MiB of 0x44 and 4 MiB of 0x66. 18 MiB takes all of the first
     // and the head of the second, whose tail stays kept.
-    keep_one_block();
+    hold = forget_kept();
     unsigned char* big = static_cast<unsigned char*>(::operator new(16u << 20));
     unsigned char* four = static_cast<unsigned char*>(::operator new(4u << 20));
     std::memset(big, 0x44, 16u << 20);
@@ -493,6 +498,23 @@ TEST_CASE("the executables' operator new reuses a released large block unless fr
     CHECK((tail[0] == 0x66 && tail[(2u << 20) - 1] == 0x66));
     ::operator delete(tail);
     ::operator delete(both);
+    ::operator delete(hold);
+  }
+  {
+    // A kept block reused for a smaller request keeps its tail, as it was
+    // left, for the next request it fits.
+    hold = forget_kept();
+    unsigned char* eight = static_cast<unsigned char*>(::operator new(8u << 20));
+    std::memset(eight, 0x55, 8u << 20);
+    ::operator delete(eight);
+    unsigned char* head = static_cast<unsigned char*>(::operator new(2u << 20));
+    unsigned char* rest = static_cast<unsigned char*>(::operator new(6u << 20));
+    CHECK(head == eight);
+    CHECK(rest == eight + (2u << 20));
+    CHECK((rest[0] == 0x55 && rest[(6u << 20) - 1] == 0x55));
+    ::operator delete(head);
+    ::operator delete(rest);
+    ::operator delete(hold);
   }
   // A block reused for a smaller request keeps its head; a larger request still succeeds.
   std::vector<char> large(9u << 20, 'a');

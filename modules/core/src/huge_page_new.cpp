@@ -13,8 +13,8 @@
 // peak of 0.59 GB.
 //
 // So a released mapping is kept (MappingCache, at most 128) and handed to
-// the next large request it fits, best fit, its tail beyond the request
-// returned. When no kept block fits, the request is mapped and its front is
+// the next large request it fits, best fit, its tail beyond the request kept
+// for the next. When no kept block fits, the request is mapped and its front is
 // filled with the kept blocks' pages, the largest first (mremap moves them as
 // they are; a block larger than what is still needed keeps its tail), and
 // only the rest is fresh. Fresh memory is then mapped only once nothing is
@@ -28,6 +28,10 @@
 // mug-scan pipeline, 694 to 686 MB for a `gmnf denoise` of the 1.1 M-face
 // mesh and 426 to 348 MB for `gmnf denoise --auto` of the mug scan's mesh,
 // peak RSS 454 -> 458 MB, 574, 282 and (Bunny0.2 `--auto`) 53 MB unchanged.
+// Until the eighth session (2026-12-24) a reused block's tail went back to the kernel,
+// though the block's next use would take it: keeping it took those three
+// from 522 to 436, 686 to 622 and 348 to 310-324 MB of huge pages, at the
+// same peak RSS (470, 574-575, 283 and 53-54 MB).
 // Between fresh mappings the kept blocks stay resident, so memory that grows
 // elsewhere meanwhile (malloc) can take the total above what it would be
 // without them.
@@ -73,11 +77,13 @@ Kept& kept() {
   return *cache;
 }
 
-// A kept block of at least `bytes` (a multiple of 2 MiB), its tail returned; nullptr if none fits.
+// A kept block of at least `bytes` (a multiple of 2 MiB), its tail kept in
+// turn (returned only when the cache is full); nullptr if none fits.
 void* reuse_kept(std::size_t bytes) {
   const gmnf::MappedBlock block = kept().take(bytes);
   if (block.address == 0) return nullptr;
-  if (block.bytes > bytes) munmap(reinterpret_cast<void*>(block.address + bytes), block.bytes - bytes);
+  if (block.bytes > bytes && !kept().put({block.address + bytes, block.bytes - bytes}))
+    munmap(reinterpret_cast<void*>(block.address + bytes), block.bytes - bytes);
   if (!mappings().insert(block.address, bytes)) {
     munmap(reinterpret_cast<void*>(block.address), bytes);
     return nullptr;
