@@ -919,7 +919,8 @@ TEST_CASE("flip-safe vertex update: no face folds where the paper update folds s
         update_vertices(safe, s.triangles, a, c.targets, {10, false, threads, VertexUpdate::FlipSafe});
     CHECK(count_folded_faces(safe, s.triangles, before, c.targets) == 0);
     CHECK(r.moves_shortened > 0);
-    // The guarantee, checked directly: every face keeps n . n0 > 0, and agrees with its target if it did before.
+    // The guarantee, checked directly: every face (all of them agree with their
+    // targets here) keeps n . n0 > 0 and agrees with its target.
     const std::vector<Vec3> after = face_normals(safe, s.triangles);
     for (std::size_t f = 0; f < after.size(); ++f) {
       INFO("face " << f);
@@ -977,6 +978,44 @@ TEST_CASE("flip-safe vertex update: faces of zero area at the start end folded n
   CHECK(r1.moves_shortened == r2.moves_shortened);
   CHECK(max_displacement(one, s.positions) > 0.1);  // it did move
 }
+TEST_CASE("flip-safe vertex update: faces the noise turned over do not hold their corners back", "[filter]") {
+  // A flat grid with noise along z, and one vertex pushed across its
+  // neighbour in the plane: the faces around it are turned over (against
+  // their target +z and against their edge neighbours). No update along the
+  // targets can turn them back (it moves vertices along z only), but the
+  // rest of their corners' noise can go, as in the paper's update. Before,
+  // every move that turned such a face further from +z was backtracked, so
+  // their corners kept their noise.
+  TriangleSoup s = test::grid(8);
+  std::mt19937_64 random(5);
+  std::normal_distribution<double> gauss(0.0, 0.1);
+  for (Vec3& p : s.positions) p.z() = gauss(random);
+  s.positions[4 * 9 + 4].x() += 1.5;
+  const std::vector<Vec3> before = face_normals(s.positions, s.triangles);
+  const std::vector<Vec3> targets(s.triangles.size(), Vec3(0, 0, 1));
+  std::vector<char> turned(s.triangles.size(), 0);
+  for (std::size_t f = 0; f < before.size(); ++f) turned[f] = before[f].z() < 0.0;
+  REQUIRE(std::count(turned.begin(), turned.end(), 1) >= 2);
+  const MeshAdjacency a = mesh_adjacency(s.triangles, s.positions.size());
+  std::vector<Vec3> paper = s.positions, safe = s.positions;
+  update_vertices(paper, s.triangles, a, targets, {10, false, 0, VertexUpdate::Paper});
+  update_vertices(safe, s.triangles, a, targets, {10, false, 0, VertexUpdate::FlipSafe});
+  CHECK(count_folded_faces(safe, s.triangles, before, targets) == 0);
+  // Every corner of a turned-over face ends as flat as the paper's update leaves it, or nearly.
+  const std::vector<Vec3> after = face_normals(safe, s.triangles);
+  for (std::size_t f = 0; f < s.triangles.size(); ++f) {
+    if (!turned[f]) {
+      CHECK(after[f].dot(before[f]) > 0.0);  // the others keep the guarantee
+      continue;
+    }
+    for (int v : s.triangles[f]) {
+      INFO("face " << f << ", corner " << v << ": z " << s.positions[v].z() << " -> " << safe[v].z()
+                   << " (paper: " << paper[v].z() << ")");
+      CHECK(std::abs(safe[v].z() - paper[v].z()) <= 0.25 * std::abs(s.positions[v].z() - paper[v].z()) + 1e-9);
+    }
+  }
+}
+
 TEST_CASE("the filter reports the faces its vertex update folded", "[filter]") {
   TriangleSoup s = test::cube(6);
   test::jitter(s, 0.06, 41);

@@ -74,8 +74,8 @@ std::size_t face_geometry_counting_folds(const std::vector<Vec3>& positions, con
     const Triangle& t = triangles[fs];
     const Vec3 cross = triangle_area_vector(positions[t[0]], positions[t[1]], positions[t[2]]);
     const Vec3& n0 = normals[fs];
-    folded += (n0.squaredNorm() > 0.0 && !(cross.dot(n0) > 0.0)) ||
-              (n0.dot(targets[fs]) >= 0.0 && cross.dot(targets[fs]) < 0.0);
+    folded += n0.dot(targets[fs]) >= 0.0 &&
+              ((n0.squaredNorm() > 0.0 && !(cross.dot(n0) > 0.0)) || cross.dot(targets[fs]) < 0.0);
     const double length = cross.norm();
     normals[fs] = length > 0.0 ? Vec3(cross / length) : Vec3::Zero();
     areas[fs] = 0.5 * length;

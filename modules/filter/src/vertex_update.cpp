@@ -141,15 +141,29 @@ VertexUpdateReport flip_safe_update(std::vector<Vec3>& positions, const std::vec
 
   const Vec3* start = w.start_positions.data();
   Vec3* end = positions.data();
-  // True when face f, with its corners at `end`, turned over (n . n0 <= 0) or
-  // moved away from its target beyond min(n0 . nbar, cos 60 degrees), which
-  // covers the folds of count_folded_faces; a face whose corners all stay put
+  // Face f's normal before the update points against the sum of its edge
+  // neighbours' (zero area: never).
+  auto turned_over_by_noise = [&](std::size_t f) {
+    const Vec3& n0 = w.start_normals[f];
+    Vec3 around = Vec3::Zero();
+    for (int g : adjacency.edge_neighbors[f])
+      if (g >= 0) around += w.start_normals[static_cast<std::size_t>(g)];
+    return n0.squaredNorm() > 0.0 && n0.dot(around) < 0.0;
+  };
+  // True when face f, with its corners at `end`, fails the test of the
+  // header: a face that agreed with its target (n0 . nbar >= 0) turned over
+  // (n . n0 <= 0); or it moved away from its target beyond
+  // min(n0 . nbar, cos 60 degrees). That covers the folds of
+  // count_folded_faces. A face that the noise turned over (against its target
+  // and against its edge neighbours' normals before the update) is free:
+  // unfolding it is what the update is for. A face whose corners all stay put
   // is as it was, which passes.
   // The test on face f's area vector `cross` with its corners somewhere.
   auto fails = [&](std::size_t f, const Vec3& cross) {
     const Vec3& n0 = w.start_normals[f];
-    if (n0.squaredNorm() > 0.0 && !(cross.dot(n0) > 0.0)) return true;
     const double before = n0.dot(normals[f]), along = cross.dot(normals[f]);
+    if (before < 0.0 && turned_over_by_noise(f)) return false;
+    if (before >= 0.0 && n0.squaredNorm() > 0.0 && !(cross.dot(n0) > 0.0)) return true;
     return along < std::min(before, kAlignmentFloor) * cross.norm();
   };
   auto offends = [&](std::size_t f) {
@@ -292,8 +306,9 @@ std::size_t count_folded_faces(const std::vector<Vec3>& positions, const std::ve
     const std::size_t fs = static_cast<std::size_t>(f);
     const Vec3 cross = area_vector(positions.data(), triangles[fs]);
     const Vec3& n0 = normals_before[fs];
-    const bool turned_over = n0.squaredNorm() > 0.0 && !(cross.dot(n0) > 0.0);
-    const bool against_target = n0.dot(targets[fs]) >= 0.0 && cross.dot(targets[fs]) < 0.0;
+    const bool agreed = n0.dot(targets[fs]) >= 0.0;
+    const bool turned_over = agreed && n0.squaredNorm() > 0.0 && !(cross.dot(n0) > 0.0);
+    const bool against_target = agreed && cross.dot(targets[fs]) < 0.0;
     folded += turned_over || against_target;
   }
   return static_cast<std::size_t>(folded);

@@ -61,11 +61,17 @@ struct VertexUpdateReport {
 /// faces) pull nothing. Isolated vertices stay where they are.
 ///
 /// VertexUpdate::FlipSafe: the same sweeps, then every face is checked at
-/// the end of the update. A face fails when its normal n turned over against
-/// its normal n0 before the update (n . n0 <= 0; zero area counts), or when
-/// n . nbar < min(n0 . nbar, cos 60 deg) for its target nbar: a face within
-/// 60 degrees of its target stays within 60 degrees, one further off may not
-/// turn further away (so none that agreed with its target ends against it).
+/// the end of the update. A face that agreed with its target nbar
+/// (n0 . nbar >= 0, n0 its normal before the update) fails when its normal n
+/// turned over (n . n0 <= 0; zero area counts); any face fails when
+/// n . nbar < min(n0 . nbar, cos 60 deg): a face within 60 degrees of its
+/// target stays within 60 degrees, one further off may not turn further away
+/// (so none that agreed with its target ends against it). A face the noise
+/// turned over, against its target and against the sum of its edge
+/// neighbours' normals before the update, is exempt: holding it would hold
+/// its corners' moves back, and with noise in random directions such faces
+/// are common (Fandisk0.3, 0.4 mean edge lengths: `--auto` delta 6.753 with
+/// them held, 5.327 exempt, against 6.288 for the defaults).
 /// The moves (end - start) of the corners of failing faces are halved and the
 /// faces around them checked again until none fails; a move halved 10 times
 /// is cancelled, and so at once is every move of a face that would fail even
@@ -81,10 +87,12 @@ VertexUpdateReport update_vertices(std::vector<Vec3>& positions, const std::vect
                                    const MeshAdjacency& adjacency, const std::vector<Vec3>& normals,
                                    const VertexUpdateParams& params = {}, VertexUpdateWorkspace* workspace = nullptr);
 
-/// Faces an update folded: those whose normal after it points against their
-/// normal before it (n . n0 <= 0, zero area included; faces that had zero
-/// area before are not counted for this), or against their target normal
-/// (n . nbar < 0) although they agreed with it before (n0 . nbar >= 0).
+/// Faces an update folded: of the faces that agreed with their target normal
+/// before it (n0 . nbar >= 0), those whose normal after it points against
+/// their normal before it (n . n0 <= 0, zero area included; faces that had
+/// zero area before are not counted for this) or against their target
+/// (n . nbar < 0). A face against its target before (turned over by the
+/// noise, or by an earlier update) is not counted, whatever it does.
 /// `normals_before` are unit (or zero) normals of the faces before the
 /// update, `targets` the filtered normals it followed. OpenMP-parallel.
 std::size_t count_folded_faces(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
