@@ -210,8 +210,10 @@ TEST_CASE("every method lowers the normal error of a noisy sphere and a noisy cu
                                                                      {"l0", {7.3091, 1.6581}},
                                                                      // auto's probes choose a wide sigma_r for the
                                                                      // sphere (the whiteness rule alone, sigma_r 0.2,
-                                                                     // faceted it: 9.9567) and keep 0.2 for the cube
-                                                                     {"guided-auto", {1.8728, 1.9404}}};
+                                                                     // faceted it: 9.9567) and keep 0.2 for the cube;
+                                                                     // 1.8728 and 1.9404 before the flip-safe update
+                                                                     // unfolded faces the noise turned over
+                                                                     {"guided-auto", {1.5898, 1.8006}}};
   struct Shape {
     const char* name;
     TriangleSoup clean;

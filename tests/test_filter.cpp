@@ -1016,6 +1016,43 @@ TEST_CASE("flip-safe vertex update: faces the noise turned over do not hold thei
   }
 }
 
+TEST_CASE("flip-safe vertex update: a face turned over within the surface is unfolded", "[filter]") {
+  // A flat grid with one interior vertex pushed across its neighbour in the
+  // plane: the faces between them are turned over, and with every target +z
+  // Eq. 6 moves vertices along z only, so the paper's update leaves them so.
+  // The flip-safe update moves their corners towards their one-ring within
+  // the plane; after a few updates no face is against +z, and none of the
+  // others ever was.
+  TriangleSoup s = test::grid(8);
+  const std::size_t pushed = 4 * 9 + 4;
+  s.positions[pushed].x() += 1.5;
+  const std::vector<Vec3> targets(s.triangles.size(), Vec3(0, 0, 1));
+  auto against = [&](const std::vector<Vec3>& positions) {
+    std::size_t n = 0;
+    for (const Vec3& normal : face_normals(positions, s.triangles)) n += normal.z() <= 0.0;
+    return n;
+  };
+  REQUIRE(against(s.positions) >= 2);
+  const MeshAdjacency a = mesh_adjacency(s.triangles, s.positions.size());
+  std::vector<Vec3> paper = s.positions;
+  for (int update = 0; update < 5; ++update)
+    update_vertices(paper, s.triangles, a, targets, {10, false, 0, VertexUpdate::Paper});
+  CHECK(against(paper) == against(s.positions));
+  for (int threads : {1, 2}) {
+    std::vector<Vec3> safe = s.positions;
+    for (int update = 0; update < 5; ++update) {
+      const std::vector<Vec3> before = face_normals(safe, s.triangles);
+      update_vertices(safe, s.triangles, a, targets, {10, false, threads, VertexUpdate::FlipSafe});
+      CHECK(count_folded_faces(safe, s.triangles, before, targets) == 0);
+    }
+    INFO(threads << " threads: the pushed vertex at " << safe[pushed].transpose());
+    CHECK(against(safe) == 0);
+    for (const Vec3& p : safe) CHECK(p.z() == Approx(0.0).margin(1e-12));  // moved within the plane only
+    for (std::size_t v = 0; v < safe.size(); ++v)
+      if (a.boundary_vertex[v]) CHECK(safe[v] == s.positions[v]);  // the boundary is not pulled in
+  }
+}
+
 TEST_CASE("the filter reports the faces its vertex update folded", "[filter]") {
   TriangleSoup s = test::cube(6);
   test::jitter(s, 0.06, 41);

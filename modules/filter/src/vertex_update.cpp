@@ -108,6 +108,57 @@ void paper_update(std::vector<Vec3>& positions, const std::vector<Triangle>& tri
   if (params.iterations % 2 == 1) positions.swap(w.next_positions);
 }
 
+// Corners of faces the noise turned over, moved towards the centroid of
+// their one-ring in the plane of their faces' mean target: Eq. 6 moves a
+// vertex along its faces' targets only, so a face turned over within the
+// surface (noise in random directions does that) would stay turned over. Half
+// the way per update (kUnfoldStep); boundary vertices, and corners whose
+// faces' targets spread beyond 30 degrees from their mean (a crease, where
+// the plane of the mean target is neither side), are left alone. The moves
+// are computed from `end` as it is and then all applied (the same for any
+// thread count); the flip-safe check that follows covers them like Eq. 6's.
+constexpr double kUnfoldStep = 0.5;
+constexpr double kUnfoldCreaseCos = 0.8660254037844387;  // cos 30 degrees
+
+template <typename TurnedOver>
+void unfold_turned_over_corners(Vec3* end, const std::vector<Triangle>& triangles, const MeshAdjacency& adjacency,
+                                const std::vector<Vec3>& targets, const TurnedOver& turned_over_by_noise, int threads,
+                                VertexUpdateWorkspace& w) {
+  const CsrLists& vertex_faces = adjacency.vertex_faces;
+  const long long vertices = static_cast<long long>(adjacency.vertex_count);
+  resize_huge(w.unfold_moves, adjacency.vertex_count);
+  bool any = false;
+#pragma omp parallel for schedule(static) num_threads(threads) reduction(|| : any)
+  for (long long i = 0; i < vertices; ++i) {
+    const std::size_t v = static_cast<std::size_t>(i);
+    Vec3& move = w.unfold_moves[v];
+    move.setZero();
+    if (adjacency.boundary_vertex[v]) continue;
+    bool corner = false;
+    Vec3 ring = Vec3::Zero(), target = Vec3::Zero();
+    int others = 0;
+    for (const int* f = vertex_faces.begin(v); f != vertex_faces.end(v); ++f) {
+      const std::size_t fs = static_cast<std::size_t>(*f);
+      corner = corner || (w.start_normals[fs].dot(targets[fs]) < 0.0 && turned_over_by_noise(fs));
+      for (int u : triangles[fs])
+        if (u != static_cast<int>(v)) ring += end[u], ++others;
+      target += targets[fs];
+    }
+    if (!corner || others == 0 || !(target.squaredNorm() > 0.0)) continue;
+    target.normalize();
+    bool crease = false;
+    for (const int* f = vertex_faces.begin(v); f != vertex_faces.end(v); ++f)
+      crease = crease || targets[static_cast<std::size_t>(*f)].dot(target) < kUnfoldCreaseCos;
+    if (crease) continue;
+    const Vec3 toward = ring / others - end[v];
+    move = kUnfoldStep * (toward - toward.dot(target) * target);
+    any = true;
+  }
+  if (!any) return;
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (long long i = 0; i < vertices; ++i) end[i] += w.unfold_moves[static_cast<std::size_t>(i)];
+}
+
 constexpr int kMaxHalvings = 10;
 // Rounds of the backtracking with at least this many faces to check run on all threads.
 constexpr long long kParallelCheck = 2048;
@@ -150,6 +201,7 @@ VertexUpdateReport flip_safe_update(std::vector<Vec3>& positions, const std::vec
       if (g >= 0) around += w.start_normals[static_cast<std::size_t>(g)];
     return n0.squaredNorm() > 0.0 && n0.dot(around) < 0.0;
   };
+  unfold_turned_over_corners(end, triangles, adjacency, normals, turned_over_by_noise, threads, w);
   // True when face f, with its corners at `end`, fails the test of the
   // header: a face that agreed with its target (n0 . nbar >= 0) turned over
   // (n . n0 <= 0); or it moved away from its target beyond

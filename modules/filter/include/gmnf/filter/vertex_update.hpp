@@ -40,6 +40,7 @@ struct VertexUpdateWorkspace {
   std::vector<Vec3> face_pull;            ///< per face, n (n . (sum of its corners))
   // flip-safe only
   std::vector<Vec3> start_positions, start_normals;  ///< before the update
+  std::vector<Vec3> unfold_moves;                    ///< per vertex: the tangential move of a turned-over face's corner
   std::vector<std::uint8_t> halvings;                ///< per vertex
   std::vector<std::uint8_t> face_mark, vertex_mark;  ///< claimed in the current round
   std::vector<std::uint8_t> vertex_cancel;           ///< per vertex: cancelled in the current round
