@@ -71,8 +71,13 @@ struct VertexUpdateReport {
 /// turned over, against its target and against the sum of its edge
 /// neighbours' normals before the update, is exempt: holding it would hold
 /// its corners' moves back, and with noise in random directions such faces
-/// are common (Fandisk0.3, 0.4 mean edge lengths: `--auto` delta 6.753 with
-/// them held, 5.327 exempt, against 6.288 for the defaults).
+/// are common. Eq. 6 moves a vertex along its faces' targets only, so a face
+/// turned over within the surface stays turned over; before the check, the
+/// corners of such faces (not on the boundary, not where their faces'
+/// targets spread beyond 30 degrees from their mean) move half way to their
+/// one-ring's centroid in the plane of their mean target. Fandisk0.3 with
+/// noise of 0.4 mean edge lengths in random directions: `--auto` delta 6.753
+/// with such faces held, 5.327 exempt, 3.068 unfolded (the defaults 6.288).
 /// The moves (end - start) of the corners of failing faces are halved and the
 /// faces around them checked again until none fails; a move halved 10 times
 /// is cancelled, and so at once is every move of a face that would fail even
