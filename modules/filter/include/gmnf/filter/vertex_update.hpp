@@ -87,8 +87,9 @@ struct VertexUpdateReport {
 /// fraction, but one that only cancels). The loop ends because a face whose corners are all back at
 /// the start is as it was, which passes; the check is on the final positions
 /// of all corners at once, so neighbours moving together (Jacobi) are
-/// accounted for. Vertices no failing face touches keep the paper's result
-/// exactly. The result does not depend on the thread count.
+/// accounted for. Vertices that are corners of neither a failing face nor a
+/// turned-over one keep the paper's result exactly. The result does not
+/// depend on the thread count.
 VertexUpdateReport update_vertices(std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
                                    const MeshAdjacency& adjacency, const std::vector<Vec3>& normals,
                                    const VertexUpdateParams& params = {}, VertexUpdateWorkspace* workspace = nullptr);
