@@ -135,16 +135,20 @@ void unfold_turned_over_corners(Vec3* end, const std::vector<Triangle>& triangle
     move.setZero();
     if (adjacency.boundary_vertex[v]) continue;
     bool corner = false;
+    for (const int* f = vertex_faces.begin(v); f != vertex_faces.end(v) && !corner; ++f) {
+      const std::size_t fs = static_cast<std::size_t>(*f);
+      corner = w.start_normals[fs].dot(targets[fs]) < 0.0 && turned_over_by_noise(fs);
+    }
+    if (!corner) continue;  // most vertices: nothing more to read
     Vec3 ring = Vec3::Zero(), target = Vec3::Zero();
     int others = 0;
     for (const int* f = vertex_faces.begin(v); f != vertex_faces.end(v); ++f) {
       const std::size_t fs = static_cast<std::size_t>(*f);
-      corner = corner || (w.start_normals[fs].dot(targets[fs]) < 0.0 && turned_over_by_noise(fs));
       for (int u : triangles[fs])
         if (u != static_cast<int>(v)) ring += end[u], ++others;
       target += targets[fs];
     }
-    if (!corner || others == 0 || !(target.squaredNorm() > 0.0)) continue;
+    if (others == 0 || !(target.squaredNorm() > 0.0)) continue;
     target.normalize();
     bool crease = false;
     for (const int* f = vertex_faces.begin(v); f != vertex_faces.end(v); ++f)
