@@ -27,6 +27,10 @@
 #include "gmnf/core/mesh.hpp"
 #include "test_meshes.hpp"
 
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 using namespace gmnf;
 
 TEST_CASE("a closed tetrahedron has the expected statistics", "[core]") {
@@ -523,6 +527,42 @@ TEST_CASE("the executables' operator new reuses a released large block unless fr
   CHECK((smaller.front() == 'b' && smaller.back() == 'b'));
   std::vector<char> larger(17u << 20, 'c');
   CHECK((larger.front() == 'c' && larger.back() == 'c'));
+#else
+  WARN("this build does not map large blocks itself (sanitizer or fuzz build, or not Linux); not tested");
+#endif
+}
+
+TEST_CASE("PageWarmer leaves resident pages for the next large request", "[core]") {
+#if defined(GMNF_HUGE_PAGE_NEW) && defined(__linux__)
+  REQUIRE(released_blocks_kept());
+  const std::size_t size = 6u << 20;  // three 2 MiB pages
+  // The pages of [block, block + size) the kernel holds (mincore), of size / 4 KiB.
+  auto resident_pages = [&](void* block) {
+    std::vector<unsigned char> in_core(size / 4096);
+    REQUIRE(mincore(block, size, in_core.data()) == 0);
+    return static_cast<std::size_t>(std::count_if(in_core.begin(), in_core.end(), [](unsigned char c) { return c & 1; }));
+  };
+  auto forget_kept = [] {  // a fresh-pages request returns every kept block to the kernel
+    const FreshPagesScope fresh;
+    return ::operator new(2u << 20);
+  };
+  void* hold = forget_kept();
+  void* cold = ::operator new(size);  // nothing kept: no page of it is there yet
+  CHECK(resident_pages(cold) == 0);
+  ::operator delete(cold);
+  ::operator delete(hold);
+  hold = forget_kept();
+  { const PageWarmer none(0); }
+  cold = ::operator new(size);
+  CHECK(resident_pages(cold) == 0);
+  ::operator delete(cold);
+  ::operator delete(hold);
+  hold = forget_kept();
+  { const PageWarmer warmer(size); }  // joined: the block is kept, its pages written
+  void* warm = ::operator new(size);
+  CHECK(resident_pages(warm) == size / 4096);
+  ::operator delete(warm);
+  ::operator delete(hold);
 #else
   WARN("this build does not map large blocks itself (sanitizer or fuzz build, or not Linux); not tested");
 #endif

@@ -67,6 +67,7 @@ const StageRegistry& test_registry() {
       a.mesh = std::make_shared<const Mesh>(
           make_mesh(test::grid(static_cast<int>(ctx.integer("cells")), ctx.number("spacing"))));
       ctx.parameter("cells_used", ctx.integer("cells"));
+      ctx.parameter("consumers", ctx.consumers());
       return a;
     };
     r.add(grid);
@@ -202,6 +203,30 @@ pipeline:
   const Plan plan = p.plan();
   CHECK(plan.stages[0].type == "test.grid");  // execution order follows the inputs
   CHECK(p.run().report["metrics"].size() == 2);
+}
+
+TEST_CASE("a stage learns which later stages take its output, through writers that pass it on", "[pipeline]") {
+  test::TempDir dir;
+  const Pipeline p = Pipeline::from_string(R"(
+pipeline:
+  - type: test.grid
+    tag: first
+  - type: writers.mesh
+    filename: first.ply
+  - type: test.measure
+  - type: test.grid
+    tag: second
+  - type: test.pair
+    inputs: [first, second]
+)",
+                                           test_options(), "t.yaml");
+  REQUIRE(p.validate().empty());
+  const RunResult r = p.run();
+  using Types = std::vector<std::string>;
+  CHECK(r.report["stages"][0]["parameters"]["consumers"].get<Types>() ==
+        Types{"writers.mesh", "test.measure", "test.pair"});
+  CHECK(r.report["stages"][3]["parameters"]["consumers"].get<Types>() == Types{"test.pair"});
+  CHECK(StageContext().consumers().empty());
 }
 
 // --- every class of validation error names the right line --------------------

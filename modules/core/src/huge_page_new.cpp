@@ -209,6 +209,13 @@ void release(void* block) noexcept {
   std::free(block);
 }
 
+#ifdef GMNF_HUGE_PAGE_NEW_MMAP
+// Tells gmnf::released_blocks_kept() (gmnf::PageWarmer) that released blocks stay resident.
+const struct NoteKept {
+  NoteKept() { gmnf::detail::note_released_blocks_kept(); }
+} note_kept;
+#endif
+
 }  // namespace
 
 void* operator new(std::size_t size) { return allocate(size); }

@@ -1,5 +1,6 @@
 // Running a validated plan: stages in order, the artifact store, the run
 // report, and sweeps (one run per combination, one table of metrics).
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -49,6 +50,24 @@ nlohmann::json versions() {
           {"pcl", GMNF_PCL_VERSION}};
 }
 
+/// The types of the stages after stages[k] that take its output, following
+/// writers that pass their input on (StageContext::consumers).
+std::vector<std::string> consumers_of(const Plan& plan, std::size_t k, const StageRegistry& registry) {
+  std::vector<std::string> found;
+  std::vector<std::size_t> producers{plan.stages[k].index};
+  for (std::size_t later = k + 1; later < plan.stages.size(); ++later) {
+    const PlannedStage& q = plan.stages[later];
+    if (std::none_of(q.inputs.begin(), q.inputs.end(), [&](std::size_t i) {
+          return std::find(producers.begin(), producers.end(), i) != producers.end();
+        }))
+      continue;
+    found.push_back(q.type);
+    const StageSpec* spec = registry.find(q.type);
+    if (spec && spec->passes_input) producers.push_back(q.index);
+  }
+  return found;
+}
+
 }  // namespace
 
 /// Runs one plan; friend of StageContext.
@@ -85,6 +104,7 @@ class PipelineRunner {
         if (q.type == "filters.evaluate" && q.inputs.size() == 2 && q.inputs[0] == p.index && store.count(q.inputs[1]))
           ctx.known_truth_ = store.at(q.inputs[1]).mesh.get();
       }
+      ctx.consumers_ = consumers_of(plan, k, registry);
       ctx.overwrite_ = impl_.options.overwrite;
       ctx.progress_.callback = [this, &p](double fraction, std::string_view phase) {
         if (options_.on_progress) options_.on_progress(p, fraction, phase);

@@ -12,6 +12,7 @@
 #include <OpenMesh/Core/System/omstream.hh>
 
 #include "gmnf/core/error.hpp"
+#include "gmnf/core/huge_pages.hpp"
 #include "gmnf/neighbors/point_index.hpp"
 #include "gmnf/triangulate/mesh_repair.hpp"
 #include "normal_steps.hpp"
@@ -289,7 +290,11 @@ TriangulateResult triangulate(const PointCloud& cloud, const TriangulateParams& 
   gp.normal_consistency = params.normal_consistency;
   gp.consistent_vertex_ordering = params.consistent_vertex_ordering;
   TriangleSoup soup;
-  soup.triangles = detail::greedy_projection_pcl(points, normals, gp);
+  {
+    // PCL's greedy projection runs on one core; the other makes pages ready for what follows.
+    const PageWarmer warmer(params.warm_bytes_per_point * points.size());
+    soup.triangles = detail::greedy_projection_pcl(points, normals, gp);
+  }
   soup.positions = std::move(points);
   r.triangles = soup.triangles.size();
   if (soup.triangles.empty())

@@ -1,6 +1,7 @@
 // filters.triangulate: point cloud -> mesh (normals, greedy projection, repair; gmnf::triangulate).
 #include "gmnf/triangulate/triangulate.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -55,6 +56,11 @@ void register_filters_triangulate(StageRegistry& registry) {
     p.max_hole_edges = static_cast<std::size_t>(ctx.integer("max_hole_edges"));
     p.min_component_faces = static_cast<std::size_t>(ctx.integer("min_component_faces"));
     p.threads = static_cast<int>(ctx.integer("threads"));
+    // A guided filter of the mesh later on: its memory is made ready while
+    // greedy projection leaves a core idle (TriangulateParams::warm_bytes_per_point).
+    const std::vector<std::string>& next = ctx.consumers();
+    if (std::find(next.begin(), next.end(), "filters.guided") != next.end())
+      p.warm_bytes_per_point = kWarmBytesPerPointForGuidedFilter;
     // Constructed in place from the returned value (a Mesh "move" is a copy),
     // the mesh artifact then shares it.
     const std::shared_ptr<TriangulateResult> result(new TriangulateResult(triangulate(ctx.input_cloud(), p, ctx.progress())));

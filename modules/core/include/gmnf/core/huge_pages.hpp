@@ -10,6 +10,7 @@
 /// this is only a hint and changes nothing.
 #include <cstddef>
 #include <iterator>
+#include <thread>
 #include <vector>
 
 namespace gmnf {
@@ -36,6 +37,39 @@ class FreshPagesScope {
 
 /// True while a FreshPagesScope lives on this thread.
 bool fresh_pages_requested();
+
+/// True when the executable links the huge-page operator new, which keeps
+/// released large blocks resident for the next large request.
+bool released_blocks_kept();
+
+namespace detail {
+/// Called once by that operator new (modules/core/src/huge_page_new.cpp).
+void note_released_blocks_kept();
+}  // namespace detail
+
+/// Pages made ready for later stages while the current one leaves a core
+/// idle: from construction on, a helper thread allocates one block of `bytes`
+/// (rounded to 2 MiB pages), writes to each of its pages and releases it, so
+/// that the executables' operator new keeps it, resident, for the large
+/// requests that follow; the destructor waits for the thread. Nothing happens
+/// for 0 bytes or without that operator new (a released block would go back
+/// to the kernel at once), nor when the block cannot be had.
+///
+/// Why: on a virtual machine, the first touch of memory the host has taken
+/// back costs a fault on the host too; here it ran at 0.4 to 0.7 GB/s against
+/// 19 GB/s for memory freed and touched again soon (docs/benchmarks.md). The
+/// scan pipeline's triangulation warms the guided filter's memory this way
+/// while PCL's greedy projection runs on one core.
+class PageWarmer {
+ public:
+  explicit PageWarmer(std::size_t bytes);
+  ~PageWarmer();
+  PageWarmer(const PageWarmer&) = delete;
+  PageWarmer& operator=(const PageWarmer&) = delete;
+
+ private:
+  std::thread worker_;
+};
 
 /// v.reserve(capacity), with the new storage advised for huge pages before
 /// anything is written to it. Keeps the contents. Reserves exactly: meant for

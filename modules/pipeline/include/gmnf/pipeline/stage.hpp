@@ -163,6 +163,10 @@ class StageContext {
   /// exists already: the truth input of a later filters.evaluate whose result
   /// input is this stage, made before this stage runs. nullptr otherwise.
   const Mesh* known_truth() const { return known_truth_; }
+  /// The types of the later stages that take this stage's output as an
+  /// input, directly or through writers that pass it on. Set by the runner;
+  /// empty in contexts made by hand.
+  const std::vector<std::string>& consumers() const { return consumers_; }
   const Progress& progress() const { return progress_; }
   /// Overwrite permission for writers: --overwrite, or `overwrite: true` on the stage.
   WriteOptions write_options() const;
@@ -184,6 +188,7 @@ class StageContext {
   std::string label_;
   RunSoFar run_so_far_;
   const Mesh* known_truth_ = nullptr;
+  std::vector<std::string> consumers_;
   Progress progress_;
   bool overwrite_ = false;
   nlohmann::json parameters_ = nlohmann::json::object();

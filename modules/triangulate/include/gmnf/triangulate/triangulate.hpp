@@ -17,6 +17,13 @@
 
 namespace gmnf {
 
+/// About what the guided filter (with `auto`) holds per point of the cloud it
+/// filters the triangulation of, from its peak: 283 MB for the 402,637 faces
+/// (209,280 points) of the mug scan, 53 MB for Bunny0.2's 69,451 faces, so
+/// about 700 bytes a face, and greedy projection makes about two faces a
+/// point. The scan pipeline's triangulation warms this much (gmnf::PageWarmer).
+constexpr std::size_t kWarmBytesPerPointForGuidedFilter = 1400;
+
 /// Parameters of triangulate(). Angles are in degrees; lengths in the cloud's unit.
 struct TriangulateParams {
   // --- clean-up
@@ -66,6 +73,14 @@ struct TriangulateParams {
   std::size_t min_component_faces = 20;  ///< remove components with fewer faces; 0 keeps all
 
   int threads = 0;                 ///< OpenMP threads; 0: omp_get_max_threads() (OMP_NUM_THREADS)
+
+  /// Memory for what comes after, bytes per point used: while greedy
+  /// projection runs on one core, another thread touches this much and
+  /// leaves it to the executables' operator new (gmnf::PageWarmer), which
+  /// hands it to the next large requests. 0 (the default): none. For a guided
+  /// filter of the mesh, kWarmBytesPerPointForGuidedFilter; more than the
+  /// later stages use raises the peak memory.
+  std::size_t warm_bytes_per_point = 0;
 
   /// The normal-estimation part, as estimate_normals() takes it.
   NormalParams normal_params() const { return {normal_k, normal_radius, orientation, orientation_k, threads}; }
