@@ -13,6 +13,7 @@
 
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/huge_pages.hpp"
+#include "gmnf/core/threads.hpp"
 #include "gmnf/neighbors/point_index.hpp"
 #include "gmnf/triangulate/mesh_repair.hpp"
 #include "normal_steps.hpp"
@@ -291,8 +292,10 @@ TriangulateResult triangulate(const PointCloud& cloud, const TriangulateParams& 
   gp.consistent_vertex_ordering = params.consistent_vertex_ordering;
   TriangleSoup soup;
   {
-    // PCL's greedy projection runs on one core; the other makes pages ready for what follows.
-    const PageWarmer warmer(params.warm_bytes_per_point * points.size());
+    // PCL's greedy projection runs on one core; another, when one is free
+    // and the threads asked for allow it, makes pages ready for what follows.
+    const bool core_to_spare = params.warm_bytes_per_point > 0 && threads_for_free_cores(params.threads) >= 2;
+    const PageWarmer warmer(core_to_spare ? params.warm_bytes_per_point * points.size() : 0);
     soup.triangles = detail::greedy_projection_pcl(points, normals, gp);
   }
   soup.positions = std::move(points);

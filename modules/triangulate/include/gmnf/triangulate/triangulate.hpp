@@ -75,7 +75,8 @@ struct TriangulateParams {
   int threads = 0;                 ///< OpenMP threads; 0: omp_get_max_threads() (OMP_NUM_THREADS)
 
   /// Memory for what comes after, bytes per point used: while greedy
-  /// projection runs on one core, another thread touches this much and
+  /// projection runs on one core, another thread (when a second core is free
+  /// and `threads` is not 1) touches this much and
   /// leaves it to the executables' operator new (gmnf::PageWarmer), which
   /// hands it to the next large requests. 0 (the default): none. For a guided
   /// filter of the mesh, kWarmBytesPerPointForGuidedFilter; more than the
