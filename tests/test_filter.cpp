@@ -1486,6 +1486,46 @@ TEST_CASE("auto (recorrupted): the noise RMS follows the noise added, and the ch
   CHECK(choose_parameters(noisy.positions, noisy.triangles, one, other).probes.front().scores != a.probes.front().scores);
 }
 
+TEST_CASE("auto: the residual correlation tells noise per vertex from noise that spans several edges", "[filter]") {
+  // A flat grid (no curvature to correlate the residuals), heights white or
+  // averaged with the neighbours' eight times (noise a few edges wide).
+  TriangleSoup plane = test::grid(40, 1.0);
+  const std::size_t n = plane.positions.size();
+  std::vector<std::vector<int>> neighbours(n);
+  for (const Triangle& t : plane.triangles)
+    for (int a : t)
+      for (int b : t)
+        if (a != b) neighbours[static_cast<std::size_t>(a)].push_back(b);
+  std::mt19937 random(5);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::vector<double> height(n);
+  for (double& h : height) h = normal(random);
+  auto with_heights = [&](const std::vector<double>& z, double scale) {
+    TriangleSoup m = plane;
+    for (std::size_t v = 0; v < n; ++v) m.positions[v].z() = scale * z[v];
+    return m;
+  };
+  std::vector<double> smooth = height;
+  for (int pass = 0; pass < 8; ++pass) {
+    std::vector<double> next(n);
+    for (std::size_t v = 0; v < n; ++v) {
+      double sum = 0.0;
+      for (int u : neighbours[v]) sum += smooth[static_cast<std::size_t>(u)];
+      next[v] = 0.5 * smooth[v] + 0.5 * sum / static_cast<double>(neighbours[v].size());
+    }
+    smooth.swap(next);
+  }
+  const TriangleSoup white = with_heights(height, 0.1), wide = with_heights(smooth, 0.3);
+  const AutoRules rules;
+  const AutoParameters a = choose_parameters(white.positions, white.triangles, {}, rules);
+  const AutoParameters b = choose_parameters(wide.positions, wide.triangles, {}, rules);
+  INFO("white " << a.residual_correlation << ", averaged " << b.residual_correlation);
+  CHECK(a.residual_correlation < 0.0);
+  CHECK(b.residual_correlation > rules.correlated_residual);
+  CHECK(a.reason.find("correlated between neighbours") == std::string::npos);
+  CHECK(b.reason.find("correlated between neighbours") != std::string::npos);
+}
+
 TEST_CASE("guided filter: an observer can end the run after an iteration", "[filter]") {
   TriangleSoup mesh = noisy_copy(make_shape(Shape::Fandisk, 2000), 0.3, 1);
   GuidedFilterParams params;

@@ -207,6 +207,7 @@ pipeline:
 
 TEST_CASE("a stage learns which later stages take its output, through writers that pass it on", "[pipeline]") {
   test::TempDir dir;
+  CurrentDir cd(dir.path());
   const Pipeline p = Pipeline::from_string(R"(
 pipeline:
   - type: test.grid

@@ -21,6 +21,7 @@ struct MeshEvidence {
   double noise_estimate = 0.0;  // in mean edge lengths
   double noise_rms = 0.0;       // in mean edge lengths
   double boundary_vertex_fraction = 0.0;
+  double residual_correlation = 0.0;
   std::vector<Vec3> vertex_normals;  // unit area-weighted normals; zero where a vertex has none
 };
 
@@ -36,14 +37,17 @@ struct MeshEvidence {
 // once (from its lower vertex; the sum grouped by vertex, so it agrees with
 // mean_edge_length() to round-off). The noise RMS is the root mean square of
 // the same distances, each squared one divided by 1 + 1 / k (k neighbours:
-// their centroid carries 1 / k of the noise variance). Faces with a repeated
-// corner have no edges or area to measure and are left out.
+// their centroid carries 1 / k of the noise variance). The residual
+// correlation is that of the signed residuals between edge neighbours (both
+// interior): the mean of r_u r_v over those edges over the mean of r_v^2.
+// Faces with a repeated corner have no edges or area to measure and are left out.
 MeshEvidence mesh_evidence(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles) {
   const std::size_t n = positions.size();
   auto degenerate = [](const Triangle& t) { return t[0] == t[1] || t[1] == t[2] || t[0] == t[2]; };
   const CsrLists faces_of = vertex_face_lists(triangles, n);
   std::vector<double> residual(n, -1.0), edge_sum(n, 0.0);  // residual -1: none (boundary, unused, no normal)
   std::vector<double> corrected_square(n, 0.0);              // residual^2 / (1 + 1 / k)
+  std::vector<double> signed_residual(n, 0.0);
   MeshEvidence e;
   e.vertex_normals.assign(n, Vec3::Zero());
   std::vector<int> edge_count(n, 0);
@@ -89,10 +93,41 @@ MeshEvidence mesh_evidence(const std::vector<Vec3>& positions, const std::vector
       e.vertex_normals[v] = normal / length;
       if (open) continue;
       centroid /= static_cast<double>(distinct);
-      residual[v] = std::abs(e.vertex_normals[v].dot(positions[v] - centroid));
+      signed_residual[v] = e.vertex_normals[v].dot(positions[v] - centroid);
+      residual[v] = std::abs(signed_residual[v]);
       corrected_square[v] = residual[v] * residual[v] / (1.0 + 1.0 / static_cast<double>(distinct));
     }
   }
+  // The residuals' correlation between edge neighbours, each edge once (from
+  // its lower end), summed per vertex so that the total does not depend on
+  // the thread count.
+  std::vector<double> cross(n, 0.0);
+  std::vector<int> cross_count(n, 0);
+#pragma omp parallel
+  {
+    std::vector<int> around;
+#pragma omp for schedule(dynamic, 1024)
+    for (long long i = 0; i < count; ++i) {
+      const std::size_t v = static_cast<std::size_t>(i);
+      if (residual[v] < 0.0) continue;
+      around.clear();
+      for (const int* f = faces_of.begin(v); f != faces_of.end(v); ++f) {
+        const Triangle& t = triangles[static_cast<std::size_t>(*f)];
+        if (degenerate(t)) continue;
+        for (int u : t)
+          if (u > static_cast<int>(v)) around.push_back(u);
+      }
+      std::sort(around.begin(), around.end());
+      around.erase(std::unique(around.begin(), around.end()), around.end());
+      for (int u : around)
+        if (residual[static_cast<std::size_t>(u)] >= 0.0) {
+          cross[v] += signed_residual[v] * signed_residual[static_cast<std::size_t>(u)];
+          ++cross_count[v];
+        }
+    }
+  }
+  double cross_sum = 0.0, signed_square_sum = 0.0;
+  long long cross_edges = 0;
   double length_sum = 0.0;
   long long edges = 0;
   std::size_t used_count = 0, boundary_count = 0;
@@ -107,8 +142,14 @@ MeshEvidence mesh_evidence(const std::vector<Vec3>& positions, const std::vector
     if (residual[v] >= 0.0) {
       distances.push_back(residual[v]);
       square_sum += corrected_square[v];
+      signed_square_sum += residual[v] * residual[v];
     }
+    cross_sum += cross[v];
+    cross_edges += cross_count[v];
   }
+  if (cross_edges > 0 && signed_square_sum > 0.0)
+    e.residual_correlation = (cross_sum / static_cast<double>(cross_edges)) /
+                             (signed_square_sum / static_cast<double>(distances.size()));
   if (edges > 0) e.mean_edge_length = length_sum / static_cast<double>(edges);
   if (!distances.empty() && e.mean_edge_length > 0.0) {
     e.noise_rms = std::sqrt(square_sum / static_cast<double>(distances.size())) / e.mean_edge_length;
@@ -292,6 +333,7 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
   out.noise_estimate = evidence.noise_estimate;
   out.noise_rms = evidence.noise_rms;
   out.boundary_vertex_fraction = evidence.boundary_vertex_fraction;
+  out.residual_correlation = evidence.residual_correlation;
   GuidedFilterParams& p = out.params;
   const double noise_sigma = evidence.noise_rms * evidence.mean_edge_length;
 
@@ -392,6 +434,11 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
                " mean edge lengths; best score per sigma_r " + probes_text(out.probes) + "): sigma_r " +
                number_text(best.sigma_r) + "; normal iterations " + count_text +
                "; flip-safe vertex update; other parameters as given";
+  if (evidence.residual_correlation > rules.correlated_residual)
+    out.reason += "; note: the residuals are correlated between neighbours (" +
+                  number_text(evidence.residual_correlation) +
+                  "): the surface is smooth with little noise, or the noise spans several edges, which the probes "
+                  "under-smooth; compare with more iterations";
   out.choose_seconds = seconds_so_far();
   return out;
 }

@@ -53,6 +53,15 @@ enum class AutoMethod {
 struct AutoRules {
   AutoMethod method = AutoMethod::Recorrupted;
   int max_normal_iterations = 75;  ///< upper bound of the count (>= 0; 0: no iterations, nothing probed)
+  /// Recorrupted: above this residual correlation (AutoParameters::
+  /// residual_correlation) the reason warns that the probes may under-smooth.
+  /// The recorrupting noise is independent per vertex; noise that spans
+  /// several edges (the noisy meshes Loop-subdivided once: 0.47 to 0.53)
+  /// makes the probes stop after 1 or 2 iterations. A smooth surface with
+  /// little noise correlates its residuals too (the same meshes without noise:
+  /// 0.73 to 0.87; the low-noise inputs measured reach 0.40), so the choice
+  /// itself is not changed (docs/auto_parameters.md, "Known limit").
+  double correlated_residual = 0.45;
   /// Recorrupted: the sigma_r tried, in ascending order. When the first (the
   /// narrowest) still improves at its probe's last iteration, the others are
   /// tried (the widest first, then ascending) until one scores worse than
@@ -126,6 +135,11 @@ struct AutoParameters {
   /// the recorrupting noise's sigma.
   double noise_rms = 0.0;
   double boundary_vertex_fraction = 0.0; ///< vertices on open boundaries / all vertices
+  /// Correlation of the residuals of noise_rms (signed) between edge
+  /// neighbours: about -0.1 to -0.2 for noise independent per vertex, up to
+  /// about +0.4 on the low-noise inputs measured, +0.5 and more where the
+  /// noise spans several edges (AutoRules::correlated_residual).
+  double residual_correlation = 0.0;
   std::vector<RecorruptionProbe> probes; ///< Recorrupted: in the order run (see sigma_r_candidates)
   std::size_t probe_faces = 0;           ///< Recorrupted: faces of the mesh the probes ran on
   std::size_t probe_scored_vertices = 0; ///< Recorrupted: vertices their scores averaged over
