@@ -55,11 +55,13 @@ void note_released_blocks_kept();
 /// for 0 bytes or without that operator new (a released block would go back
 /// to the kernel at once), nor when the block cannot be had.
 ///
-/// Why: on a virtual machine, the first touch of memory the host has taken
-/// back costs a fault on the host too; here it ran at 0.4 to 0.7 GB/s against
-/// 19 GB/s for memory freed and touched again soon (docs/benchmarks.md). The
-/// scan pipeline's triangulation warms the guided filter's memory this way
-/// while PCL's greedy projection runs on one core.
+/// Why: the first touch of a fresh page (a fault, and the kernel zeroing it)
+/// ran at 0.4 to 0.7 GB/s on the project's virtual machine, against 19 GB/s
+/// for memory the process touched before (docs/benchmarks.md); the helper
+/// pays it on a core that would idle. Memory mapped, touched and unmapped at
+/// once gained nothing there: the pages must stay in the process. The scan
+/// pipeline's triangulation warms the guided filter's memory this way while
+/// PCL's greedy projection runs on one core.
 class PageWarmer {
  public:
   explicit PageWarmer(std::size_t bytes);
