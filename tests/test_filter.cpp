@@ -1486,10 +1486,10 @@ TEST_CASE("auto (recorrupted): the noise RMS follows the noise added, and the ch
   CHECK(choose_parameters(noisy.positions, noisy.triangles, one, other).probes.front().scores != a.probes.front().scores);
 }
 
-TEST_CASE("auto: the residual correlation tells noise per vertex from noise that spans several edges", "[filter]") {
+TEST_CASE("auto: noise that spans several edges is recorrupted alike, a smooth clean surface is not", "[filter]") {
   // A flat grid (no curvature to correlate the residuals), heights white or
   // averaged with the neighbours' eight times (noise a few edges wide).
-  TriangleSoup plane = test::grid(40, 1.0);
+  TriangleSoup plane = test::grid(60, 1.0);
   const std::size_t n = plane.positions.size();
   std::vector<std::vector<int>> neighbours(n);
   for (const Triangle& t : plane.triangles)
@@ -1521,9 +1521,27 @@ TEST_CASE("auto: the residual correlation tells noise per vertex from noise that
   const AutoParameters b = choose_parameters(wide.positions, wide.triangles, {}, rules);
   INFO("white " << a.residual_correlation << ", averaged " << b.residual_correlation);
   CHECK(a.residual_correlation < 0.0);
+  CHECK(a.residual_profile.empty());  // not measured below correlated_residual
+  CHECK(a.recorruption_passes == 0);
   CHECK(b.residual_correlation > rules.correlated_residual);
-  CHECK(a.reason.find("correlated between neighbours") == std::string::npos);
-  CHECK(b.reason.find("correlated between neighbours") != std::string::npos);
+  REQUIRE(b.residual_profile.size() == 6);
+  CHECK(b.residual_profile[5] < rules.decorrelated_fraction * b.residual_profile[0]);
+  CHECK(b.recorruption_passes >= 4);
+  CHECK(b.reason.find("averaged with the neighbours") != std::string::npos);
+  // Averaged noise recorrupted alike takes more iterations than white
+  // recorrupting noise would have (which stops after one or two).
+  AutoRules white_only = rules;
+  white_only.correlated_residual = 2.0;  // never above: z independent per vertex
+  const AutoParameters c = choose_parameters(wide.positions, wide.triangles, {}, white_only);
+  CHECK(c.recorruption_passes == 0);
+  CHECK(b.params.normal_iterations > c.params.normal_iterations);
+  // A smooth surface without noise correlates its residuals far beyond six
+  // rings (curvature): taken for the shape, the recorruption stays white.
+  const TriangleSoup sphere = make_shape(Shape::Icosphere, 5000);
+  const AutoParameters d = choose_parameters(sphere.positions, sphere.triangles, {}, rules);
+  CHECK(d.residual_correlation > 0.9);
+  CHECK(d.recorruption_passes == 0);
+  CHECK(d.reason.find("taken for the shape") != std::string::npos);
 }
 
 TEST_CASE("guided filter: an observer can end the run after an iteration", "[filter]") {

@@ -225,6 +225,8 @@ nlohmann::json auto_report_json(const AutoParameters& chosen, const GuidedFilter
           {"mean_edge_length", chosen.mean_edge_length},
           {"boundary_vertex_fraction", chosen.boundary_vertex_fraction},
           {"residual_correlation", chosen.residual_correlation},
+          {"residual_profile", chosen.residual_profile},
+          {"recorruption_passes", chosen.recorruption_passes},
           // The count run, or with count_by_whiteness the most the whiteness test may run.
           {"normal_iterations", used.normal_iterations},
           {"sigma_r", used.sigma_r},

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <limits>
+#include <numeric>
 
 #include "denoise_common.hpp"
 #include "gmnf/neighbors/mesh_adjacency.hpp"
@@ -23,6 +25,8 @@ struct MeshEvidence {
   double boundary_vertex_fraction = 0.0;
   double residual_correlation = 0.0;
   std::vector<Vec3> vertex_normals;  // unit area-weighted normals; zero where a vertex has none
+  std::vector<double> residuals;     // signed, along vertex_normals; NaN where a vertex has none
+  double mean_square_residual = 0.0;
 };
 
 // The evidence auto reports, in one pass over each vertex's faces (no edge
@@ -147,9 +151,13 @@ MeshEvidence mesh_evidence(const std::vector<Vec3>& positions, const std::vector
     cross_sum += cross[v];
     cross_edges += cross_count[v];
   }
-  if (cross_edges > 0 && signed_square_sum > 0.0)
-    e.residual_correlation = (cross_sum / static_cast<double>(cross_edges)) /
-                             (signed_square_sum / static_cast<double>(distances.size()));
+  if (cross_edges > 0 && signed_square_sum > 0.0) {
+    e.mean_square_residual = signed_square_sum / static_cast<double>(distances.size());
+    e.residual_correlation = (cross_sum / static_cast<double>(cross_edges)) / e.mean_square_residual;
+  }
+  e.residuals.assign(n, std::numeric_limits<double>::quiet_NaN());
+  for (std::size_t v = 0; v < n; ++v)
+    if (residual[v] >= 0.0) e.residuals[v] = signed_residual[v];
   if (edges > 0) e.mean_edge_length = length_sum / static_cast<double>(edges);
   if (!distances.empty() && e.mean_edge_length > 0.0) {
     e.noise_rms = std::sqrt(square_sum / static_cast<double>(distances.size())) / e.mean_edge_length;
@@ -160,6 +168,130 @@ MeshEvidence mesh_evidence(const std::vector<Vec3>& positions, const std::vector
   e.boundary_vertex_fraction =
       used_count > 0 ? static_cast<double>(boundary_count) / static_cast<double>(used_count) : 0.0;
   return e;
+}
+
+// Each vertex's neighbours (the other corners of its faces), ascending.
+CsrLists vertex_rings(const std::vector<Triangle>& triangles, std::size_t vertex_count) {
+  const CsrLists faces_of = vertex_face_lists(triangles, vertex_count);
+  CsrLists rings;
+  rings.offsets.assign(vertex_count + 1, 0);
+  std::vector<int> around;
+  for (std::size_t v = 0; v < vertex_count; ++v) {
+    around.clear();
+    for (const int* f = faces_of.begin(v); f != faces_of.end(v); ++f)
+      for (int u : triangles[static_cast<std::size_t>(*f)])
+        if (u != static_cast<int>(v)) around.push_back(u);
+    std::sort(around.begin(), around.end());
+    around.erase(std::unique(around.begin(), around.end()), around.end());
+    rings.indices.insert(rings.indices.end(), around.begin(), around.end());
+    rings.offsets[v + 1] = static_cast<int>(rings.indices.size());
+  }
+  return rings;
+}
+
+// The residuals' correlation between vertices d rings apart, d = 1 ..
+// kProfileRings (index d - 1): the mean of r_u r_v over such pairs over the
+// mean of r_v^2, from breadth-first searches out of an even sample of about
+// 4,000 vertices (all of them on smaller meshes).
+constexpr int kProfileRings = 6;
+std::vector<double> residual_profile(const MeshEvidence& e, const CsrLists& rings) {
+  const std::size_t n = e.residuals.size();
+  std::vector<double> sum(kProfileRings + 1, 0.0);
+  std::vector<long long> pairs(kProfileRings + 1, 0);
+  std::vector<int> depth(n, -1), visited, frontier, next;
+  const std::size_t stride = std::max<std::size_t>(1, n / 4000);
+  for (std::size_t v = 0; v < n; v += stride) {
+    if (std::isnan(e.residuals[v])) continue;
+    frontier.assign(1, static_cast<int>(v));
+    visited.assign(1, static_cast<int>(v));
+    depth[v] = 0;
+    for (int d = 1; d <= kProfileRings; ++d) {
+      next.clear();
+      for (int a : frontier)
+        for (const int* b = rings.begin(static_cast<std::size_t>(a)); b != rings.end(static_cast<std::size_t>(a)); ++b)
+          if (depth[static_cast<std::size_t>(*b)] < 0) {
+            depth[static_cast<std::size_t>(*b)] = d;
+            next.push_back(*b);
+            visited.push_back(*b);
+          }
+      for (int b : next) {
+        const double r = e.residuals[static_cast<std::size_t>(b)];
+        if (std::isnan(r)) continue;
+        sum[static_cast<std::size_t>(d)] += e.residuals[v] * r;
+        ++pairs[static_cast<std::size_t>(d)];
+      }
+      frontier.swap(next);
+    }
+    for (int b : visited) depth[static_cast<std::size_t>(b)] = -1;
+  }
+  std::vector<double> profile(kProfileRings, 0.0);
+  for (int d = 1; d <= kProfileRings; ++d)
+    if (pairs[static_cast<std::size_t>(d)] > 0 && e.mean_square_residual > 0.0)
+      profile[static_cast<std::size_t>(d - 1)] =
+          sum[static_cast<std::size_t>(d)] / static_cast<double>(pairs[static_cast<std::size_t>(d)]) /
+          e.mean_square_residual;
+  return profile;
+}
+
+// The scalar field `a` (one value per vertex) with each value replaced by
+// the mean of itself and its neighbours' mean, `passes` times.
+void average_with_neighbours(std::vector<double>& a, const CsrLists& rings, int passes) {
+  std::vector<double> b(a.size());
+  const long long count = static_cast<long long>(a.size());
+  for (int pass = 0; pass < passes; ++pass) {
+#pragma omp parallel for schedule(static)
+    for (long long i = 0; i < count; ++i) {
+      const std::size_t v = static_cast<std::size_t>(i);
+      const std::size_t k = rings.count(v);
+      if (k == 0) {
+        b[v] = a[v];
+        continue;
+      }
+      double around = 0.0;
+      for (const int* u = rings.begin(v); u != rings.end(v); ++u) around += a[static_cast<std::size_t>(*u)];
+      b[v] = 0.5 * a[v] + 0.5 * around / static_cast<double>(k);
+    }
+    a.swap(b);
+  }
+}
+
+// For the field a on the vertices with a residual: the RMS of its one-ring
+// residual a_v - mean(a_u), each square divided by 1 + 1 / k as noise_rms
+// does, and that residual's correlation between neighbours.
+struct FieldResidual {
+  double rms = 0.0;
+  double correlation = 0.0;
+};
+FieldResidual field_residual(const std::vector<double>& a, const CsrLists& rings, const MeshEvidence& e) {
+  const std::size_t n = a.size();
+  std::vector<double> r(n, std::numeric_limits<double>::quiet_NaN());
+  double corrected = 0.0, square = 0.0;
+  std::size_t used = 0;
+  for (std::size_t v = 0; v < n; ++v) {
+    const std::size_t k = rings.count(v);
+    if (std::isnan(e.residuals[v]) || k == 0) continue;
+    double around = 0.0;
+    for (const int* u = rings.begin(v); u != rings.end(v); ++u) around += a[static_cast<std::size_t>(*u)];
+    r[v] = a[v] - around / static_cast<double>(k);
+    corrected += r[v] * r[v] / (1.0 + 1.0 / static_cast<double>(k));
+    square += r[v] * r[v];
+    ++used;
+  }
+  double cross = 0.0;
+  long long pairs = 0;
+  for (std::size_t v = 0; v < n; ++v) {
+    if (std::isnan(r[v])) continue;
+    for (const int* u = rings.begin(v); u != rings.end(v); ++u)
+      if (static_cast<std::size_t>(*u) > v && !std::isnan(r[static_cast<std::size_t>(*u)])) {
+        cross += r[v] * r[static_cast<std::size_t>(*u)];
+        ++pairs;
+      }
+  }
+  FieldResidual out;
+  if (used == 0 || !(square > 0.0)) return out;
+  out.rms = std::sqrt(corrected / static_cast<double>(used));
+  if (pairs > 0) out.correlation = (cross / static_cast<double>(pairs)) / (square / static_cast<double>(used));
+  return out;
 }
 
 // The mesh the probes run on. Up to `budget` faces (at least 2,500; 0: no
@@ -363,6 +495,57 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
   for (std::size_t v = 0; v < positions.size(); ++v)
     if (evidence.vertex_normals[v].squaredNorm() > 0.0)  // unused, or no area: not recorrupted, not scored
       z[v] = noise_sigma * random.normal() * evidence.vertex_normals[v];
+  // Noise spanning several edges (docs/auto_parameters.md, "Known limit"):
+  // recorrupting noise independent per vertex makes the probes stop after
+  // one or two iterations there. When the residuals correlate between
+  // neighbours beyond rules.correlated_residual, their correlation d rings
+  // apart tells noise from shape: noise decorrelates within a few rings
+  // (its correlation falls to zero by the sixth), a smooth surface's
+  // residual (curvature) stays correlated. For noise, z is averaged with the
+  // neighbours as many times (1, 2, 4, ..., 32) as brings its own residual's
+  // neighbour correlation closest to the input's, then scaled so that its
+  // residual has the input's RMS (the estimate z matched before).
+  std::string smoothing_text;
+  if (evidence.residual_correlation > rules.correlated_residual) {
+    const CsrLists rings = vertex_rings(triangles, positions.size());
+    out.residual_profile = residual_profile(evidence, rings);
+    const bool falls_to_zero = *std::min_element(out.residual_profile.begin() + 3, out.residual_profile.end()) <
+                               rules.decorrelated_fraction * out.residual_profile.front();
+    if (!falls_to_zero) {
+      smoothing_text = "; the residuals correlate between neighbours (" + number_text(evidence.residual_correlation) +
+                       ") and still " + number_text(*std::min_element(out.residual_profile.begin(), out.residual_profile.end())) +
+                       " up to " + std::to_string(kProfileRings) +
+                       " rings apart: taken for the shape (a smooth surface with little noise), so the recorrupting "
+                       "noise is independent per vertex";
+    } else {
+      std::vector<double> field(positions.size(), 0.0), best_field;
+      for (std::size_t v = 0; v < positions.size(); ++v) field[v] = z[v].dot(evidence.vertex_normals[v]);
+      double best_gap = std::numeric_limits<double>::infinity(), best_rms = 0.0, best_correlation = 0.0;
+      int done = 0;
+      for (int passes : {1, 2, 4, 8, 16, 32}) {
+        average_with_neighbours(field, rings, passes - done);
+        done = passes;
+        const FieldResidual r = field_residual(field, rings, evidence);
+        const double gap = std::abs(r.correlation - evidence.residual_correlation);
+        if (gap < best_gap && r.rms > 0.0) {
+          best_gap = gap;
+          best_field = field;
+          best_rms = r.rms;
+          best_correlation = r.correlation;
+          out.recorruption_passes = passes;
+        }
+      }
+      if (out.recorruption_passes > 0) {
+        const double scale = noise_sigma / best_rms;
+        for (std::size_t v = 0; v < positions.size(); ++v) z[v] = scale * best_field[v] * evidence.vertex_normals[v];
+        smoothing_text = "; recorrupting noise averaged with the neighbours " + std::to_string(out.recorruption_passes) +
+                         " times (its residual's neighbour correlation " + number_text(best_correlation) +
+                         ", the input's " + number_text(evidence.residual_correlation) +
+                         ", which falls to zero within " + std::to_string(kProfileRings) +
+                         " rings: noise spanning several edges)";
+      }
+    }
+  }
   ProbeMesh probe_mesh = probe_sample(positions, triangles, evidence.vertex_normals, rules.probe_faces);
   out.probe_faces = probe_mesh.triangles.size();
   out.probe_scored_vertices = probe_mesh.scored;
@@ -419,7 +602,10 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
           ? std::to_string(rules.max_normal_iterations) +
                 ", the most (the probe's score was still falling at its last iteration)"
           : std::to_string(best.best_iterations) + ", the probe's best count";
-  if (best.sigma_r == rules.sigma_r_candidates.front() && rules.sigma_r_candidates.size() > 1) {
+  // The whiteness test takes noise independent per vertex for white: with
+  // noise spanning several edges it would stop at once.
+  if (best.sigma_r == rules.sigma_r_candidates.front() && rules.sigma_r_candidates.size() > 1 &&
+      out.recorruption_passes == 0) {
     // The narrowest kernel won: a CAD-like shape, whose normals keep improving
     // after its positions do; the whiteness test decides the count.
     p.normal_iterations = rules.max_normal_iterations;
@@ -430,15 +616,10 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
                                    "wider one scored worse)"
                                  : " (the narrowest sigma_r scored lowest)");
   }
-  out.reason = "recorrupted probes (noise RMS " + number_text(evidence.noise_rms) +
-               " mean edge lengths; best score per sigma_r " + probes_text(out.probes) + "): sigma_r " +
+  out.reason = "recorrupted probes (noise RMS " + number_text(evidence.noise_rms) + " mean edge lengths" +
+               smoothing_text + "; best score per sigma_r " + probes_text(out.probes) + "): sigma_r " +
                number_text(best.sigma_r) + "; normal iterations " + count_text +
                "; flip-safe vertex update; other parameters as given";
-  if (evidence.residual_correlation > rules.correlated_residual)
-    out.reason += "; note: the residuals are correlated between neighbours (" +
-                  number_text(evidence.residual_correlation) +
-                  "): the surface is smooth with little noise, or the noise spans several edges, which the probes "
-                  "under-smooth; compare with more iterations";
   out.choose_seconds = seconds_so_far();
   return out;
 }

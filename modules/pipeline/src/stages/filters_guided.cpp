@@ -162,6 +162,7 @@ void register_filters_guided(StageRegistry& registry) {
       }
       ctx.parameter("auto_boundary_vertex_fraction", chosen.boundary_vertex_fraction);
       ctx.parameter("auto_residual_correlation", chosen.residual_correlation);
+      ctx.parameter("auto_recorruption_passes", chosen.recorruption_passes);
       ctx.parameter("auto_sigma_r", params.sigma_r);
       ctx.parameter("auto_normal_iterations", params.normal_iterations);  // with auto_count_by_whiteness: the most
       ctx.parameter("auto_reason", chosen.reason);

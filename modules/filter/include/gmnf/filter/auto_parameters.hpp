@@ -54,14 +54,22 @@ struct AutoRules {
   AutoMethod method = AutoMethod::Recorrupted;
   int max_normal_iterations = 75;  ///< upper bound of the count (>= 0; 0: no iterations, nothing probed)
   /// Recorrupted: above this residual correlation (AutoParameters::
-  /// residual_correlation) the reason warns that the probes may under-smooth.
-  /// The recorrupting noise is independent per vertex; noise that spans
-  /// several edges (the noisy meshes Loop-subdivided once: 0.47 to 0.53)
-  /// makes the probes stop after 1 or 2 iterations. A smooth surface with
-  /// little noise correlates its residuals too (the same meshes without noise:
-  /// 0.73 to 0.87; the low-noise inputs measured reach 0.40), so the choice
-  /// itself is not changed (docs/auto_parameters.md, "Known limit").
-  double correlated_residual = 0.45;
+  /// residual_correlation) the residuals' correlation is also measured 2 to 6
+  /// rings apart (residual_profile). Where it falls to zero within them, the
+  /// input's noise spans several edges, and the recorrupting noise is
+  /// averaged with the neighbours to match (recorruption_passes): noise
+  /// independent per vertex made the probes stop after 1 or 2 iterations on
+  /// the shared noisy meshes Loop-subdivided once (correlation 0.47 to 0.53)
+  /// and twice (0.84 to 0.86). Where it stays positive, the correlation is the
+  /// shape's (a smooth surface with little noise: the same meshes without
+  /// noise, 0.73 to 0.96, still 0.13 to 0.66 six rings apart) and nothing
+  /// changes. Below it (every input with noise independent per vertex
+  /// measured: at most 0.40) nothing is measured (docs/auto_parameters.md).
+  double correlated_residual = 0.3;
+  /// Recorrupted: the residuals count as decorrelated (noise, not shape) when
+  /// their correlation 4, 5 or 6 rings apart falls below this fraction of
+  /// their correlation between neighbours.
+  double decorrelated_fraction = 0.15;
   /// Recorrupted: the sigma_r tried, in ascending order. When the first (the
   /// narrowest) still improves at its probe's last iteration, the others are
   /// tried (the widest first, then ascending) until one scores worse than
@@ -140,6 +148,13 @@ struct AutoParameters {
   /// about +0.4 on the low-noise inputs measured, +0.5 and more where the
   /// noise spans several edges (AutoRules::correlated_residual).
   double residual_correlation = 0.0;
+  /// Recorrupted, above AutoRules::correlated_residual: the correlation of the
+  /// same residuals between vertices d = 1 .. 6 rings apart (index d - 1),
+  /// from an even sample of about 4,000 vertices; empty otherwise.
+  std::vector<double> residual_profile;
+  /// Recorrupted: how many times the recorrupting noise was averaged with
+  /// the neighbours (0: not, noise independent per vertex).
+  int recorruption_passes = 0;
   std::vector<RecorruptionProbe> probes; ///< Recorrupted: in the order run (see sigma_r_candidates)
   std::size_t probe_faces = 0;           ///< Recorrupted: faces of the mesh the probes ran on
   std::size_t probe_scored_vertices = 0; ///< Recorrupted: vertices their scores averaged over
