@@ -43,6 +43,45 @@ TEST_CASE("Gaussian noise along normals of a plane moves only z, with the reques
   CHECK(noisy.triangles == clean.triangles);
 }
 
+TEST_CASE("spread noise keeps its RMS and correlates neighbours; without spread they are independent", "[noise]") {
+  const TriangleSoup clean = test::grid(100, 0.01);
+  // The mean over edges of z_a z_b over the mean of z^2: the offsets' correlation between neighbours.
+  auto neighbour_correlation = [&](const TriangleSoup& m) {
+    double cross = 0.0, square = 0.0;
+    std::size_t pairs = 0;
+    for (const Triangle& t : m.triangles)
+      for (int k = 0; k < 3; ++k) {
+        cross += m.positions[t[k]].z() * m.positions[t[(k + 1) % 3]].z();
+        ++pairs;
+      }
+    for (const Vec3& p : m.positions) square += p.z() * p.z();
+    return (cross / double(pairs)) / (square / double(m.positions.size()));
+  };
+  auto rms = [&](const TriangleSoup& m) {
+    double square = 0.0;
+    for (const Vec3& p : m.positions) square += p.z() * p.z();
+    return std::sqrt(square / double(m.positions.size()));
+  };
+  NoiseParams params;
+  params.level = 0.5;
+  params.seed = 42;
+  TriangleSoup independent = clean, spread = clean;
+  add_noise(independent, params);
+  params.spread = 4;
+  const NoiseReport report = add_noise(spread, params);
+  CHECK(report.vertices_moved == clean.positions.size());
+  CHECK(rms(spread) == Approx(rms(independent)).epsilon(1e-9));  // scaled back to the RMS before the passes
+  CHECK(std::abs(neighbour_correlation(independent)) < 0.05);
+  CHECK(neighbour_correlation(spread) > 0.6);
+  for (std::size_t v = 0; v < clean.positions.size(); ++v) {
+    CHECK(spread.positions[v].x() == clean.positions[v].x());  // still along the normals
+    CHECK(spread.positions[v].y() == clean.positions[v].y());
+  }
+  TriangleSoup again = clean;
+  add_noise(again, params);
+  CHECK(again.positions == spread.positions);  // reproducible
+}
+
 TEST_CASE("random-direction noise moves every vertex by |N(0, sigma^2)| in all directions", "[noise]") {
   const TriangleSoup clean = test::grid(60, 0.02);
   TriangleSoup noisy = clean;
@@ -101,6 +140,9 @@ TEST_CASE("noise parameters are validated", "[noise]") {
   params.fraction = -0.01;
   CHECK_THROWS_WITH(add_noise(mesh, params), Catch::Contains("fraction"));
   params.fraction = 0.1;
+  params.spread = -1;
+  CHECK_THROWS_WITH(add_noise(mesh, params), Catch::Contains("spread"));
+  params.spread = 0;
   TriangleSoup points_only;
   points_only.positions = mesh.positions;
   CHECK_THROWS_WITH(add_noise(points_only, params), Catch::Contains("no edges"));

@@ -37,6 +37,10 @@ const RegisterCommand registration(40, "noise", [](CLI::App& app) {
       ->transform(CLI::CheckedTransformer(directions, CLI::ignore_case))
       ->default_str("normal");
   sub->add_option("--seed", o->params.seed, "64-bit seed; the same seed gives the same file")->default_val(0);
+  sub->add_option("--spread", o->params.spread,
+                  "average each offset with its edge neighbours' this many times, same RMS: noise a few edges wide")
+      ->default_val(0)
+      ->check(CLI::NonNegativeNumber);
   sub->add_flag("--ascii", o->ascii, "text encoding for PLY");
   sub->callback([o] {
     MeshFileData data = read_oriented_mesh_file(o->input);

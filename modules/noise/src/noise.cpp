@@ -10,12 +10,54 @@
 #include "gmnf/noise/random.hpp"
 
 namespace gmnf {
+namespace {
+
+// NoiseParams::spread: each offset replaced by the mean of itself and its
+// edge neighbours' mean, `passes` times, then all scaled back to their
+// former root mean square.
+void spread_offsets(std::vector<Vec3>& offsets, const std::vector<Triangle>& triangles, int passes) {
+  const std::size_t n = offsets.size();
+  std::vector<std::vector<int>> neighbours(n);
+  for (const Triangle& t : triangles)
+    for (int a : t)
+      for (int b : t)
+        if (a != b) neighbours[static_cast<std::size_t>(a)].push_back(b);
+  for (std::vector<int>& around : neighbours) {
+    std::sort(around.begin(), around.end());
+    around.erase(std::unique(around.begin(), around.end()), around.end());
+  }
+  auto square_sum = [&] {
+    double total = 0.0;
+    for (const Vec3& d : offsets) total += d.squaredNorm();
+    return total;
+  };
+  const double before = square_sum();
+  std::vector<Vec3> next(n);
+  for (int pass = 0; pass < passes; ++pass) {
+    for (std::size_t v = 0; v < n; ++v) {
+      if (neighbours[v].empty()) {
+        next[v] = offsets[v];
+        continue;
+      }
+      Vec3 around = Vec3::Zero();
+      for (int u : neighbours[v]) around += offsets[static_cast<std::size_t>(u)];
+      next[v] = 0.5 * offsets[v] + 0.5 * around / static_cast<double>(neighbours[v].size());
+    }
+    offsets.swap(next);
+  }
+  const double after = square_sum();
+  if (after > 0.0)
+    for (Vec3& d : offsets) d *= std::sqrt(before / after);
+}
+
+}  // namespace
 
 NoiseReport add_noise(TriangleSoup& soup, const NoiseParams& params) {
   if (!(params.level >= 0.0) || !std::isfinite(params.level))
     throw Error("noise level must be a finite number >= 0, got " + std::to_string(params.level), {}, "level");
   if (!(params.fraction >= 0.0 && params.fraction <= 1.0))
     throw Error("impulsive fraction must be in [0, 1], got " + std::to_string(params.fraction), {}, "fraction");
+  if (params.spread < 0) throw Error("spread must be >= 0, got " + std::to_string(params.spread), {}, "spread");
   if (soup.triangles.empty()) throw Error("the mesh has no edges: noise is scaled by the mean edge length", {}, "mesh");
   const int n = static_cast<int>(soup.positions.size());
   for (std::size_t f = 0; f < soup.triangles.size(); ++f)
@@ -44,15 +86,22 @@ NoiseReport add_noise(TriangleSoup& soup, const NoiseParams& params) {
   std::vector<Vec3> normals;
   if (params.direction == NoiseDirection::Normal) normals = vertex_normals(soup.positions, soup.triangles);
   RandomStream random(params.seed);
-  double sum = 0.0;
+  std::vector<Vec3> offsets(soup.positions.size(), Vec3::Zero());
   for (int v : moving) {
     const Vec3 direction = params.direction == NoiseDirection::Normal ? normals[v] : random.unit_vector();
     const double offset = report.sigma * random.normal();
     if (direction.squaredNorm() == 0.0) continue;
-    soup.positions[v] += offset * direction;
+    offsets[static_cast<std::size_t>(v)] = offset * direction;
+  }
+  if (params.spread > 0) spread_offsets(offsets, soup.triangles, params.spread);
+  double sum = 0.0;
+  for (std::size_t v = 0; v < offsets.size(); ++v) {
+    const double length = offsets[v].norm();
+    if (length == 0.0) continue;
+    soup.positions[v] += offsets[v];
     ++report.vertices_moved;
-    sum += std::abs(offset);
-    report.max_displacement = std::max(report.max_displacement, std::abs(offset));
+    sum += length;
+    report.max_displacement = std::max(report.max_displacement, length);
   }
   if (report.vertices_moved) report.mean_displacement = sum / static_cast<double>(report.vertices_moved);
   return report;

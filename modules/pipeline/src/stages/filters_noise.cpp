@@ -12,7 +12,10 @@ void register_filters_noise(StageRegistry& registry) {
                double_option("level", 0.3, 0.0, 100.0, "sigma_E: standard deviation / mean edge length"),
                double_option("fraction", 0.1, 0.0, 1.0, "impulsive only: share of the vertices that move"),
                choice_option("direction", "normal", {"normal", "random"}, "displacement direction"),
-               int_option("seed", 0, 0, std::numeric_limits<long long>::max(), "random seed (same seed, same noise)")};
+               int_option("seed", 0, 0, std::numeric_limits<long long>::max(), "random seed (same seed, same noise)"),
+               int_option("spread", 0, 0, 100000,
+                          "average each offset with its edge neighbours' this many times, same RMS (noise a few edges "
+                          "wide); 0: independent per vertex")};
   s.inputs = {{"mesh", kMesh}};
   s.produces = kMesh;
   s.run = [](StageContext& ctx) {
@@ -22,6 +25,7 @@ void register_filters_noise(StageRegistry& registry) {
     p.fraction = ctx.number("fraction");
     p.direction = ctx.text("direction") == "random" ? NoiseDirection::Random : NoiseDirection::Normal;
     p.seed = static_cast<std::uint64_t>(ctx.integer("seed"));
+    p.spread = static_cast<int>(ctx.integer("spread"));
     TriangleSoup soup = to_soup(ctx.input_mesh());
     const NoiseReport r = add_noise(soup, p);
     ctx.parameter("mean_edge_length", r.mean_edge_length);

@@ -25,6 +25,14 @@ struct NoiseParams {
   double fraction = 0.1;  ///< Impulsive only: share of the vertices that move, in [0, 1]
   NoiseDirection direction = NoiseDirection::Normal;
   std::uint64_t seed = 0;  ///< same seed, same displacements (see gmnf/noise/random.hpp)
+  /// Noise correlated over a few edges (scanners that interpolate depth,
+  /// remeshed or subdivided scans): each vertex's offset is replaced by the
+  /// mean of itself and its edge neighbours' mean, this many times, and the
+  /// offsets are then scaled back to their root mean square before (over all
+  /// vertices). 0 (the default): independent per vertex. About 3 passes
+  /// correlate neighbours by 0.3, 10 by 0.5 (the residuals'
+  /// neighbour correlation that `--auto` reports).
+  int spread = 0;
 };
 
 /// What add_noise did.
@@ -39,8 +47,8 @@ struct NoiseReport {
 /// Moves the vertices of `soup` in place: vertex v gets s * d_v with s drawn
 /// from N(0, sigma^2) and d_v its direction. Vertices without a normal (not
 /// on any face) keep their place under NoiseDirection::Normal. Throws
-/// gmnf::Error when level < 0, fraction is outside [0, 1], the mesh has no
-/// edges, or its mean edge length is zero.
+/// gmnf::Error when level < 0, fraction is outside [0, 1], spread < 0, the
+/// mesh has no edges, or its mean edge length is zero.
 NoiseReport add_noise(TriangleSoup& soup, const NoiseParams& params);
 
 }  // namespace gmnf
