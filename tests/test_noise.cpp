@@ -43,7 +43,7 @@ TEST_CASE("Gaussian noise along normals of a plane moves only z, with the reques
   CHECK(noisy.triangles == clean.triangles);
 }
 
-TEST_CASE("spread noise keeps its RMS and correlates neighbours; without spread they are independent", "[noise]") {
+TEST_CASE("spread noise keeps its RMS and correlates neighbours, which noise without spread does not", "[noise]") {
   const TriangleSoup clean = test::grid(100, 0.01);
   // The mean over edges of z_a z_b over the mean of z^2: the offsets' correlation between neighbours.
   auto neighbour_correlation = [&](const TriangleSoup& m) {

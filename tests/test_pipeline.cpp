@@ -860,6 +860,7 @@ std::map<std::string, DirectCall> direct_calls() {
     p.fraction = o.number("fraction");
     p.direction = o.text("direction") == "random" ? NoiseDirection::Random : NoiseDirection::Normal;
     p.seed = static_cast<std::uint64_t>(o.integer("seed"));
+    p.spread = static_cast<int>(o.integer("spread"));
     TriangleSoup s = to_soup(make_mesh(options_noisy()));
     add_noise(s, p);
     return digest(to_soup(make_mesh(s)));
