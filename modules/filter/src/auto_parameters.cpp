@@ -500,8 +500,9 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
   // one or two iterations there. When the residuals correlate between
   // neighbours beyond rules.correlated_residual, their correlation d rings
   // apart tells noise from shape: noise decorrelates within a few rings
-  // (its correlation falls to zero by the sixth), a smooth surface's
-  // residual (curvature) stays correlated. For noise, z is averaged with the
+  // (4 to 6 rings apart its correlation is below rules.decorrelated_fraction
+  // of the neighbours'), a smooth surface's residual (curvature, the
+  // triangulation's pattern) keeps a tail. For noise, z is averaged with the
   // neighbours as many times (1, 2, 4, ..., 32) as brings its own residual's
   // neighbour correlation closest to the input's, then scaled so that its
   // residual has the input's RMS (the estimate z matched before).
@@ -513,8 +514,9 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
                                rules.decorrelated_fraction * out.residual_profile.front();
     if (!falls_to_zero) {
       smoothing_text = "; the residuals correlate between neighbours (" + number_text(evidence.residual_correlation) +
-                       ") and still " + number_text(*std::min_element(out.residual_profile.begin(), out.residual_profile.end())) +
-                       " up to " + std::to_string(kProfileRings) +
+                       ") and still by " +
+                       number_text(*std::min_element(out.residual_profile.begin() + 3, out.residual_profile.end())) +
+                       " or more 4 to " + std::to_string(kProfileRings) +
                        " rings apart: taken for the shape (a smooth surface with little noise), so the recorrupting "
                        "noise is independent per vertex";
     } else {
@@ -541,8 +543,8 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
         smoothing_text = "; recorrupting noise averaged with the neighbours " + std::to_string(out.recorruption_passes) +
                          " times (its residual's neighbour correlation " + number_text(best_correlation) +
                          ", the input's " + number_text(evidence.residual_correlation) +
-                         ", which falls to zero within " + std::to_string(kProfileRings) +
-                         " rings: noise spanning several edges)";
+                         ", which 4 to " + std::to_string(kProfileRings) + " rings apart falls below " +
+                         number_text(rules.decorrelated_fraction) + " of that: noise spanning several edges)";
       }
     }
   }
