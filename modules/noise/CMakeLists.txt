@@ -1,3 +1,3 @@
 gmnf_module(NAME noise
   SOURCES src/random.cpp src/noise.cpp
-  DEPENDS gmnf::core)
+  DEPENDS gmnf::core gmnf::neighbors)

@@ -170,25 +170,6 @@ MeshEvidence mesh_evidence(const std::vector<Vec3>& positions, const std::vector
   return e;
 }
 
-// Each vertex's neighbours (the other corners of its faces), ascending.
-CsrLists vertex_rings(const std::vector<Triangle>& triangles, std::size_t vertex_count) {
-  const CsrLists faces_of = vertex_face_lists(triangles, vertex_count);
-  CsrLists rings;
-  rings.offsets.assign(vertex_count + 1, 0);
-  std::vector<int> around;
-  for (std::size_t v = 0; v < vertex_count; ++v) {
-    around.clear();
-    for (const int* f = faces_of.begin(v); f != faces_of.end(v); ++f)
-      for (int u : triangles[static_cast<std::size_t>(*f)])
-        if (u != static_cast<int>(v)) around.push_back(u);
-    std::sort(around.begin(), around.end());
-    around.erase(std::unique(around.begin(), around.end()), around.end());
-    rings.indices.insert(rings.indices.end(), around.begin(), around.end());
-    rings.offsets[v + 1] = static_cast<int>(rings.indices.size());
-  }
-  return rings;
-}
-
 // The residuals' correlation between vertices d rings apart, d = 1 ..
 // kProfileRings (index d - 1): the mean of r_u r_v over such pairs over the
 // mean of r_v^2, from breadth-first searches out of an even sample of about
@@ -231,28 +212,6 @@ std::vector<double> residual_profile(const MeshEvidence& e, const CsrLists& ring
           sum[static_cast<std::size_t>(d)] / static_cast<double>(pairs[static_cast<std::size_t>(d)]) /
           e.mean_square_residual;
   return profile;
-}
-
-// The scalar field `a` (one value per vertex) with each value replaced by
-// the mean of itself and its neighbours' mean, `passes` times.
-void average_with_neighbours(std::vector<double>& a, const CsrLists& rings, int passes) {
-  std::vector<double> b(a.size());
-  const long long count = static_cast<long long>(a.size());
-  for (int pass = 0; pass < passes; ++pass) {
-#pragma omp parallel for schedule(static)
-    for (long long i = 0; i < count; ++i) {
-      const std::size_t v = static_cast<std::size_t>(i);
-      const std::size_t k = rings.count(v);
-      if (k == 0) {
-        b[v] = a[v];
-        continue;
-      }
-      double around = 0.0;
-      for (const int* u = rings.begin(v); u != rings.end(v); ++u) around += a[static_cast<std::size_t>(*u)];
-      b[v] = 0.5 * a[v] + 0.5 * around / static_cast<double>(k);
-    }
-    a.swap(b);
-  }
 }
 
 // For the field a on the vertices with a residual: the RMS of its one-ring
@@ -508,7 +467,7 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
   // residual has the input's RMS (the estimate z matched before).
   std::string smoothing_text;
   if (evidence.residual_correlation > rules.correlated_residual) {
-    const CsrLists rings = vertex_rings(triangles, positions.size());
+    const CsrLists rings = vertex_neighbors(triangles, vertex_face_lists(triangles, positions.size()));
     out.residual_profile = residual_profile(evidence, rings);
     const bool falls_to_zero = *std::min_element(out.residual_profile.begin() + 3, out.residual_profile.end()) <
                                rules.decorrelated_fraction * out.residual_profile.front();
@@ -525,7 +484,7 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
       double best_gap = std::numeric_limits<double>::infinity(), best_rms = 0.0, best_correlation = 0.0;
       int done = 0;
       for (int passes : {1, 2, 4, 8, 16, 32}) {
-        average_with_neighbours(field, rings, passes - done);
+        average_with_neighbors(field, rings, passes - done);
         done = passes;
         const FieldResidual r = field_residual(field, rings, evidence);
         const double gap = std::abs(r.correlation - evidence.residual_correlation);

@@ -204,9 +204,13 @@ MeshAdjacency mesh_adjacency(const std::vector<Triangle>& triangles, std::size_t
 CsrLists vertex_neighbors(const std::vector<Triangle>& triangles, const MeshAdjacency& adjacency) {
   if (triangles.size() != adjacency.face_count)
     throw Error("vertex_neighbors: the triangles and the adjacency do not match");
-  return build_csr_parallel(adjacency.vertex_count, [&](std::size_t v, std::vector<int>& out) {
+  return vertex_neighbors(triangles, adjacency.vertex_faces);
+}
+
+CsrLists vertex_neighbors(const std::vector<Triangle>& triangles, const CsrLists& vertex_faces) {
+  return build_csr_parallel(vertex_faces.lists(), [&](std::size_t v, std::vector<int>& out) {
     const std::size_t start = out.size();
-    for (const int* f = adjacency.vertex_faces.begin(v); f != adjacency.vertex_faces.end(v); ++f)
+    for (const int* f = vertex_faces.begin(v); f != vertex_faces.end(v); ++f)
       for (int u : triangles[static_cast<std::size_t>(*f)])
         if (u != static_cast<int>(v)) out.push_back(u);
     sort_unique_from(out, start);

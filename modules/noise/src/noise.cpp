@@ -7,6 +7,7 @@
 
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/geometry.hpp"
+#include "gmnf/neighbors/mesh_adjacency.hpp"
 #include "gmnf/noise/random.hpp"
 
 namespace gmnf {
@@ -16,35 +17,13 @@ namespace {
 // edge neighbours' mean, `passes` times, then all scaled back to their
 // former root mean square.
 void spread_offsets(std::vector<Vec3>& offsets, const std::vector<Triangle>& triangles, int passes) {
-  const std::size_t n = offsets.size();
-  std::vector<std::vector<int>> neighbours(n);
-  for (const Triangle& t : triangles)
-    for (int a : t)
-      for (int b : t)
-        if (a != b) neighbours[static_cast<std::size_t>(a)].push_back(b);
-  for (std::vector<int>& around : neighbours) {
-    std::sort(around.begin(), around.end());
-    around.erase(std::unique(around.begin(), around.end()), around.end());
-  }
   auto square_sum = [&] {
     double total = 0.0;
     for (const Vec3& d : offsets) total += d.squaredNorm();
     return total;
   };
   const double before = square_sum();
-  std::vector<Vec3> next(n);
-  for (int pass = 0; pass < passes; ++pass) {
-    for (std::size_t v = 0; v < n; ++v) {
-      if (neighbours[v].empty()) {
-        next[v] = offsets[v];
-        continue;
-      }
-      Vec3 around = Vec3::Zero();
-      for (int u : neighbours[v]) around += offsets[static_cast<std::size_t>(u)];
-      next[v] = 0.5 * offsets[v] + 0.5 * around / static_cast<double>(neighbours[v].size());
-    }
-    offsets.swap(next);
-  }
+  average_with_neighbors(offsets, vertex_neighbors(triangles, vertex_face_lists(triangles, offsets.size())), passes);
   const double after = square_sum();
   if (after > 0.0)
     for (Vec3& d : offsets) d *= std::sqrt(before / after);

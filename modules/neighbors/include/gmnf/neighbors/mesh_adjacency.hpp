@@ -40,6 +40,33 @@ MeshAdjacency mesh_adjacency(const std::vector<Triangle>& triangles, std::size_t
 /// The vertices sharing an edge with each vertex, ascending (each edge in
 /// the lists of both its ends).
 CsrLists vertex_neighbors(const std::vector<Triangle>& triangles, const MeshAdjacency& adjacency);
+/// The same from each vertex's faces alone (vertex_face_lists), without the rest of the adjacency.
+CsrLists vertex_neighbors(const std::vector<Triangle>& triangles, const CsrLists& vertex_faces);
+
+/// Replaces each value by the mean of itself and its neighbours' mean
+/// (`neighbors[v]`, as vertex_neighbors gives them), `passes` times, all
+/// from the previous pass (so the same for any thread count); a value
+/// without neighbours stays. T: double, Vec3 or anything with + and scaling.
+template <typename T>
+void average_with_neighbors(std::vector<T>& values, const CsrLists& neighbors, int passes) {
+  std::vector<T> next(values.size());
+  const long long count = static_cast<long long>(values.size());
+  for (int pass = 0; pass < passes; ++pass) {
+#pragma omp parallel for schedule(static)
+    for (long long i = 0; i < count; ++i) {
+      const std::size_t v = static_cast<std::size_t>(i);
+      const std::size_t k = neighbors.count(v);
+      if (k == 0) {
+        next[v] = values[v];
+        continue;
+      }
+      T around = values[static_cast<std::size_t>(*neighbors.begin(v))];
+      for (const int* u = neighbors.begin(v) + 1; u != neighbors.end(v); ++u) around += values[static_cast<std::size_t>(*u)];
+      next[v] = 0.5 * values[v] + 0.5 * around / static_cast<double>(k);
+    }
+    values.swap(next);
+  }
+}
 
 /// Mean distance between the centroids of edge-adjacent faces: the length
 /// unit of the guided filter's sigma_s and radius. Summed in fixed blocks
