@@ -40,7 +40,7 @@ const RegisterCommand registration(40, "noise", [](CLI::App& app) {
   sub->add_option("--spread", o->params.spread,
                   "average each offset with its edge neighbours' this many times, same RMS: noise a few edges wide")
       ->default_val(0)
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Range(0, 100000));
   sub->add_flag("--ascii", o->ascii, "text encoding for PLY");
   sub->callback([o] {
     MeshFileData data = read_oriented_mesh_file(o->input);
