@@ -66,7 +66,7 @@ pipeline:
     tag: guided_auto_limited_mesh
     auto: true
     limit_boundary_drift: true
-    vertex_update: flip-safe
+    vertex_update: no-turnover
   - type: filters.evaluate
     inputs: [guided_auto_limited_mesh, truth]
     correspondence: closest

@@ -3,7 +3,7 @@
 # SCAN defaults to the project's own sample scan; the mesh goes to
 # ${OUT}/scan_denoised.ply (default: the current folder).
 description: point-cloud scan -> normals -> triangulated mesh -> guided filter -> mesh file
-include: scan            # config/scan.yaml: auto parameters, flip-safe update, tiny components dropped
+include: scan            # config/scan.yaml: auto parameters, no-turnover update, tiny components dropped
 pipeline:
   - type: readers.cloud
     filename: ${SCAN:-samples/fandisk_like_scan.pcd}

@@ -366,7 +366,7 @@ TEST_CASE("gmnf denoise --auto: the chooser's parameters, its measurements and t
   CHECK(j["auto"]["choose_seconds"].get<double>() > 0.0);
   // The count the report gives is the one run: the whiteness test's when the
   // narrow kernel won (a test after every iteration), else the best probe's.
-  CHECK(j["vertex_update"] == "flip-safe");
+  CHECK(j["vertex_update"] == "no-turnover");
   if (j["auto"]["count_by_whiteness"].get<bool>()) {
     CHECK(j["auto"]["normal_iterations"] == 75);
     CHECK(j["sigma_r"] == 0.2);

@@ -212,8 +212,10 @@ TEST_CASE("every method lowers the normal error of a noisy sphere and a noisy cu
                                                                      // sphere (the whiteness rule alone, sigma_r 0.2,
                                                                      // faceted it: 9.9567) and keep 0.2 for the cube;
                                                                      // 1.8728 and 1.9404 before the flip-safe update
-                                                                     // unfolded faces the noise turned over
-                                                                     {"guided-auto", {1.5898, 1.8006}}};
+                                                                     // unfolded faces the noise turned over, 1.5898
+                                                                     // and 1.8006 with flip-safe instead of
+                                                                     // no-turnover (until 2026-12-25)
+                                                                     {"guided-auto", {1.5898, 1.2281}}};
   struct Shape {
     const char* name;
     TriangleSoup clean;

@@ -949,6 +949,97 @@ TEST_CASE("flip-safe vertex update: no face folds where the paper update folds s
 }
 
 
+TEST_CASE("no-turnover vertex update: no face turns over, and it moves where flip-safe holds", "[filter]") {
+  const FoldingCase c;
+  const TriangleSoup& s = c.mesh;
+  const MeshAdjacency a = mesh_adjacency(s.triangles, s.positions.size());
+  const std::vector<Vec3> before = face_normals(s.positions, s.triangles);
+  std::vector<Vec3> safe = s.positions;
+  update_vertices(safe, s.triangles, a, c.targets, {10, false, 0, VertexUpdate::FlipSafe});
+  for (int threads : {1, 2}) {
+    std::vector<Vec3> loose = s.positions;
+    const VertexUpdateReport r =
+        update_vertices(loose, s.triangles, a, c.targets, {10, false, threads, VertexUpdate::NoTurnover});
+    CHECK(r.moves_shortened > 0);
+    // Its guarantee: every face (all agree with their targets here) keeps n . n0 > 0.
+    const std::vector<Vec3> after = face_normals(loose, s.triangles);
+    for (std::size_t f = 0; f < after.size(); ++f) {
+      INFO("face " << f);
+      CHECK(after[f].dot(before[f]) > 0.0);
+    }
+    // It holds fewer moves back than flip-safe, which also keeps faces within 60 degrees of their targets.
+    double loose_moved = 0.0, safe_moved = 0.0;
+    for (std::size_t v = 0; v < loose.size(); ++v) {
+      loose_moved += (loose[v] - s.positions[v]).norm();
+      safe_moved += (safe[v] - s.positions[v]).norm();
+    }
+    CHECK(loose_moved > safe_moved);
+    if (threads == 2) {
+      std::vector<Vec3> one = s.positions;
+      update_vertices(one, s.triangles, a, c.targets, {10, false, 1, VertexUpdate::NoTurnover});
+      CHECK(one == loose);
+    }
+  }
+  CHECK(parse_vertex_update("no-turnover") == VertexUpdate::NoTurnover);
+  CHECK(to_string(VertexUpdate::NoTurnover) == "no-turnover");
+}
+
+TEST_CASE("no-turnover vertex update: a bumpy sphere of thin faces denoises better than with flip-safe",
+          "[filter]") {
+  // A latitude-longitude sphere with bumps (240 thin faces meet at each
+  // pole, every face is twice as long as wide) and noise of 0.1 mean edge
+  // lengths: the thin faces the noise tilted start far from their filtered
+  // normals, flip-safe holds every move that would turn one further away,
+  // and their corners keep their noise. Measured when this test was
+  // written: 4.257 degrees and 63 faces against the truth with flip-safe,
+  // 4.058 and 45 with no-turnover (the paper's update 4.633 and 248).
+  const int rings = 60, segments = 240;
+  auto radius = [](double theta, double phi) {
+    return 1.0 + 0.08 * std::sin(5 * theta) * std::cos(4 * phi) + 0.05 * std::cos(7 * phi) * std::sin(3 * theta);
+  };
+  TriangleSoup sphere;
+  sphere.positions.push_back(Vec3(0, 0, radius(0, 0)));
+  for (int i = 1; i < rings; ++i)
+    for (int j = 0; j < segments; ++j) {
+      const double theta = M_PI * i / rings, phi = 2.0 * M_PI * j / segments, r = radius(theta, phi);
+      sphere.positions.push_back(
+          r * Vec3(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)));
+    }
+  sphere.positions.push_back(Vec3(0, 0, -radius(M_PI, 0)));
+  const int south = static_cast<int>(sphere.positions.size()) - 1;
+  auto at = [&](int ring, int j) { return 1 + (ring - 1) * segments + (j % segments); };
+  for (int j = 0; j < segments; ++j) sphere.triangles.push_back({0, at(1, j), at(1, j + 1)});
+  for (int i = 1; i + 1 < rings; ++i)
+    for (int j = 0; j < segments; ++j) {
+      sphere.triangles.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+      sphere.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+    }
+  for (int j = 0; j < segments; ++j) sphere.triangles.push_back({south, at(rings - 1, j + 1), at(rings - 1, j)});
+  TriangleSoup noisy = sphere;
+  NoiseParams noise;
+  noise.level = 0.1;
+  noise.seed = 1;
+  add_noise(noisy, noise);
+  GuidedFilterParams params;
+  params.sigma_r = 0.5;
+  double delta[2];
+  std::size_t flipped[2];
+  int k = 0;
+  for (VertexUpdate mode : {VertexUpdate::FlipSafe, VertexUpdate::NoTurnover}) {
+    TriangleSoup result = noisy;
+    params.vertex_update = mode;
+    guided_filter(result.positions, result.triangles, params);
+    delta[k] = mean_angle(result, sphere);
+    flipped[k] = flipped_faces(result, sphere);
+    ++k;
+  }
+  INFO("flip-safe " << delta[0] << " degrees, " << flipped[0] << " flipped; no-turnover " << delta[1] << ", "
+                    << flipped[1] << " (input " << mean_angle(noisy, sphere) << ", " << flipped_faces(noisy, sphere)
+                    << ")");
+  CHECK(delta[1] < delta[0]);
+  CHECK(flipped[1] <= flipped[0]);
+}
+
 TEST_CASE("flip-safe vertex update: faces of zero area at the start end folded nowhere", "[filter]") {
   // Rows 5 and 6 of the folding grid on one line (y = 5, z = 0): the 16
   // faces between them have zero area, so any move of their corners gives
@@ -1333,7 +1424,7 @@ TEST_CASE("auto (recorrupted): a wide kernel for a smooth sphere, the narrow one
   CHECK(chosen.params.sigma_r > AutoRules{}.sigma_r_candidates.front());
   CHECK_FALSE(chosen.count_by_whiteness);
   CHECK_FALSE(chosen.params.stop_when_residual_white);
-  CHECK(chosen.params.vertex_update == VertexUpdate::FlipSafe);
+  CHECK(chosen.params.vertex_update == VertexUpdate::NoTurnover);
   const double probed = delta_deg(by_probes, sphere), whitened = delta_deg(by_whiteness, sphere);
   INFO("sphere: probes " << probed << " deg, whiteness " << whitened << " deg, noisy " << delta_deg(noisy_sphere, sphere));
   CHECK(probed < 0.5 * whitened);

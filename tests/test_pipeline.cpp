@@ -838,7 +838,7 @@ std::map<std::string, DirectCall> direct_calls() {
     p.scheme = o.text("scheme") == "global" ? Scheme::Global : Scheme::Local;
     p.smoothness = o.number("smoothness");
     p.solver = o.text("solver") == "cholesky" ? GlobalSolver::Cholesky : GlobalSolver::ConjugateGradient;
-    p.vertex_update = o.text("vertex_update") == "flip-safe" ? VertexUpdate::FlipSafe : VertexUpdate::Paper;
+    p.vertex_update = parse_vertex_update(o.text("vertex_update"));
     if (o.flag("stop_when_converged")) p.stop_change_deg = o.number("stop_change");
     const long long k = o.integer("normal_iterations");  // -1: 20 for the local scheme, 1 for the global one
     p.normal_iterations = k >= 0 ? static_cast<int>(k) : p.scheme == Scheme::Global ? 1 : 20;
@@ -990,6 +990,10 @@ TEST_CASE("every stage option reaches its algorithm: non-default values change t
        "no face folds on this mesh, where flip-safe equals the paper update exactly (test_filter builds one)"},
       {"filters.bilateral_normal.vertex_update=flip-safe",
        "no face folds on this mesh, where flip-safe equals the paper update exactly (test_filter builds one)"},
+      {"filters.guided.vertex_update=no-turnover",
+       "no face turns over on this mesh, where no-turnover equals the paper update exactly (test_filter builds one)"},
+      {"filters.bilateral_normal.vertex_update=no-turnover",
+       "no face turns over on this mesh, where no-turnover equals the paper update exactly (test_filter builds one)"},
       {"readers.cloud.drop_non_finite", "the scan has no non-finite points"},
       {"filters.normals.drop_without_normal", "every scan point gets a normal"},
       {"filters.triangulate.use_cloud_normals", "the scan carries no normals"},

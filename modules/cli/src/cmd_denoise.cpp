@@ -281,8 +281,9 @@ const RegisterCommand registration(30, "denoise", [](CLI::App& app) {
       ->check(CLI::IsMember({"cg", "cholesky"}))
       ->capture_default_str();
   sub->add_option("--vertex-update", o->vertex_update,
-                  "paper (Eq. 6) or flip-safe (moves shortened where they would fold a face)")
-      ->check(CLI::IsMember({"paper", "flip-safe"}))
+                  "paper (Eq. 6), flip-safe (moves shortened where they would fold a face) or no-turnover "
+                  "(where they would turn a face over; what --auto uses)")
+      ->check(CLI::IsMember({"paper", "flip-safe", "no-turnover"}))
       ->capture_default_str();
   sub->add_flag("--auto", o->auto_parameters,
                 "choose sigma_r and the normal iterations from the mesh (no ground truth; docs/auto_parameters.md); "

@@ -332,13 +332,13 @@ ProbeMesh probe_sample(const std::vector<Vec3>& positions, const std::vector<Tri
   return m;
 }
 
-// The parameters every run of auto shares: the local scheme, the flip-safe
-// update, no whiteness test unless stop_when_white() adds it.
+// The parameters every run of auto shares: the local scheme, the
+// no-turnover update, no whiteness test unless stop_when_white() adds it.
 GuidedFilterParams auto_base(const GuidedFilterParams& base, int normal_iterations) {
   GuidedFilterParams p = base;
   p.scheme = Scheme::Local;
   p.normal_iterations = normal_iterations;
-  p.vertex_update = VertexUpdate::FlipSafe;
+  p.vertex_update = VertexUpdate::NoTurnover;
   p.stop_when_residual_white = false;
   return p;
 }
@@ -442,7 +442,7 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
     out.count_by_whiteness = true;
     out.reason = std::string(rules.method == AutoMethod::Recorrupted ? "no noise measured, so no probes; " : "") +
                  "normal iterations: " + whiteness_text(rules) + "; sigma_r " + number_text(rules.sigma_r) +
-                 "; flip-safe vertex update; other parameters as given";
+                 "; no-turnover vertex update; other parameters as given";
     out.choose_seconds = seconds_so_far();
     return out;
   }
@@ -580,7 +580,7 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
   out.reason = "recorrupted probes (noise RMS " + number_text(evidence.noise_rms) + " mean edge lengths" +
                smoothing_text + "; best score per sigma_r " + probes_text(out.probes) + "): sigma_r " +
                number_text(best.sigma_r) + "; normal iterations " + count_text +
-               "; flip-safe vertex update; other parameters as given";
+               "; no-turnover vertex update; other parameters as given";
   out.choose_seconds = seconds_so_far();
   return out;
 }

@@ -177,7 +177,7 @@ std::vector<Field<GuidedFilterParams>> guided_fields(bool with_guidance) {
   f.push_back(field("smoothness", &P::smoothness, "global scheme: lambda in (0, 1]"));
   f.push_back(choice("solver", &P::solver, "global scheme: cg or cholesky", &parse_global_solver,
                      static_cast<std::string (*)(GlobalSolver)>(&to_string)));
-  f.push_back(choice("vertex_update", &P::vertex_update, "paper (Eq. 6) or flip-safe", &parse_vertex_update,
+  f.push_back(choice("vertex_update", &P::vertex_update, "paper (Eq. 6), flip-safe or no-turnover", &parse_vertex_update,
                      static_cast<std::string (*)(VertexUpdate)>(&to_string)));
   f.push_back(field("threads", &P::threads, "OpenMP threads, 0: default"));
   return f;

@@ -215,9 +215,17 @@ VertexUpdateReport flip_safe_update(std::vector<Vec3>& positions, const std::vec
   // unfolding it is what the update is for. A face whose corners all stay put
   // is as it was, which passes.
   // The test on face f's area vector `cross` with its corners somewhere.
+  // VertexUpdate::NoTurnover keeps the turn-over test only: a face of zero
+  // area at the start may not open against its target, one against its
+  // target before the update is free.
+  const bool turn_over_only = params.mode == VertexUpdate::NoTurnover;
   auto fails = [&](std::size_t f, const Vec3& cross) {
     const Vec3& n0 = w.start_normals[f];
     const double before = n0.dot(normals[f]), along = cross.dot(normals[f]);
+    if (turn_over_only) {
+      if (!(n0.squaredNorm() > 0.0)) return along < 0.0;
+      return before >= 0.0 && !(cross.dot(n0) > 0.0);
+    }
     if (before < 0.0 && turned_over_by_noise(f)) return false;
     if (before >= 0.0 && n0.squaredNorm() > 0.0 && !(cross.dot(n0) > 0.0)) return true;
     return along < std::min(before, kAlignmentFloor) * cross.norm();
@@ -341,7 +349,7 @@ VertexUpdateReport update_vertices(std::vector<Vec3>& positions, const std::vect
   if (params.iterations == 0) return {};
   resize_huge(w.next_positions, positions.size());
   const int threads = params.threads > 0 ? params.threads : omp_get_max_threads();
-  if (params.mode == VertexUpdate::FlipSafe)
+  if (params.mode == VertexUpdate::FlipSafe || params.mode == VertexUpdate::NoTurnover)
     return flip_safe_update(positions, triangles, adjacency, normals, params, threads, w);
   paper_update(positions, triangles, adjacency, normals, params, threads, w);
   VertexUpdateReport report;
@@ -371,13 +379,19 @@ std::size_t count_folded_faces(const std::vector<Vec3>& positions, const std::ve
 }
 
 std::string to_string(VertexUpdate mode) {
-  return mode == VertexUpdate::FlipSafe ? "flip-safe" : "paper";
+  switch (mode) {
+    case VertexUpdate::FlipSafe: return "flip-safe";
+    case VertexUpdate::NoTurnover: return "no-turnover";
+    case VertexUpdate::Paper: break;
+  }
+  return "paper";
 }
 
 VertexUpdate parse_vertex_update(const std::string& name) {
   if (name == "paper") return VertexUpdate::Paper;
   if (name == "flip-safe") return VertexUpdate::FlipSafe;
-  throw Error("unknown vertex_update '" + name + "' (expected paper or flip-safe)");
+  if (name == "no-turnover") return VertexUpdate::NoTurnover;
+  throw Error("unknown vertex_update '" + name + "' (expected paper, flip-safe or no-turnover)");
 }
 
 }  // namespace gmnf

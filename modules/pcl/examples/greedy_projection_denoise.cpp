@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
   try {
     gmnf::GuidedFilterParams params;  // the paper's defaults
     params.normal_iterations = 10;
-    params.vertex_update = gmnf::VertexUpdate::FlipSafe;  // as gmnf's scan preset
+    params.vertex_update = gmnf::VertexUpdate::NoTurnover;  // as gmnf's scan preset (auto's update)
     params.limit_boundary_drift = true;
     const gmnf::FilterReport report = gmnf::guided_filter(triangles, params);
     std::cout << "points " << cloud->size() << ", triangles " << triangles.polygons.size() << ", search radius "

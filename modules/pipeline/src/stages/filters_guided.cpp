@@ -102,8 +102,9 @@ void register_filters_guided(StageRegistry& registry) {
                     true),
       choice_option("solver", to_string(d.solver), {"cg", "cholesky"},
                     "global scheme: preconditioned conjugate gradient or sparse Cholesky (LDLT)"),
-      choice_option("vertex_update", to_string(d.vertex_update), {"paper", "flip-safe"},
-                    "paper (Eq. 6) or flip-safe (moves shortened where they would fold a face)"),
+      choice_option("vertex_update", to_string(d.vertex_update), {"paper", "flip-safe", "no-turnover"},
+                    "paper (Eq. 6), flip-safe (moves shortened where they would fold a face) or no-turnover "
+                    "(where they would turn a face over; auto's)"),
       bool_option("stop_when_converged", false,
                   "stop before normal_iterations once an iteration changes the normals by less than stop_change"),
       double_option("stop_change", kConvergedChangeDeg, 0.0, 180.0,

@@ -177,8 +177,10 @@ struct AutoParameters {
 /// - Whiteness: sigma_r is rules.sigma_r and the count up to
 ///   rules.max_normal_iterations with stop_when_residual_white (thresholds
 ///   rules.white_threshold and rules.white_value_threshold);
-/// - vertex update: flip-safe (on the scan benchmark it lowers delta on 4 of
-///   4 rows tried, by 0.1 to 0.34 degrees, with the whiteness count);
+/// - vertex update: no-turnover (docs/auto_parameters.md: against flip-safe
+///   on 99 inputs, delta lower on 53 and higher on 6; flip-safe lowered it
+///   against the paper's update on 4 of 4 scan rows tried, by 0.1 to 0.34
+///   degrees);
 /// - everything else as in `base` (the probes run with it too).
 /// The probes cost filter runs: up to one per candidate sigma_r, each of up
 /// to max_probe_iterations (fewer on organic shapes, see probe_patience), on

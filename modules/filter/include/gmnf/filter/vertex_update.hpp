@@ -15,6 +15,9 @@ namespace gmnf {
 enum class VertexUpdate {
   Paper,     ///< Eq. 6 as published: every vertex takes its full step
   FlipSafe,  ///< Eq. 6 with moves shortened where they would fold a face (see update_vertices)
+  /// Eq. 6 with moves shortened where they would turn a face over; a face
+  /// may end against its target (see update_vertices). What `--auto` uses.
+  NoTurnover,
 };
 
 struct VertexUpdateParams {
@@ -90,6 +93,19 @@ struct VertexUpdateReport {
 /// accounted for. Vertices that are corners of neither a failing face nor a
 /// turned-over one keep the paper's result exactly. The result does not
 /// depend on the thread count.
+///
+/// VertexUpdate::NoTurnover: the same, with a looser test. A face that agreed
+/// with its target fails only when it turned over (n . n0 <= 0; zero area
+/// counts), a face of zero area before the update only when it opens against
+/// its target, and a face against its target before the update never. A
+/// face may so end against its target without turning over (the report's
+/// faces_folded_by_update counts it), and none is held to 60 degrees. On 99
+/// inputs (the scan benchmark's 36 scans, 10 scans of other shapes, the
+/// shared and generated meshes, low-noise meshes) `--auto` with it instead of
+/// flip-safe lowered delta on 53 and raised it on 6 (mean -0.076 degrees,
+/// at most +0.11), with faces against the truth 1,247 in all instead of 976
+/// (the paper's update several times more): the faces that flip-safe holds
+/// hold their corners' moves back, and their neighbours keep their noise.
 VertexUpdateReport update_vertices(std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
                                    const MeshAdjacency& adjacency, const std::vector<Vec3>& normals,
                                    const VertexUpdateParams& params = {}, VertexUpdateWorkspace* workspace = nullptr);
@@ -105,7 +121,7 @@ VertexUpdateReport update_vertices(std::vector<Vec3>& positions, const std::vect
 std::size_t count_folded_faces(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
                                const std::vector<Vec3>& normals_before, const std::vector<Vec3>& targets);
 
-/// "paper" / "flip-safe".
+/// "paper" / "flip-safe" / "no-turnover".
 std::string to_string(VertexUpdate mode);
 VertexUpdate parse_vertex_update(const std::string& name);  ///< throws gmnf::Error
 
