@@ -9,7 +9,7 @@
 # Boundary vertices are neither fixed nor held. limit_boundary_drift: true
 # holds them within 90 % of the interior's displacement, which halves D_max on
 # low-noise scans but costs delta: on the scan benchmark D_max stays at or
-# below the unfiltered mesh's on 21 of 36 rows with it and 10 without
+# below the unfiltered mesh's on 19 of 36 rows with it and 10 without
 # (README, "Scan benchmark"). Add it where the largest distance matters more
 # than the normals.
 # Use with `include: scan`.

@@ -1196,24 +1196,27 @@ TEST_CASE("fidelity: the reference's global scheme on the shared meshes", "[filt
   }
 }
 
-TEST_CASE("flip-safe update on the shared meshes: no more flipped faces than the input, delta within 2%",
+TEST_CASE("flip-safe and no-turnover updates on the shared meshes: no more flipped faces than the input, delta within 2%",
           "[filter][shared]") {
   GMNF_REQUIRE_SHARED_DATA();
   for (const SharedCase& c : kLocalCases) {
     const auto folder = test::shared_data() / "meshes" / c.model;
-    TriangleSoup noisy = read_mesh_file(folder / "Noisy.obj").soup;
+    const TriangleSoup input = read_mesh_file(folder / "Noisy.obj").soup;
     const TriangleSoup original = read_mesh_file(folder / "Original.obj").soup;
-    REQUIRE(flipped_faces(noisy, original) == c.noisy_flipped);
-    GuidedFilterParams params;
-    params.vertex_update = VertexUpdate::FlipSafe;
-    const FilterReport report = guided_filter(noisy.positions, noisy.triangles, params);
-    const double delta = mean_angle(noisy, original);
-    const std::size_t flipped = flipped_faces(noisy, original);
-    INFO(c.model << ": delta " << delta << " (paper update " << c.reference << "), flipped " << flipped << " (noisy "
-                 << c.noisy_flipped << ")");
-    CHECK(delta <= 1.02 * c.reference);
-    CHECK(flipped <= c.noisy_flipped);
-    CHECK(report.faces_folded_by_update == 0);
+    REQUIRE(flipped_faces(input, original) == c.noisy_flipped);
+    for (VertexUpdate mode : {VertexUpdate::FlipSafe, VertexUpdate::NoTurnover}) {
+      TriangleSoup noisy = input;
+      GuidedFilterParams params;
+      params.vertex_update = mode;
+      const FilterReport report = guided_filter(noisy.positions, noisy.triangles, params);
+      const double delta = mean_angle(noisy, original);
+      const std::size_t flipped = flipped_faces(noisy, original);
+      INFO(c.model << ", " << to_string(mode) << ": delta " << delta << " (paper update " << c.reference
+                   << "), flipped " << flipped << " (noisy " << c.noisy_flipped << ")");
+      CHECK(delta <= 1.02 * c.reference);
+      CHECK(flipped <= c.noisy_flipped);
+      if (mode == VertexUpdate::FlipSafe) CHECK(report.faces_folded_by_update == 0);
+    }
   }
 }
 
