@@ -1068,6 +1068,16 @@ TEST_CASE("flip-safe vertex update: faces of zero area at the start end folded n
   CHECK(one == two);  // the same whatever the thread count
   CHECK(r1.moves_shortened == r2.moves_shortened);
   CHECK(max_displacement(one, s.positions) > 0.1);  // it did move
+  // no-turnover keeps the zero-area rule, and no other face turns over.
+  std::vector<Vec3> loose = s.positions;
+  update_vertices(loose, s.triangles, a, c.targets, {10, false, 1, VertexUpdate::NoTurnover});
+  const std::vector<Vec3> after = face_normals(loose, s.triangles);
+  for (std::size_t f = 0; f < after.size(); ++f) {
+    INFO("face " << f << (areas[f] == 0.0 ? " (zero area before)" : ""));
+    if (areas[f] == 0.0) CHECK(after[f].dot(c.targets[f]) >= 0.0);
+    else CHECK(after[f].dot(before[f]) > 0.0);
+  }
+  CHECK(max_displacement(loose, s.positions) > 0.1);
 }
 TEST_CASE("flip-safe vertex update: faces the noise turned over do not hold their corners back", "[filter]") {
   // A flat grid with noise along z, and one vertex pushed across its
@@ -1149,7 +1159,7 @@ TEST_CASE("the filter reports the faces its vertex update folded", "[filter]") {
   test::jitter(s, 0.06, 41);
   GuidedFilterParams params;
   params.normal_iterations = 5;
-  for (VertexUpdate mode : {VertexUpdate::Paper, VertexUpdate::FlipSafe}) {
+  for (VertexUpdate mode : {VertexUpdate::Paper, VertexUpdate::FlipSafe, VertexUpdate::NoTurnover}) {
     params.vertex_update = mode;
     std::size_t counted = 0;
     std::vector<Vec3> previous = s.positions;

@@ -1131,6 +1131,10 @@ TEST_CASE("filters.guided: scheme, smoothness, solver and vertex_update options 
   CHECK(three.report["stages"][1]["parameters"]["normal_iterations_run"] == 3);
   require_one(problems_of(head + "    smoothness: 1.5\n"), 5, "smoothness");
   require_one(problems_of(head + "    vertex_update: safe\n"), 5, "vertex_update");
+  const RunResult loose =
+      Pipeline::from_string(head + "    vertex_update: no-turnover\n", test_options(), "t.yaml").run();
+  CHECK(loose.report["stages"][1]["parameters"]["normal_iterations_run"] == 20);
+  CHECK(loose.report["stages"][1]["parameters"].contains("faces_folded_by_update"));
   require_one(problems_of(head + "    scheme: globl\n"), 5, "scheme");
 }
 

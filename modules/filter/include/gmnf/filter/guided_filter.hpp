@@ -1,7 +1,8 @@
 #pragma once
 /// Guided mesh normal filtering (Zhang, Deng, Zhang, Bouaziz, Liu,
 /// Pacific Graphics 2015): the local scheme of Algorithm 1 and the global
-/// scheme of Sec. 4, with the paper's vertex update (Eq. 6) or a flip-safe one.
+/// scheme of Sec. 4, with the paper's vertex update (Eq. 6), a flip-safe one
+/// or a no-turnover one.
 #include <functional>
 #include <memory>
 #include <string>
@@ -58,7 +59,7 @@ struct GuidedFilterParams {
   Scheme scheme = Scheme::Local;
   double smoothness = 0.01;                               ///< global scheme: lambda of the system, in (0, 1]
   GlobalSolver solver = GlobalSolver::ConjugateGradient;  ///< global scheme: how the system is solved
-  VertexUpdate vertex_update = VertexUpdate::Paper;       ///< Eq. 6 as published, or flip-safe
+  VertexUpdate vertex_update = VertexUpdate::Paper;       ///< Eq. 6 as published, flip-safe or no-turnover
   /// Stop before normal_iterations when an iteration changes the filtered
   /// normals by less than this area-weighted mean angle, in degrees
   /// (FilterReport::normal_change_deg); 0: always run normal_iterations.
@@ -105,7 +106,7 @@ struct FilterReport {
   int normal_iterations_run = 0;
   std::size_t boundary_vertices_limited = 0;  ///< by limit_boundary_drift, summed over iterations
   std::size_t faces_folded_by_update = 0;  ///< see count_folded_faces, summed over iterations
-  std::size_t vertex_moves_shortened = 0;  ///< flip-safe: halvings of vertex moves, summed over iterations
+  std::size_t vertex_moves_shortened = 0;  ///< flip-safe, no-turnover: halvings of vertex moves, summed over iterations
   int solver_iterations = 0;               ///< global scheme: CG iterations, summed over iterations
   double solver_residual = 0;              ///< global scheme: largest relative residual of a solve
   double setup_seconds = 0;           ///< all of the following:

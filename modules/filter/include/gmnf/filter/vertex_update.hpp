@@ -41,7 +41,7 @@ struct VertexUpdateWorkspace {
   std::vector<Vec3> next_positions;
   std::vector<SweepMatrix> sweep_matrix;  ///< per vertex
   std::vector<Vec3> face_pull;            ///< per face, n (n . (sum of its corners))
-  // flip-safe only
+  // flip-safe and no-turnover only
   std::vector<Vec3> start_positions, start_normals;  ///< before the update
   std::vector<Vec3> unfold_moves;                    ///< per vertex: the tangential move of a turned-over face's corner
   std::vector<std::uint8_t> halvings;                ///< per vertex
@@ -51,7 +51,7 @@ struct VertexUpdateWorkspace {
   std::vector<std::vector<int>> thread_touched, thread_candidates, thread_offending;  ///< per thread, per round
 };
 
-/// What a flip-safe update did (zero for the paper update).
+/// What a flip-safe or no-turnover update did (zero for the paper update).
 struct VertexUpdateReport {
   std::size_t moves_shortened = 0;  ///< halvings (or cancellations) of a vertex's move
   std::size_t boundary_vertices_limited = 0;  ///< see VertexUpdateParams::drift_origin
