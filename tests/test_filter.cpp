@@ -992,7 +992,7 @@ TEST_CASE("no-turnover vertex update: a bumpy sphere of thin faces denoises bett
   // normals, flip-safe holds every move that would turn one further away,
   // and their corners keep their noise. Measured when this test was
   // written: 4.257 degrees and 63 faces against the truth with flip-safe,
-  // 4.058 and 45 with no-turnover (the paper's update 4.633 and 248).
+  // 4.069 and 55 with no-turnover (the paper's update 4.633 and 248).
   const int rings = 60, segments = 240;
   auto radius = [](double theta, double phi) {
     return 1.0 + 0.08 * std::sin(5 * theta) * std::cos(4 * phi) + 0.05 * std::cos(7 * phi) * std::sin(3 * theta);

@@ -215,9 +215,10 @@ VertexUpdateReport flip_safe_update(std::vector<Vec3>& positions, const std::vec
   // unfolding it is what the update is for. A face whose corners all stay put
   // is as it was, which passes.
   // The test on face f's area vector `cross` with its corners somewhere.
-  // VertexUpdate::NoTurnover keeps the turn-over test only: a face of zero
-  // area at the start may not open against its target, one against its
-  // target before the update is free.
+  // VertexUpdate::NoTurnover keeps the turn-over test only (every face with
+  // a normal, not just those that agreed with their target): a face of zero
+  // area at the start may not open against its target; the faces the noise
+  // turned over are free in both modes.
   const bool turn_over_only = params.mode == VertexUpdate::NoTurnover;
   auto fails = [&](std::size_t f, const Vec3& cross) {
     const Vec3& n0 = w.start_normals[f];

@@ -94,16 +94,16 @@ struct VertexUpdateReport {
 /// turned-over one keep the paper's result exactly. The result does not
 /// depend on the thread count.
 ///
-/// VertexUpdate::NoTurnover: the same, with a looser test. A face that agreed
-/// with its target fails only when it turned over (n . n0 <= 0; zero area
-/// counts), a face of zero area before the update only when it opens against
-/// its target, and a face against its target before the update never. A
-/// face may so end against its target without turning over (the report's
-/// faces_folded_by_update counts it), and none is held to 60 degrees. On 99
+/// VertexUpdate::NoTurnover: the same, with the turn-over test alone. A face
+/// fails when its normal turned over (n . n0 <= 0; zero area counts), a face
+/// of zero area before the update when it opens against its target, and the
+/// faces the noise turned over are exempt as above. No face is held within
+/// 60 degrees of its target, so one may end against its target without
+/// turning over (the report's faces_folded_by_update counts it). On 99
 /// inputs (the scan benchmark's 36 scans, 10 scans of other shapes, the
 /// shared and generated meshes, low-noise meshes) `--auto` with it instead of
-/// flip-safe lowered delta on 53 and raised it on 6 (mean -0.076 degrees,
-/// at most +0.11), with faces against the truth 1,247 in all instead of 976
+/// flip-safe lowered delta on 53 and raised it on 5 (mean -0.075 degrees,
+/// at most +0.11), with faces against the truth 1,232 in all instead of 976
 /// (the paper's update several times more): the faces that flip-safe holds
 /// hold their corners' moves back, and their neighbours keep their noise.
 VertexUpdateReport update_vertices(std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
