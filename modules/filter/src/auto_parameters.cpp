@@ -469,13 +469,10 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
   if (evidence.residual_correlation > rules.correlated_residual) {
     const CsrLists rings = vertex_neighbors(triangles, vertex_face_lists(triangles, positions.size()));
     out.residual_profile = residual_profile(evidence, rings);
-    const bool falls_to_zero = *std::min_element(out.residual_profile.begin() + 3, out.residual_profile.end()) <
-                               rules.decorrelated_fraction * out.residual_profile.front();
-    if (!falls_to_zero) {
+    const double far_correlation = *std::min_element(out.residual_profile.begin() + 3, out.residual_profile.end());
+    if (!(far_correlation < rules.decorrelated_fraction * out.residual_profile.front())) {
       smoothing_text = "; the residuals correlate between neighbours (" + number_text(evidence.residual_correlation) +
-                       ") and still by " +
-                       number_text(*std::min_element(out.residual_profile.begin() + 3, out.residual_profile.end())) +
-                       " or more 4 to " + std::to_string(kProfileRings) +
+                       ") and still by " + number_text(far_correlation) + " or more 4 to " + std::to_string(kProfileRings) +
                        " rings apart: taken for the shape (a smooth surface with little noise), so the recorrupting "
                        "noise is independent per vertex";
     } else {

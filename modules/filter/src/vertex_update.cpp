@@ -223,12 +223,8 @@ VertexUpdateReport flip_safe_update(std::vector<Vec3>& positions, const std::vec
   auto fails = [&](std::size_t f, const Vec3& cross) {
     const Vec3& n0 = w.start_normals[f];
     const double before = n0.dot(normals[f]), along = cross.dot(normals[f]);
-    if (turn_over_only) {
-      if (before < 0.0 && turned_over_by_noise(f)) return false;
-      if (!(n0.squaredNorm() > 0.0)) return along < 0.0;
-      return !(cross.dot(n0) > 0.0);
-    }
     if (before < 0.0 && turned_over_by_noise(f)) return false;
+    if (turn_over_only) return n0.squaredNorm() > 0.0 ? !(cross.dot(n0) > 0.0) : along < 0.0;
     if (before >= 0.0 && n0.squaredNorm() > 0.0 && !(cross.dot(n0) > 0.0)) return true;
     return along < std::min(before, kAlignmentFloor) * cross.norm();
   };

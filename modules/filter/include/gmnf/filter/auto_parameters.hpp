@@ -178,7 +178,7 @@ struct AutoParameters {
 ///   rules.max_normal_iterations with stop_when_residual_white (thresholds
 ///   rules.white_threshold and rules.white_value_threshold);
 /// - vertex update: no-turnover (docs/auto_parameters.md: against flip-safe
-///   on 99 inputs, delta lower on 53 and higher on 6; flip-safe lowered it
+///   on 99 inputs, delta lower on 53 and higher on 5; flip-safe lowered it
 ///   against the paper's update on 4 of 4 scan rows tried, by 0.1 to 0.34
 ///   degrees);
 /// - everything else as in `base` (the probes run with it too).
