@@ -188,7 +188,9 @@ TEST_CASE("every method leaves a noise-free plane in place", "[denoisers]") {
     CHECK(report.faces == plane.triangles.size());
     double moved = 0.0;
     for (std::size_t v = 0; v < positions.size(); ++v) moved = std::max(moved, (positions[v] - plane.positions[v]).norm());
-    CHECK(moved < 1e-9 * diagonal);
+    // Round-off only: the guided filter's bilateral sums run in single
+    // precision (its filtered normals are within about 1e-7 of the plane's).
+    CHECK(moved < 1e-7 * diagonal);
   }
 }
 

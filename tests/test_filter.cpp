@@ -469,7 +469,9 @@ TEST_CASE("the joint bilateral filter equals Eq. 4 evaluated directly", "[filter
     double worst = 0.0;
     for (std::size_t i = 0; i < faces; ++i) worst = std::max(worst, (filtered[i] - expected[i]).norm());
     INFO(threads << " threads");
-    CHECK(worst < 1e-12);
+    // The filter sums Eq. 4 in single precision (guided_filter.cpp): unit
+    // vectors within about 1e-7 of the double sums.
+    CHECK(worst < 1e-6);
     CHECK(expected[7] != n[7]);  // the filter did something
   }
 }
@@ -484,8 +486,25 @@ TEST_CASE("vertex update: k steps at once equal k single steps (odd and even k)"
     std::vector<Vec3> at_once = s.positions, one_by_one = s.positions;
     update_vertices(at_once, s.triangles, a, targets, {steps, false, 0});
     for (int k = 0; k < steps; ++k) update_vertices(one_by_one, s.triangles, a, targets, {1, false, 0});
-    CHECK(at_once == one_by_one);
-    CHECK(at_once != s.positions);
+    // The sweeps after the first run in single precision on the moves from
+    // the update's start (vertex_update.cpp), so the two agree to about
+    // 1e-7 of the move, not bit for bit; a wrong buffer or step count is off
+    // by the size of a step.
+    double moved = 0.0, apart = 0.0;
+    for (std::size_t v = 0; v < s.positions.size(); ++v) {
+      moved = std::max(moved, (one_by_one[v] - s.positions[v]).norm());
+      apart = std::max(apart, (at_once[v] - one_by_one[v]).norm());
+    }
+    INFO(steps << " steps");
+    CHECK(moved > 1e-3);
+    CHECK(apart < 1e-6 * moved);
+    if (steps > 1) {
+      std::vector<Vec3> fewer = s.positions;
+      update_vertices(fewer, s.triangles, a, targets, {steps - 1, false, 0});
+      double step = 0.0;
+      for (std::size_t v = 0; v < s.positions.size(); ++v) step = std::max(step, (fewer[v] - at_once[v]).norm());
+      CHECK(step > 1e3 * apart);  // one step fewer is far further off than the round-off
+    }
   }
 }
 
@@ -681,7 +700,7 @@ test::reference::Params reference_params(const GuidedFilterParams& p) {
 
 }  // namespace
 
-TEST_CASE("guided_filter equals a brute-force reference of Algorithm 1 to 1e-9", "[filter]") {
+TEST_CASE("guided_filter equals a brute-force reference of Algorithm 1 to 1e-7", "[filter]") {
   // Three generated meshes (closed with sharp edges, CAD-like, open with a
   // crease and zero-area faces), both neighbourhoods, all three range inputs,
   // fix_boundary on and off where there is a boundary. Each mesh takes other
@@ -724,7 +743,9 @@ TEST_CASE("guided_filter equals a brute-force reference of Algorithm 1 to 1e-9",
           const std::vector<Vec3> expected = test::reference::guided_filter(*c.mesh, reference_params(p));
           INFO(c.name << ", " << to_string(neighborhood) << ", " << to_string(guidance)
                       << (fix_boundary ? ", boundary fixed" : ""));
-          CHECK(max_displacement(positions, expected) < 1e-9);
+          // Meshes of unit size; the bilateral sums and the vertex update's
+          // sweeps run in single precision (about 1e-9 here, 1e-13 in double).
+          CHECK(max_displacement(positions, expected) < 1e-7);
           CHECK(max_displacement(expected, c.mesh->positions) > 1e-3);  // the filter did move the mesh
         }
 }
@@ -758,13 +779,15 @@ TEST_CASE("vertex update: one step of Eq. 6 on a four-triangle fan equals the ha
       INFO("n = " << n.transpose() << (fix_boundary ? ", boundary fixed" : ""));
       // Vertex 0 is interior (all its edges have two faces), the corners are on the boundary.
       CHECK(!a.boundary_vertex[0]);
-      CHECK((moved[0] - expected[0]).norm() < 1e-12);
+      // The move is computed in double and kept in single precision
+      // (vertex_update.cpp): within about 1e-7 of its length.
+      CHECK((moved[0] - expected[0]).norm() < 1e-6 * (expected[0] - p0).norm());
       for (std::size_t v = 1; v < 5; ++v) {
         CHECK(a.boundary_vertex[v]);
         if (fix_boundary) {
           CHECK(moved[v] == fan.positions[v]);
         } else {
-          CHECK((moved[v] - expected[v]).norm() < 1e-12);
+          CHECK((moved[v] - expected[v]).norm() < 1e-6 * (expected[v] - fan.positions[v]).norm());
           if (n.z() == 1.0) CHECK((moved[v] - fan.positions[v]).norm() > 0.2);  // h / 3
         }
       }
@@ -793,7 +816,8 @@ TEST_CASE("vertex update: one step of Eq. 6 with a different normal per face equ
   update_vertices(moved, s.triangles, a, {na, nb}, {1, false, 0});
   for (std::size_t v = 0; v < 4; ++v) {
     INFO("vertex " << v);
-    CHECK((moved[v] - expected[v]).norm() < 1e-12);
+    // The move in single precision (vertex_update.cpp): within about 1e-7 of its length.
+    CHECK((moved[v] - expected[v]).norm() < 1e-6 * (expected[v] - s.positions[v]).norm());
     CHECK((moved[v] - s.positions[v]).norm() > 1e-3);
   }
 }

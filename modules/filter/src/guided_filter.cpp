@@ -180,12 +180,26 @@ void filter_in_place(std::vector<Vec3>& positions, GuidedFilterSetup::Data& s, b
   if (params.scheme == Scheme::Global) resize_huge(global_weights, neighborhoods.indices.size());
   std::vector<Vec3> filtered, previous_filtered;  // previous_filtered: the global scheme only
   resize_huge(filtered, face_count);
+  // What a neighbour j contributes to Eq. 4 in the local scheme, in single
+  // precision and scaled so that the exponent of the two Gaussians is minus
+  // the squared distance of two 6-vectors:
+  //   position = (c_j - o) / (sqrt(2) sigma_s),  range = g_j / (sqrt(2) sigma_r)
+  // (o the centre of the input's bounding box), and A_j n_j / mean(A) (the
+  // sum is normalized, so any positive factor may scale it). Fourth lanes 0.
   struct KernelPoint {
-    Vec3 centroid, range_normal;  // c_j and g_j of Eq. 4 (g_j = 0 without guidance)
-    Vec3 weighted_normal;         // A_j n_j
+    Lanes4 position, range, weighted_normal;
   };
   std::vector<KernelPoint> kernel_points;
-  resize_huge(kernel_points, face_count);
+  if (params.scheme == Scheme::Local) resize_huge(kernel_points, face_count);
+  Vec3 lowest = positions.empty() ? Vec3::Zero() : positions[0], highest = lowest;
+  for (const Vec3& p : positions) {
+    lowest = lowest.cwiseMin(p);
+    highest = highest.cwiseMax(p);
+  }
+  const Vec3 kernel_origin = 0.5 * (lowest + highest);
+  double area_total = 0.0;
+  for (double a : areas) area_total += a;
+  const double kernel_area_scale = area_total > 0.0 ? static_cast<double>(face_count) / area_total : 1.0;
   report.patch_seconds = (build ? s.patch_seconds : 0.0) + seconds_since(phase);
   report.setup_seconds = seconds_since(start);
 
@@ -303,12 +317,21 @@ void filter_in_place(std::vector<Vec3>& positions, GuidedFilterSetup::Data& s, b
       {
         OrderedSums<2>::Accumulator turned(change);
         // What a neighbour j contributes, packed per face so that each loop
-        // below reads one record per j: (c_j, g_j) for the exponents, A_j n_j for the sum.
+        // below reads one record per j. The scales are kept below 1e18 so
+        // that squared differences stay finite in single precision (a sigma
+        // so small only ever gives weights of 0 away from the face itself).
+        const double position_scale = std::min(std::sqrt(-spatial_factor), 1e18);
+        const double range_scale = std::min(std::sqrt(-range_factor), 1e18);
+        auto lanes = [](const Vec3& v, double scale) {
+          return Lanes4{static_cast<float>(scale * v.x()), static_cast<float>(scale * v.y()),
+                        static_cast<float>(scale * v.z()), 0.0f};
+        };
 #pragma omp for schedule(static)
         for (long long j = 0; j < faces; ++j) {
           const std::size_t js = static_cast<std::size_t>(j);
-          kernel_points[js] = {centroids[js], range_normals ? (*range_normals)[js] : Vec3::Zero(),
-                               areas[js] * normals[js]};
+          kernel_points[js] = {lanes(centroids[js] - kernel_origin, position_scale),
+                               range_normals ? lanes((*range_normals)[js], range_scale) : Lanes4{},
+                               lanes(normals[js], areas[js] * kernel_area_scale)};
         }
         std::vector<double> weight(static_cast<std::size_t>(faces_per_exp) * largest_neighborhood + kExpPadding);
         // |n_old x n_new| and n_old . n_new of the block's faces, then their angle.
@@ -325,19 +348,20 @@ void filter_in_place(std::vector<Vec3>& positions, GuidedFilterSetup::Data& s, b
             for (const int* j = neighborhoods.begin(i); j != neighborhoods.end(i); ++j) {
               prefetch_ahead(kernel_points.data(), j, neighbor_end);
               const KernelPoint& pj = kernel_points[static_cast<std::size_t>(*j)];
-              weight[static_cast<std::size_t>(j - entries)] =
-                  spatial_factor * (pi.centroid - pj.centroid).squaredNorm() +
-                  range_factor * (pi.range_normal - pj.range_normal).squaredNorm();
+              const Lanes4 dp = pi.position - pj.position, dr = pi.range - pj.range;
+              const Lanes4 squared = dp * dp + dr * dr;
+              weight[static_cast<std::size_t>(j - entries)] = -static_cast<double>(squared[0] + squared[1] + squared[2]);
             }
           }
           exp_in_place(weight.data(), static_cast<std::size_t>(neighborhoods.end(block_end - 1) - entries));
           for (std::size_t i = block_begin; i < block_end; ++i) {
-            Vec3 sum = Vec3::Zero();
+            Lanes4 sum{};
             for (const int* j = neighborhoods.begin(i); j != neighborhoods.end(i); ++j)
-              sum += weight[static_cast<std::size_t>(j - entries)] *
+              sum += static_cast<float>(weight[static_cast<std::size_t>(j - entries)]) *
                      kernel_points[static_cast<std::size_t>(*j)].weighted_normal;
-            const double length = sum.norm();
-            const Vec3 next = length > 0.0 ? Vec3(sum / length) : normals[i];
+            const Vec3 total(sum[0], sum[1], sum[2]);
+            const double length = total.norm();
+            const Vec3 next = length > 0.0 ? Vec3(total / length) : normals[i];
             turn_sin[i - block_begin] = filtered[i].cross(next).norm();  // angle_between, in a batch
             turn_cos[i - block_begin] = filtered[i].dot(next);
             filtered[i] = next;
@@ -355,13 +379,8 @@ void filter_in_place(std::vector<Vec3>& positions, GuidedFilterSetup::Data& s, b
     report.normal_change_deg.push_back(change_deg);
 
     phase = Clock::now();
-    // The centroids are recomputed at the start of the next iteration, so
-    // their storage serves as the update's per-face scratch meanwhile (one
-    // face-sized array less at the peak).
-    vertex_workspace.face_pull.swap(centroids);
     const VertexUpdateReport moved =
         update_vertices(positions, triangles, adjacency, filtered, vertex_params, &vertex_workspace);
-    vertex_workspace.face_pull.swap(centroids);
     report.vertex_moves_shortened += moved.moves_shortened;
     report.boundary_vertices_limited += moved.boundary_vertices_limited;
     timing.vertex_update = seconds_since(phase);

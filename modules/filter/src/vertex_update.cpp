@@ -28,6 +28,10 @@ inline Vec3 area_vector(const Vec3* positions, const Triangle& t) {
   return triangle_area_vector(positions[t[0]], positions[t[1]], positions[t[2]]);
 }
 
+inline Lanes4 to_lanes(const Vec3& v) {
+  return Lanes4{static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z()), 0.0f};
+}
+
 // Eq. 6 as published (the hot path of the guided filter), in a form that
 // reads less per sweep. With c_j = (a + b + v) / 3 for face j's corners,
 //   n_j (n_j . (c_j - v)) = (q_j - 3 n_j n_j^T v) / 3,   q_j = n_j (n_j . (a + b + v)),
@@ -35,77 +39,119 @@ inline Vec3 area_vector(const Vec3* positions, const Triangle& t) {
 // M_v = sum_{f_j in F_v} n_j n_j^T fixed while the normals are, and Q_v the sum
 // of the per-face q_j: one pass over the faces (three corners each), then one
 // over the vertices gathering one vector per face, instead of two corners and
-// a normal per face and vertex. q_j and M_v v are of the size of the
-// coordinates, so far from the origin the move carries an absolute error of
-// about 1e-16 times the coordinates per sweep (1e-10 at a million).
+// a normal per face and vertex.
+//
+// The sweeps run on the displacement d = v - p from the update's start p,
+// in single precision: the sweep is affine, so
+//   d <- s_v + (I - M_v / |F_v|) d + Qd_v / (3 |F_v|),
+// with Qd_v the sum of n_j (n_j . (d_a + d_b + d_v)) and s_v the first
+// sweep's move from p, computed in double as before (an error of about 1e-16
+// of the coordinates). The displacements are of the size of the moves, not
+// of the coordinates, so single precision holds them to about 1e-7 of the
+// move wherever the mesh lies (Fandisk0.3 moved to x = 1e6: the same delta
+// to 1e-7 degrees); a vector of four floats is one SSE register (every
+// x86-64 CPU), so each face and each gathered term is one load and one
+// operation. The positions are p + d in double at the end.
 void paper_update(std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
                   const MeshAdjacency& adjacency, const std::vector<Vec3>& normals,
                   const VertexUpdateParams& params, int threads, VertexUpdateWorkspace& w) {
   const long long vertex_count = static_cast<long long>(positions.size());
   const long long face_count = static_cast<long long>(triangles.size());
   const CsrLists& vertex_faces = adjacency.vertex_faces;
-  resize_huge(w.sweep_matrix, positions.size());
-  resize_huge(w.face_pull, triangles.size());
+  resize_huge(w.sweep, positions.size());
+  resize_huge(w.move, positions.size());
+  resize_huge(w.next_move, positions.size());
+  resize_huge(w.face_term, triangles.size());
+  const Vec3* const start = positions.data();
 #pragma omp parallel num_threads(threads)
   {
-    // Per vertex: the symmetric I - M_v / |F_v| (xx, yy, zz, xy, xz, yz) and 1 / (3 |F_v|).
+    // Per face: n . (a + b + c) at the start.
+#pragma omp for schedule(static)
+    for (long long f = 0; f < face_count; ++f) {
+      const std::size_t fs = static_cast<std::size_t>(f);
+      const Triangle& t = triangles[fs];
+      w.face_term[fs].offset = normals[fs].dot(start[t[0]] + start[t[1]] + start[t[2]]);
+    }
+    // Per vertex: I - M_v / |F_v| as its diagonal and its off-diagonal,
+    // 1 / (3 |F_v|), and the first sweep's move
+    //   s_v = 1 / (3 |F_v|) sum_j n_j (n_j . (a + b + c) - 3 n_j . v),
+    // which is also d after it, in double. The difference carries an error
+    // of about 1e-16 of the coordinates (as the sweeps did in double
+    // before); the rest is of the size of the move.
 #pragma omp for schedule(static)
     for (long long v = 0; v < vertex_count; ++v) {
       const std::size_t vi = static_cast<std::size_t>(v);
       const int first = vertex_faces.offsets[vi];
       const int last = vertex_faces.offsets[vi + 1];
-      SweepMatrix& m = w.sweep_matrix[vi];
+      VertexSweep& m = w.sweep[vi];
       if (first == last || (params.fix_boundary && adjacency.boundary_vertex[vi])) {
-        m = {{1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0}};  // stays put
+        m = VertexSweep{Lanes4{1.0f, 1.0f, 1.0f, 0.0f}, Lanes4{}, Lanes4{}};  // stays put
+        w.move[vi] = Lanes4{};
         continue;
       }
-      double xx = 0, yy = 0, zz = 0, xy = 0, xz = 0, yz = 0;
-      for (int k = first; k < last; ++k) {
-        const Vec3& n = normals[static_cast<std::size_t>(vertex_faces.indices[static_cast<std::size_t>(k)])];
+      const Vec3 p3 = 3.0 * start[vi];
+      double xx = 0, yy = 0, zz = 0, xy = 0, yz = 0, zx = 0;
+      Vec3 pull = Vec3::Zero();
+      for (const int* k = vertex_faces.begin(vi); k != vertex_faces.end(vi); ++k) {
+        const std::size_t fs = static_cast<std::size_t>(*k);
+        const Vec3& n = normals[fs];
         xx += n.x() * n.x(); yy += n.y() * n.y(); zz += n.z() * n.z();
-        xy += n.x() * n.y(); xz += n.x() * n.z(); yz += n.y() * n.z();
+        xy += n.x() * n.y(); yz += n.y() * n.z(); zx += n.z() * n.x();
+        pull += n * (w.face_term[fs].offset - n.dot(p3));
       }
       const int valence = last - first;
       const double third = valence < kTabulatedValences ? kInverseValence.value[valence] : 1.0 / (3.0 * valence);
       const double whole = 3.0 * third;  // 1 / |F_v|
-      m = {{1.0 - whole * xx, 1.0 - whole * yy, 1.0 - whole * zz, -whole * xy, -whole * xz, -whole * yz, third, 0.0}};
+      auto f = [](double x) { return static_cast<float>(x); };
+      m.diagonal = Lanes4{f(1.0 - whole * xx), f(1.0 - whole * yy), f(1.0 - whole * zz), f(third)};
+      m.off_diagonal = Lanes4{f(-whole * xy), f(-whole * yz), f(-whole * zx), 0.0f};
+      m.first_move = w.move[vi] = Lanes4{f(third * pull.x()), f(third * pull.y()), f(third * pull.z()), 0.0f};
     }
     // Each thread keeps its own copy of the two buffers' roles and swaps them
     // after every sweep; the barriers at the end of each loop order the steps.
-    Vec3* current = positions.data();
-    Vec3* next = w.next_positions.data();
+    Lanes4* current = w.move.data();
+    Lanes4* next = w.next_move.data();
     const int* const index_end = vertex_faces.indices.data() + vertex_faces.indices.size();
-    for (int step = 0; step < params.iterations; ++step) {
+    for (int step = 1; step < params.iterations; ++step) {
 #pragma omp for schedule(static)
       for (long long f = 0; f < face_count; ++f) {
         const std::size_t fs = static_cast<std::size_t>(f);
         const Triangle& t = triangles[fs];
-        const Vec3& n = normals[fs];
-        w.face_pull[fs] = n * n.dot(current[t[0]] + current[t[1]] + current[t[2]]);
+        const Vec3& normal = normals[fs];
+        const Lanes4 n{static_cast<float>(normal.x()), static_cast<float>(normal.y()), static_cast<float>(normal.z()), 0.0f};
+        const Lanes4 along = n * (current[t[0]] + current[t[1]] + current[t[2]]);
+        w.face_term[fs].pull = n * (along[0] + along[1] + along[2]);
       }
 #pragma omp for schedule(static)
       for (long long v = 0; v < vertex_count; ++v) {
         const std::size_t vi = static_cast<std::size_t>(v);
-        const Vec3 p = current[vi];
-        const SweepMatrix& m = w.sweep_matrix[vi];
-        if (m[6] == 0.0) {  // stays put, bit for bit (-0.0 included)
-          next[vi] = p;
-          continue;
-        }
-        Vec3 pull = Vec3::Zero();
+        const VertexSweep& m = w.sweep[vi];
+        Lanes4 pull{};
         for (const int* f = vertex_faces.begin(vi); f != vertex_faces.end(vi); ++f) {
-          prefetch_ahead(w.face_pull.data(), f, index_end);
-          pull += w.face_pull[static_cast<std::size_t>(*f)];
+          prefetch_ahead(w.face_term.data(), f, index_end);
+          pull += w.face_term[static_cast<std::size_t>(*f)].pull;
         }
-        next[vi] = Vec3(m[0] * p.x() + m[3] * p.y() + m[4] * p.z(), m[3] * p.x() + m[1] * p.y() + m[5] * p.z(),
-                        m[4] * p.x() + m[5] * p.y() + m[2] * p.z()) +
-                   m[6] * pull;
+        // (I - M_v / |F_v|) d from its diagonal and off-diagonal (xy, yz, zx).
+        // A vertex that stays put: the identity, no move, 1 / (3 |F_v|) = 0, so d stays 0.
+        const Lanes4 d = current[vi];
+        const Lanes4 o = m.off_diagonal;
+        Lanes4 moved = m.first_move + m.diagonal * d + o * __builtin_shufflevector(d, d, 1, 2, 0, 3) +
+                       __builtin_shufflevector(o, o, 2, 0, 1, 3) * __builtin_shufflevector(d, d, 2, 0, 1, 3) +
+                       m.diagonal[3] * pull;
+        moved[3] = 0.0f;
+        next[vi] = moved;
       }
       std::swap(current, next);
     }
+    // v = p + d; a vertex that stays put keeps p bit for bit (-0.0 included).
+#pragma omp for schedule(static)
+    for (long long v = 0; v < vertex_count; ++v) {
+      const std::size_t vi = static_cast<std::size_t>(v);
+      if (w.sweep[vi].diagonal[3] == 0.0f) continue;
+      const Lanes4 d = current[vi];
+      positions[vi] += Vec3(d[0], d[1], d[2]);
+    }
   }
-  // After an odd number of sweeps the result is in the workspace.
-  if (params.iterations % 2 == 1) positions.swap(w.next_positions);
 }
 
 // Corners of faces the noise turned over, moved towards the centroid of
@@ -345,7 +391,6 @@ VertexUpdateReport update_vertices(std::vector<Vec3>& positions, const std::vect
   VertexUpdateWorkspace local;
   VertexUpdateWorkspace& w = workspace ? *workspace : local;
   if (params.iterations == 0) return {};
-  resize_huge(w.next_positions, positions.size());
   const int threads = params.threads > 0 ? params.threads : omp_get_max_threads();
   if (params.mode == VertexUpdate::FlipSafe || params.mode == VertexUpdate::NoTurnover)
     return flip_safe_update(positions, triangles, adjacency, normals, params, threads, w);

@@ -31,16 +31,32 @@ struct VertexUpdateParams {
   const std::vector<Vec3>* drift_origin = nullptr;
 };
 
-/// One vertex's sweep of Eq. 6 as a matrix: I - M_v / |F_v| (xx, yy, zz, xy,
-/// xz, yz), then 1 / (3 |F_v|) (0 for a vertex that stays put), padded to
-/// 64 bytes (one cache line where the allocation is aligned to one).
-using SweepMatrix = std::array<double, 8>;
+/// Four floats in one SSE register (GCC and Clang vector extension): the
+/// vertex update's sweeps run in single precision on displacements, x, y, z
+/// and a fourth lane (see vertex_update.cpp).
+typedef float Lanes4 __attribute__((vector_size(16)));
+
+/// One vertex's sweep of Eq. 6: I - M_v / |F_v| as its diagonal (xx, yy,
+/// zz) with 1 / (3 |F_v|) in the fourth lane (0 for a vertex that stays
+/// put) and its off-diagonal (xy, yz, zx, 0), and the first sweep's move. 48 bytes.
+struct VertexSweep {
+  Lanes4 diagonal, off_diagonal, first_move;
+};
+
+/// Per face: n . (a + b + c) at the start of an update, then, in each
+/// sweep, n (n . (d_a + d_b + d_c)) for the corners' displacements d.
+struct FaceTerm {
+  union {
+    double offset;
+    Lanes4 pull;
+  };
+};
 
 /// Reusable buffers, so that repeated calls allocate nothing.
 struct VertexUpdateWorkspace {
-  std::vector<Vec3> next_positions;
-  std::vector<SweepMatrix> sweep_matrix;  ///< per vertex
-  std::vector<Vec3> face_pull;            ///< per face, n (n . (sum of its corners))
+  std::vector<VertexSweep> sweep;       ///< per vertex
+  std::vector<Lanes4> move, next_move;  ///< per vertex, the displacement from the start
+  std::vector<FaceTerm> face_term;      ///< per face
   // flip-safe and no-turnover only
   std::vector<Vec3> start_positions, start_normals;  ///< before the update
   std::vector<Vec3> unfold_moves;                    ///< per vertex: the tangential move of a turned-over face's corner
