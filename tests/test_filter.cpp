@@ -122,7 +122,8 @@ void check_guidance_by_brute_force(const TriangleSoup& s, std::size_t listed_at_
   }
   for (std::size_t k = 0; k < faces; ++k) {
     INFO("patch " << k);
-    CHECK(workspace.consistency[k] == Approx(h[k]).margin(1e-12));
+    // H and the mean normals are kept in single precision (GuidanceWorkspace::patch).
+    CHECK(workspace.patch[k][3] == Approx(h[k]).epsilon(1e-6).margin(1e-12));
   }
   // Algorithm 2: each face takes the mean normal of the patch of least H among those containing it.
   for (std::size_t i = 0; i < faces; ++i) {
@@ -132,8 +133,8 @@ void check_guidance_by_brute_force(const TriangleSoup& s, std::size_t listed_at_
     const std::size_t k = static_cast<std::size_t>(chosen[i]);
     INFO("face " << i << " chose patch " << k);
     CHECK(shares_vertex(i, k));
-    CHECK(h[k] <= best + 1e-12);
-    CHECK((guidance[i] - mean[k]).norm() < 1e-12);
+    CHECK(h[k] <= best * (1 + 1e-6) + 1e-12);  // H in single precision: a near tie may go either way
+    CHECK((guidance[i] - mean[k]).norm() < 1e-6);
   }
 }
 
@@ -152,7 +153,7 @@ void check_large_patch_path(const TriangleSoup& s) {
   w_by_corners.large_patch = 0;
   patch_guidance_normals(normals, areas, s.triangles, a, patches, pairwise, w_pairwise, 0, &chosen_pairwise);
   patch_guidance_normals(normals, areas, s.triangles, a, patches, by_corners, w_by_corners, 0, &chosen_by_corners);
-  CHECK(w_by_corners.consistency == w_pairwise.consistency);
+  for (std::size_t k = 0; k < w_pairwise.patch.size(); ++k) CHECK(w_by_corners.patch[k][3] == w_pairwise.patch[k][3]);
   CHECK(chosen_by_corners == chosen_pairwise);
   CHECK(by_corners == pairwise);
 }
@@ -258,7 +259,7 @@ TEST_CASE("guidance patches on a two-plane crease do not straddle it", "[filter]
     CHECK(side(k) == side_i);
     for (const int* f = a.face_ring.begin(static_cast<std::size_t>(k)); f != a.face_ring.end(static_cast<std::size_t>(k)); ++f)
       CHECK(side(*f) == side_i);
-    CHECK((guidance[i] - normals[i]).norm() < 1e-12);
+    CHECK((guidance[i] - normals[i]).norm() < 1e-6);  // the patch means are kept in single precision
   }
 }
 

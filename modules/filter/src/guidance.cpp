@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include <omp.h>
 
@@ -155,8 +156,7 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
   resize_huge(w.edge_saliency, static_cast<std::size_t>(edge_count));
   resize_huge(w.spoke_sum, static_cast<std::size_t>(vertex_count));
   resize_huge(w.spoke_max, static_cast<std::size_t>(vertex_count));
-  resize_huge(w.consistency, static_cast<std::size_t>(face_count));
-  resize_huge(w.mean_normal, static_cast<std::size_t>(face_count));
+  resize_huge(w.patch, static_cast<std::size_t>(face_count));
   resize_huge(guidance, static_cast<std::size_t>(face_count));
   if (chosen_patch) chosen_patch->resize(static_cast<std::size_t>(face_count));
   const std::size_t largest_patch = adjacency.face_ring.max_count() + 1;
@@ -316,9 +316,10 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
                        max_saliency);
         sum_saliency = std::max(0.0, sum_saliency);  // round-off of the subtraction
       }
-      w.consistency[ks] = phi_patch * max_saliency / (kSaliencyEpsilon + sum_saliency);
       const double length = mean.norm();
-      w.mean_normal[ks] = length > 0.0 ? Vec3(mean / length) : Vec3::Zero();
+      const Vec3 unit = length > 0.0 ? Vec3(mean / length) : Vec3::Zero();
+      w.patch[ks] = Lanes4{static_cast<float>(unit.x()), static_cast<float>(unit.y()), static_cast<float>(unit.z()),
+                           static_cast<float>(phi_patch * max_saliency / (kSaliencyEpsilon + sum_saliency))};
     }
 
     // Algorithm 2: each face takes the mean normal of the most consistent patch containing it.
@@ -326,16 +327,18 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
     for (long long i = 0; i < face_count; ++i) {
       const std::size_t is = static_cast<std::size_t>(i);
       int best = static_cast<int>(i);
-      double best_h = 1e300;
+      float best_h = std::numeric_limits<float>::infinity();
       for (const int* k = adjacency.face_ring.begin(is); k != adjacency.face_ring.end(is); ++k) {
-        prefetch_ahead(w.consistency.data(), k, ring_end);
-        if (w.consistency[static_cast<std::size_t>(*k)] < best_h) {
-          best_h = w.consistency[static_cast<std::size_t>(*k)];
+        prefetch_ahead(w.patch.data(), k, ring_end);
+        const float h = w.patch[static_cast<std::size_t>(*k)][3];
+        if (h < best_h) {
+          best_h = h;
           best = *k;
         }
       }
-      if (w.consistency[is] < best_h) best = static_cast<int>(i);
-      guidance[is] = w.mean_normal[static_cast<std::size_t>(best)];
+      if (w.patch[is][3] < best_h) best = static_cast<int>(i);
+      const Lanes4 chosen = w.patch[static_cast<std::size_t>(best)];
+      guidance[is] = Vec3(chosen[0], chosen[1], chosen[2]);
       if (chosen_patch) (*chosen_patch)[is] = best;
     }
   }

@@ -11,6 +11,7 @@
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/geometry.hpp"
 #include "gmnf/core/huge_pages.hpp"
+#include "gmnf/core/lanes.hpp"
 #include "gmnf/core/ordered_sums.hpp"
 #include "gmnf/core/prefetch.hpp"
 #include "gmnf/core/threads.hpp"

@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "gmnf/core/lanes.hpp"
 #include "gmnf/core/mesh.hpp"
 #include "gmnf/neighbors/csr.hpp"
 #include "gmnf/neighbors/mesh_adjacency.hpp"
@@ -39,8 +40,11 @@ struct GuidanceWorkspace {
   std::vector<double> edge_saliency;  ///< phi(e) = |n_e1 - n_e2| per interior edge, -1 when left out
   std::vector<double> spoke_sum;      ///< per vertex: the sum of phi(e) over its spokes
   std::vector<double> spoke_max;      ///< per vertex: the largest phi(e) over its spokes
-  std::vector<double> consistency;    ///< H(P_k) per patch
-  std::vector<Vec3> mean_normal;      ///< area-weighted mean normal of P_k, normalized
+  /// Per patch P_k: its area-weighted mean normal, normalized (lanes 0-2),
+  /// and H(P_k) (lane 3), in single precision: Algorithm 2 reads the H of
+  /// every patch around a face and then the mean of the one it chose, which
+  /// is then in the same record.
+  std::vector<Lanes4> patch;
   std::vector<double> vertex_min_dot; ///< per vertex of many faces: min n_a . n_b over its faces' pairs
   /// Patches of more members than this take Phi(P) from their corners' face
   /// lists: the minimum over each list's pairs and each two lists' pairs is

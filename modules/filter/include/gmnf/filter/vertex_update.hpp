@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "gmnf/core/lanes.hpp"
 #include "gmnf/core/mesh.hpp"
 #include "gmnf/neighbors/mesh_adjacency.hpp"
 
@@ -30,11 +31,6 @@ struct VertexUpdateParams {
   /// interior from these positions (limit_boundary_drift(), quantile 0.9).
   const std::vector<Vec3>* drift_origin = nullptr;
 };
-
-/// Four floats in one SSE register (GCC and Clang vector extension): the
-/// vertex update's sweeps run in single precision on displacements, x, y, z
-/// and a fourth lane (see vertex_update.cpp).
-typedef float Lanes4 __attribute__((vector_size(16)));
 
 /// One vertex's sweep of Eq. 6: I - M_v / |F_v| as its diagonal (xx, yy,
 /// zz) with 1 / (3 |F_v|) in the fourth lane (0 for a vertex that stays
