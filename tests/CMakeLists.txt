@@ -38,7 +38,7 @@ foreach(source IN LISTS GMNF_TEST_SOURCES)
     PROPERTIES SKIP_RETURN_CODE 77 ENVIRONMENT "GMNF_BIN=${PROJECT_BINARY_DIR}/bin/gmnf")
 endforeach()
 
-# test_core compares min_pairwise_dot with a plain double loop bit for bit;
+# test_core compares max_pairwise_squared_distance with a plain loop bit for bit;
 # the loop must not be fused into multiply-adds either (e.g. with -march=native).
 set_source_files_properties(test_core.cpp PROPERTIES
   COMPILE_OPTIONS $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)

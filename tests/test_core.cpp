@@ -18,7 +18,7 @@
 #include "gmnf/core/edge_use_sort.hpp"
 #include "gmnf/core/orientation_repair.hpp"
 #include "gmnf/core/threads.hpp"
-#include "gmnf/core/min_pairwise_dot.hpp"
+#include "gmnf/core/max_pairwise_distance.hpp"
 #include "gmnf/core/huge_pages.hpp"
 #include "gmnf/core/mapping_cache.hpp"
 #include "gmnf/core/sort_distinct.hpp"
@@ -672,7 +672,7 @@ TEST_CASE("sort_distinct equals std::sort, with every kernel", "[core]") {
   }
 }
 
-TEST_CASE("min_pairwise_dot equals the double loop over pairs, with every kernel", "[core]") {
+TEST_CASE("max_pairwise_squared_distance equals the double loop over pairs, with every kernel", "[core]") {
   std::mt19937_64 engine(21);
   std::normal_distribution<double> gauss;
   std::vector<std::size_t> sizes(41);  // every size to 40 (each kernel's special cases), and
@@ -681,30 +681,47 @@ TEST_CASE("min_pairwise_dot equals the double loop over pairs, with every kernel
   for (std::size_t m : sizes) {
     for (int trial = 0; trial < (m > 100 ? 4 : 20); ++trial) {
       // Unit vectors, some in a narrow cone (as in a smooth patch), some repeated.
-      std::vector<double> x(m + kPairwisePadding), y(m + kPairwisePadding), z(m + kPairwisePadding);
+      std::vector<float> x(m + kPairwisePadding), y(m + kPairwisePadding), z(m + kPairwisePadding);
       const double spread = trial % 2 ? 1.0 : 0.05;
       for (std::size_t i = 0; i < m; ++i) {
         Vec3 n = Vec3(spread * gauss(engine), spread * gauss(engine), 1.0 + spread * gauss(engine)).normalized();
         if (i > 2 && trial % 5 == 0) n = Vec3(x[i - 3], y[i - 3], z[i - 3]);
-        x[i] = n.x();
-        y[i] = n.y();
-        z[i] = n.z();
+        x[i] = static_cast<float>(n.x());
+        y[i] = static_cast<float>(n.y());
+        z[i] = static_cast<float>(n.z());
       }
       // Past m: values that would win if a kernel read them.
-      for (std::size_t i = m; i < m + kPairwisePadding; ++i) x[i] = y[i] = z[i] = -1e300;
-      double expected = 1.0;
+      for (std::size_t i = m; i < m + kPairwisePadding; ++i) x[i] = y[i] = z[i] = 1e18f;
+      float expected = 0.0f;
       for (std::size_t a = 0; a < m; ++a)
-        for (std::size_t b = a + 1; b < m; ++b) expected = std::min(expected, x[a] * x[b] + y[a] * y[b] + z[a] * z[b]);
+        for (std::size_t b = a + 1; b < m; ++b) {
+          const float dx = x[a] - x[b], dy = y[a] - y[b], dz = z[a] - z[b];
+          expected = std::max(expected, dx * dx + dy * dy + dz * dz);
+        }
       INFO("m = " << m << ", trial " << trial);
-      CHECK(min_pairwise_dot(x.data(), y.data(), z.data(), m) == expected);
-      for (int lanes : {1, 4, 8}) {
-        double got = 2.0;
-        if (!detail::min_pairwise_dot_lanes(x.data(), y.data(), z.data(), m, lanes, got)) {
+      CHECK(max_pairwise_squared_distance(x.data(), y.data(), z.data(), m) == expected);
+      if (m > 1 && trial % 5 != 0) CHECK(expected > 0.0f);
+      for (int lanes : {1, 8, 16}) {
+        float got = -1.0f;
+        if (!detail::max_pairwise_squared_distance_lanes(x.data(), y.data(), z.data(), m, lanes, got)) {
           WARN(lanes << "-lane kernel is not available on this CPU; not tested");
           continue;
         }
         INFO(lanes << " lanes");
         CHECK(got == expected);
+      }
+      // Split into two lists (a fan and the rest): the cross pairs and the
+      // lists' own pairs give the same maximum.
+      if (m >= 2) {
+        const std::size_t half = m / 2;
+        std::vector<int> ids(m);
+        std::iota(ids.begin(), ids.end(), 0);
+        const float across = max_cross_squared_distance(x.data(), y.data(), z.data(), ids.data(), half, x.data() + half,
+                                                        y.data() + half, z.data() + half, ids.data() + half, m - half);
+        const float own = std::max(max_pairwise_squared_distance(x.data(), y.data(), z.data(), half),
+                                   max_pairwise_squared_distance(x.data() + half, y.data() + half, z.data() + half,
+                                                                 m - half));
+        CHECK(std::max(across, own) == expected);
       }
     }
   }

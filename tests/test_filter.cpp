@@ -880,7 +880,10 @@ TEST_CASE("global scheme: the filtered normals solve the system of global_normal
           INFO(to_string(guidance) << ", lambda " << lambda << ", " << to_string(solver) << ", " << threads
                                    << " threads, " << report.solver_iterations << " CG iterations");
           // CG stops at a relative residual of 1e-6 (GlobalNormalParams::tolerance).
-          CHECK(worst < (solver == GlobalSolver::Cholesky ? 1e-10 : 1e-5));
+          // The patch guidance's means are kept in single precision and summed
+          // in the filter's face order, so g agrees with the one above to about 1e-7.
+          const double tolerance = solver == GlobalSolver::Cholesky ? (guidance == Guidance::Patch ? 1e-6 : 1e-10) : 1e-5;
+          CHECK(worst < tolerance);
           CHECK(moved > 0.05);  // the solve did something
           CHECK(report.solver_residual < (solver == GlobalSolver::Cholesky ? 1e-12 : 1e-6));
         }

@@ -1,5 +1,5 @@
 gmnf_module(NAME core
-  SOURCES src/error.cpp src/log.cpp src/mesh.cpp src/geometry.cpp src/huge_pages.cpp src/batch_math.cpp src/min_pairwise_dot.cpp src/sort_distinct.cpp
+  SOURCES src/error.cpp src/log.cpp src/mesh.cpp src/geometry.cpp src/huge_pages.cpp src/batch_math.cpp src/max_pairwise_distance.cpp src/sort_distinct.cpp
           src/pcl_plugin.cpp src/threads.cpp src/orientation_repair.cpp
   DEPENDS Eigen3::Eigen OpenMeshCore
   PRIVATE_DEPENDS ${CMAKE_DL_LIBS} OpenMP::OpenMP_CXX)
@@ -12,9 +12,9 @@ add_library(gmnf::huge_page_new ALIAS gmnf_huge_page_new)
 target_link_libraries(gmnf_huge_page_new PRIVATE gmnf_core)
 gmnf_apply_options(gmnf_huge_page_new)
 
-# The min_pairwise_dot kernels promise the same rounding on every CPU: no
+# The max_pairwise_squared_distance kernels promise the same rounding on every CPU: no
 # fused multiply-add (GCC would fuse the intrinsics' multiplies and adds).
-set_source_files_properties(src/min_pairwise_dot.cpp PROPERTIES
+set_source_files_properties(src/max_pairwise_distance.cpp PROPERTIES
   COMPILE_OPTIONS $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
 
 # Where src/pcl_plugin.cpp looks for libgmnf_pcl_plugin.so (modules/pcl_plugin).

@@ -1,6 +1,6 @@
 #pragma once
 // Private to gmnf_core: which vector kernels this CPU runs, for the kernels
-// chosen at run time (batch_math.cpp, min_pairwise_dot.cpp).
+// chosen at run time (batch_math.cpp, max_pairwise_distance.cpp).
 
 namespace gmnf::detail {
 

@@ -9,7 +9,7 @@
 
 #include "gmnf/core/error.hpp"
 #include "gmnf/core/huge_pages.hpp"
-#include "gmnf/core/min_pairwise_dot.hpp"
+#include "gmnf/core/max_pairwise_distance.hpp"
 #include "gmnf/core/prefetch.hpp"
 
 namespace gmnf {
@@ -157,6 +157,17 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
   resize_huge(w.spoke_sum, static_cast<std::size_t>(vertex_count));
   resize_huge(w.spoke_max, static_cast<std::size_t>(vertex_count));
   resize_huge(w.patch, static_cast<std::size_t>(face_count));
+  resize_huge(w.face, static_cast<std::size_t>(face_count));
+  // The members' areas are scaled by the power of two that brings the
+  // largest to [1/2, 1): single precision then holds them whatever the
+  // mesh's units (the means are normalized), and the scale, an exact
+  // factor, does not depend on the order of the faces or the thread count.
+  double area_max = 0.0;
+#pragma omp parallel for schedule(static) num_threads(team) reduction(max : area_max)
+  for (long long f = 0; f < face_count; ++f) area_max = std::max(area_max, areas[static_cast<std::size_t>(f)]);
+  int area_exponent = 0;
+  if (area_max > 0.0 && std::isfinite(area_max)) std::frexp(area_max, &area_exponent);
+  const double area_scale = std::ldexp(1.0, -area_exponent);
   resize_huge(guidance, static_cast<std::size_t>(face_count));
   if (chosen_patch) chosen_patch->resize(static_cast<std::size_t>(face_count));
   const std::size_t largest_patch = adjacency.face_ring.max_count() + 1;
@@ -164,23 +175,34 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
   const CsrLists& vertex_faces = adjacency.vertex_faces;
   const std::size_t largest_fan = vertex_faces.max_count();
   // Corners of large patches with more faces than this keep their pairs'
-  // minimum (computed once per vertex); fewer are done per patch.
+  // largest squared distance (computed once per vertex); fewer are done per patch.
   constexpr std::size_t kKeptFan = 32;
   const bool any_large = largest_patch > w.large_patch;
-  if (any_large) resize_huge(w.vertex_min_dot, static_cast<std::size_t>(vertex_count));
+  if (any_large) resize_huge(w.vertex_max_squared_distance, static_cast<std::size_t>(vertex_count));
   // The members a patch takes (add_face, fill_fan below): non-zero area and normal.
   auto valid_face = [&](int f) {
     return !(areas[static_cast<std::size_t>(f)] == 0.0 || normals[static_cast<std::size_t>(f)].squaredNorm() == 0.0);
   };
 #pragma omp parallel num_threads(team)
   {
+    // Every face as a patch member: its normal and relative area in single
+    // precision, or -1 for the area of a face that no patch takes.
+#pragma omp for schedule(static)
+    for (long long f = 0; f < face_count; ++f) {
+      const std::size_t fs = static_cast<std::size_t>(f);
+      const Vec3& n = normals[fs];
+      w.face[fs] = valid_face(static_cast<int>(f))
+                       ? Lanes4{static_cast<float>(n.x()), static_cast<float>(n.y()), static_cast<float>(n.z()),
+                                static_cast<float>(areas[fs] * area_scale)}
+                       : Lanes4{0.0f, 0.0f, 0.0f, -1.0f};
+    }
     // A corner's faces that count (non-zero area and normal): ids and one
-    // array per coordinate, padded for min_pairwise_dot.
+    // array per coordinate, padded for max_pairwise_squared_distance.
     struct Fan {
       std::vector<int> id;
-      std::vector<double> x, y, z;
+      std::vector<float> x, y, z;
       std::size_t m = 0;
-      double self_min() const { return min_pairwise_dot(x.data(), y.data(), z.data(), m); }
+      float self_max() const { return max_pairwise_squared_distance(x.data(), y.data(), z.data(), m); }
     };
     auto fill_fan = [&](Fan& fan, std::size_t v) {
       if (fan.id.size() < largest_fan) {
@@ -192,12 +214,12 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
       fan.m = 0;
       for (const int* f = vertex_faces.begin(v); f != vertex_faces.end(v); ++f) {
         if (f != vertex_faces.begin(v) && *f == f[-1]) continue;  // a face with a repeated corner, listed twice
-        if (!valid_face(*f)) continue;
-        const Vec3& nf = normals[static_cast<std::size_t>(*f)];
+        const Lanes4 member = w.face[static_cast<std::size_t>(*f)];
+        if (member[3] < 0.0f) continue;
         fan.id[fan.m] = *f;
-        fan.x[fan.m] = nf.x();
-        fan.y[fan.m] = nf.y();
-        fan.z[fan.m] = nf.z();
+        fan.x[fan.m] = member[0];
+        fan.y[fan.m] = member[1];
+        fan.z[fan.m] = member[2];
         ++fan.m;
       }
     };
@@ -208,7 +230,7 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
         const std::size_t vs = static_cast<std::size_t>(v);
         if (vertex_faces.count(vs) <= kKeptFan) continue;
         fill_fan(fans[0], vs);
-        w.vertex_min_dot[vs] = fans[0].self_min();
+        w.vertex_max_squared_distance[vs] = fans[0].self_max();
       }
     }
     // phi(e) = |n_e1 - n_e2|; -1 marks edges next to a zero-normal face (left out of R).
@@ -237,34 +259,59 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
     }
 
     // H(P_k) = Phi(P_k) R(P_k) and the mean normal of every patch. The
-    // members' normals go to one array per coordinate for min_pairwise_dot.
-    std::vector<double> member_xyz(3 * (largest_patch + kPairwisePadding));
-    double* const member_x = member_xyz.data();
-    double* const member_y = member_x + largest_patch + kPairwisePadding;
-    double* const member_z = member_y + largest_patch + kPairwisePadding;
-#pragma omp for schedule(static)
+    // members' normals go to one array per coordinate, in single precision,
+    // for max_pairwise_squared_distance. Its vector loads would wait for the
+    // scalar stores that just filled the arrays (a store cannot be forwarded
+    // to a wider load), so each patch's diameter is taken after the next
+    // patch's members are gathered, from the other of two buffers.
+    const std::size_t stride = largest_patch + kPairwisePadding;
+    std::array<std::vector<float>, 2> member_buffers{std::vector<float>(3 * stride), std::vector<float>(3 * stride)};
+    auto record = [&](std::size_t k, const Vec3& unit, float max_squared, double max_saliency, double sum_saliency) {
+      const double phi_patch = std::sqrt(static_cast<double>(max_squared));  // Phi(P)
+      w.patch[k] = Lanes4{static_cast<float>(unit.x()), static_cast<float>(unit.y()), static_cast<float>(unit.z()),
+                          static_cast<float>(phi_patch * max_saliency / (kSaliencyEpsilon + sum_saliency))};
+    };
+    struct Waiting {  // a small patch whose diameter is still to be taken
+      std::size_t k = 0, m = 0;
+      Vec3 unit;
+      double max_saliency = 0, sum_saliency = 0;
+      bool any = false;
+    } waiting;
+    auto finish_waiting = [&] {
+      const float* x = member_buffers[waiting.k & 1].data();
+      record(waiting.k, waiting.unit, max_pairwise_squared_distance(x, x + stride, x + 2 * stride, waiting.m),
+             waiting.max_saliency, waiting.sum_saliency);
+      waiting.any = false;
+    };
+#pragma omp for schedule(static) nowait
     for (long long k = 0; k < face_count; ++k) {
       const std::size_t ks = static_cast<std::size_t>(k);
+      float* const member_x = member_buffers[ks & 1].data();
+      float* const member_y = member_x + stride;
+      float* const member_z = member_y + stride;
       std::size_t m = 0;
-      Vec3 mean = Vec3::Zero();
+      Lanes4 mean{};  // lane 3 unused
       auto add_face = [&](int f) {
-        if (!valid_face(f)) return;
-        const double area = areas[static_cast<std::size_t>(f)];
-        const Vec3& n = normals[static_cast<std::size_t>(f)];
-        member_x[m] = n.x();
-        member_y[m] = n.y();
-        member_z[m] = n.z();
+        const Lanes4 member = w.face[static_cast<std::size_t>(f)];
+        if (member[3] < 0.0f) return;
+        member_x[m] = member[0];
+        member_y[m] = member[1];
+        member_z[m] = member[2];
         ++m;
-        mean += area * n;
+        mean += member[3] * member;
       };
-      double min_dot = 1.0;
-      if (adjacency.face_ring.count(ks) + 1 > w.large_patch) {
-        // P_k is the union of its corners' faces: the minimum over each
+      auto add_to_mean = [&](int f) {
+        const Lanes4 member = w.face[static_cast<std::size_t>(f)];
+        if (member[3] >= 0.0f) mean += member[3] * member;
+      };
+      float max_squared = 0.0f;  // Phi(P)^2, large patches only
+      const bool large = adjacency.face_ring.count(ks) + 1 > w.large_patch;
+      if (large) {
+        // P_k is the union of its corners' faces: the maximum over each
         // corner's pairs, then over the pairs of each two corners.
         // The mean in the order of the small path: f_k, then its ring.
-        if (valid_face(static_cast<int>(k))) mean += areas[ks] * normals[ks];
-        for (const int* f = adjacency.face_ring.begin(ks); f != adjacency.face_ring.end(ks); ++f)
-          if (valid_face(*f)) mean += areas[static_cast<std::size_t>(*f)] * normals[static_cast<std::size_t>(*f)];
+        add_to_mean(static_cast<int>(k));
+        for (const int* f = adjacency.face_ring.begin(ks); f != adjacency.face_ring.end(ks); ++f) add_to_mean(*f);
         const Triangle& t = triangles[ks];
         std::array<int, 3> corners{};
         std::size_t distinct = 0;
@@ -275,25 +322,22 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
         for (std::size_t c = 0; c < distinct; ++c) {
           const std::size_t v = static_cast<std::size_t>(corners[c]);
           fill_fan(fans[c], v);
-          const double own = vertex_faces.count(v) > kKeptFan ? w.vertex_min_dot[v] : fans[c].self_min();
-          min_dot = std::min(min_dot, own);
+          const float own = vertex_faces.count(v) > kKeptFan ? w.vertex_max_squared_distance[v] : fans[c].self_max();
+          max_squared = std::max(max_squared, own);
         }
         for (std::size_t c = 0; c < distinct; ++c)
           for (std::size_t d = c + 1; d < distinct; ++d)
-            min_dot = std::min(min_dot, min_cross_dot(fans[c].x.data(), fans[c].y.data(), fans[c].z.data(),
-                                                      fans[c].id.data(), fans[c].m, fans[d].x.data(),
-                                                      fans[d].y.data(), fans[d].z.data(), fans[d].id.data(),
-                                                      fans[d].m));
+            max_squared = std::max(
+                max_squared, max_cross_squared_distance(fans[c].x.data(), fans[c].y.data(), fans[c].z.data(),
+                                                        fans[c].id.data(), fans[c].m, fans[d].x.data(), fans[d].y.data(),
+                                                        fans[d].z.data(), fans[d].id.data(), fans[d].m));
       } else {
         add_face(static_cast<int>(k));
         for (const int* f = adjacency.face_ring.begin(ks); f != adjacency.face_ring.end(ks); ++f) {
-          prefetch_ahead(normals.data(), f, ring_end);
-          prefetch_ahead(areas.data(), f, ring_end);
+          prefetch_ahead(w.face.data(), f, ring_end);
           add_face(*f);
         }
-        min_dot = min_pairwise_dot(member_x, member_y, member_z, m);
       }
-      const double phi_patch = std::sqrt(std::max(0.0, 2.0 - 2.0 * min_dot));  // Phi(P)
 
       double max_saliency = 0.0, sum_saliency = 0.0;  // R(P)
       if (patches.listed[ks] == GuidancePatches::kListed) {
@@ -316,11 +360,18 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
                        max_saliency);
         sum_saliency = std::max(0.0, sum_saliency);  // round-off of the subtraction
       }
-      const double length = mean.norm();
-      const Vec3 unit = length > 0.0 ? Vec3(mean / length) : Vec3::Zero();
-      w.patch[ks] = Lanes4{static_cast<float>(unit.x()), static_cast<float>(unit.y()), static_cast<float>(unit.z()),
-                           static_cast<float>(phi_patch * max_saliency / (kSaliencyEpsilon + sum_saliency))};
+      const Vec3 sum(mean[0], mean[1], mean[2]);
+      const double length = sum.norm();
+      const Vec3 unit = length > 0.0 ? Vec3(sum / length) : Vec3::Zero();
+      if (large) {
+        record(ks, unit, max_squared, max_saliency, sum_saliency);
+        continue;
+      }
+      if (waiting.any) finish_waiting();
+      waiting = {ks, m, unit, max_saliency, sum_saliency, true};
     }
+    if (waiting.any) finish_waiting();
+#pragma omp barrier
 
     // Algorithm 2: each face takes the mean normal of the most consistent patch containing it.
 #pragma omp for schedule(static)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <limits>
 
 #include <omp.h>
@@ -185,8 +186,8 @@ void filter_in_place(std::vector<Vec3>& positions, GuidedFilterSetup::Data& s, b
   // precision and scaled so that the exponent of the two Gaussians is minus
   // the squared distance of two 6-vectors:
   //   position = (c_j - o) / (sqrt(2) sigma_s),  range = g_j / (sqrt(2) sigma_r)
-  // (o the centre of the input's bounding box), and A_j n_j / mean(A) (the
-  // sum is normalized, so any positive factor may scale it). Fourth lanes 0.
+  // (o the centre of the input's bounding box), and A_j n_j times a power of
+  // two (the sum is normalized, so any positive factor may scale it). Fourth lanes 0.
   struct KernelPoint {
     Lanes4 position, range, weighted_normal;
   };
@@ -198,9 +199,12 @@ void filter_in_place(std::vector<Vec3>& positions, GuidedFilterSetup::Data& s, b
     highest = highest.cwiseMax(p);
   }
   const Vec3 kernel_origin = 0.5 * (lowest + highest);
-  double area_total = 0.0;
-  for (double a : areas) area_total += a;
-  const double kernel_area_scale = area_total > 0.0 ? static_cast<double>(face_count) / area_total : 1.0;
+  // A_j scaled by the power of two that brings the input's largest area to
+  // [1/2, 1) (an exact factor, whatever the mesh's units).
+  const double largest_area = areas.empty() ? 0.0 : *std::max_element(areas.begin(), areas.end());
+  int area_exponent = 0;
+  if (largest_area > 0.0 && std::isfinite(largest_area)) std::frexp(largest_area, &area_exponent);
+  const double kernel_area_scale = std::ldexp(1.0, -area_exponent);
   report.patch_seconds = (build ? s.patch_seconds : 0.0) + seconds_since(phase);
   report.setup_seconds = seconds_since(start);
 

@@ -45,10 +45,14 @@ struct GuidanceWorkspace {
   /// every patch around a face and then the mean of the one it chose, which
   /// is then in the same record.
   std::vector<Lanes4> patch;
-  std::vector<double> vertex_min_dot; ///< per vertex of many faces: min n_a . n_b over its faces' pairs
+  /// Per face, as a patch member: its normal (lanes 0-2) and its area over
+  /// the mean area (lane 3; -1 for a face of zero area or normal, which no
+  /// patch takes), in single precision.
+  std::vector<Lanes4> face;
+  std::vector<float> vertex_max_squared_distance;  ///< per vertex of many faces: max |n_a - n_b|^2 over its faces' pairs
   /// Patches of more members than this take Phi(P) from their corners' face
-  /// lists: the minimum over each list's pairs and each two lists' pairs is
-  /// the minimum over the patch's pairs, bit for bit, but a vertex of valence
+  /// lists: the maximum over each list's pairs and each two lists' pairs is
+  /// the maximum over the patch's pairs, bit for bit, but a vertex of valence
   /// V costs O(V^2) in all instead of O(V^3) when no face has two such
   /// corners (a cone of 5,000 faces around each of two apexes took 17 s an
   /// iteration). 0 takes that path for every patch (tests).
