@@ -608,6 +608,40 @@ TEST_CASE("exp_in_place agrees with std::exp, at any length and position, with e
           lanes == 2 ? "SSE2 kernel" : lanes == 4 ? "AVX2 kernel" : "AVX-512 kernel");
 }
 
+TEST_CASE("exp_in_place in single precision agrees with std::exp, with every kernel", "[core]") {
+  std::vector<float> values;
+  for (float v = -110.0f; v <= 0.0f; v += 0.37f) values.push_back(v);
+  values.push_back(0.0f);
+  values.push_back(-1e-6f);
+  auto check = [&](const std::function<bool(float*, std::size_t)>& kernel, const char* name) {
+    for (std::size_t n : {std::size_t{0}, std::size_t{1}, std::size_t{7}, std::size_t{16}, std::size_t{17}, values.size()}) {
+      std::vector<float> x(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(n));
+      x.resize(n + kExpFloatPadding, std::numeric_limits<float>::quiet_NaN());  // scratch tail
+      if (!kernel(x.data(), n)) {
+        WARN(name << " is not available on this CPU; not tested");
+        return;
+      }
+      for (std::size_t k = 0; k < n; ++k) {
+        const double expected = std::exp(static_cast<double>(values[k]));
+        INFO(name << ": exp(" << values[k] << ") at " << k << " of " << n);
+        if (expected < std::numeric_limits<float>::min())
+          CHECK(std::abs(x[k]) <= std::numeric_limits<float>::min());  // 0 or subnormal
+        else
+          CHECK(std::abs(x[k] - expected) <= 4.0 * std::numeric_limits<float>::epsilon() * expected);
+      }
+    }
+    // The same value gives the same result wherever it sits in the buffer.
+    std::vector<float> a(32 + kExpFloatPadding, -3.25f), b(3 + kExpFloatPadding, -3.25f);
+    kernel(a.data(), 32);
+    kernel(b.data(), 3);
+    for (std::size_t k = 0; k < 32; ++k) CHECK(a[k] == b[0]);
+  };
+  check([](float* x, std::size_t n) { exp_in_place(x, n); return true; }, "exp_in_place");
+  for (int lanes : {2, 4, 8})
+    check([lanes](float* x, std::size_t n) { return detail::exp_in_place_lanes(x, n, lanes); },
+          lanes == 2 ? "SSE2 kernel" : lanes == 4 ? "AVX2 kernel" : "AVX-512 kernel");
+}
+
 TEST_CASE("atan2_in_place agrees with std::atan2 in every quadrant, with every kernel", "[core]") {
   std::vector<double> ys, xs;
   for (double y : {0.0, -0.0, 1e-300, 1e-12, 0.3, 1.0, -0.7, 5.0, -1e10})

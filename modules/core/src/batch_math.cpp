@@ -14,6 +14,9 @@ extern "C" {
 __m128d _ZGVbN2v_exp(__m128d);
 __attribute__((target("avx2"))) __m256d _ZGVdN4v_exp(__m256d);
 __attribute__((target("avx512f"))) __m512d _ZGVeN8v_exp(__m512d);
+__m128 _ZGVbN4v_expf(__m128);
+__attribute__((target("avx2"))) __m256 _ZGVdN8v_expf(__m256);
+__attribute__((target("avx512f"))) __m512 _ZGVeN16v_expf(__m512);
 }
 // The vector atan2 came with glibc 2.35; before it, the atan2 "kernels" below
 // are scalar loops.
@@ -46,6 +49,18 @@ __attribute__((target("avx512f"))) void exp_avx512(double* x, std::size_t n) {
   for (std::size_t k = 0; k < n; k += 8) _mm512_storeu_pd(x + k, _ZGVeN8v_exp(_mm512_loadu_pd(x + k)));
 }
 
+void expf_sse(float* x, std::size_t n) {
+  for (std::size_t k = 0; k < n; k += 4) _mm_storeu_ps(x + k, _ZGVbN4v_expf(_mm_loadu_ps(x + k)));
+}
+
+__attribute__((target("avx2"))) void expf_avx2(float* x, std::size_t n) {
+  for (std::size_t k = 0; k < n; k += 8) _mm256_storeu_ps(x + k, _ZGVdN8v_expf(_mm256_loadu_ps(x + k)));
+}
+
+__attribute__((target("avx512f"))) void expf_avx512(float* x, std::size_t n) {
+  for (std::size_t k = 0; k < n; k += 16) _mm512_storeu_ps(x + k, _ZGVeN16v_expf(_mm512_loadu_ps(x + k)));
+}
+
 #ifdef GMNF_HAVE_VECTOR_ATAN2
 void atan2_sse(double* y, double* x, std::size_t n) {
   for (std::size_t k = 0; k < n; k += 2) _mm_storeu_pd(y + k, _ZGVbN2vv_atan2(_mm_loadu_pd(y + k), _mm_loadu_pd(x + k)));
@@ -72,15 +87,16 @@ constexpr auto atan2_avx512 = atan2_scalar;
 struct Kernels {
   void (*exp)(double*, std::size_t);
   void (*atan2)(double*, double*, std::size_t);
+  void (*expf)(float*, std::size_t);  // twice the lanes, in the same registers
 };
 
 // The kernels of `lanes` doubles, or nullptr ones when this CPU lacks them.
 Kernels kernels_for(int lanes) {
-  if (!detail::cpu_runs_lanes(lanes)) return {nullptr, nullptr};
-  if (lanes == 8) return {exp_avx512, atan2_avx512};
-  if (lanes == 4) return {exp_avx2, atan2_avx2};
-  if (lanes == 2) return {exp_sse, atan2_sse};
-  return {nullptr, nullptr};
+  if (!detail::cpu_runs_lanes(lanes)) return {nullptr, nullptr, nullptr};
+  if (lanes == 8) return {exp_avx512, atan2_avx512, expf_avx512};
+  if (lanes == 4) return {exp_avx2, atan2_avx2, expf_avx2};
+  if (lanes == 2) return {exp_sse, atan2_sse, expf_sse};
+  return {nullptr, nullptr, nullptr};
 }
 
 // The widest kernels this CPU runs (SSE2 at least).
@@ -88,7 +104,7 @@ const Kernels& chosen() {
   static const Kernels best = [] {
     for (int lanes : {8, 4})
       if (const Kernels k = kernels_for(lanes); k.exp) return k;
-    return Kernels{exp_sse, atan2_sse};
+    return Kernels{exp_sse, atan2_sse, expf_sse};
   }();
   return best;
 }
@@ -97,6 +113,11 @@ const Kernels& chosen() {
 void run_exp(const Kernels& k, double* x, std::size_t n) {
   for (std::size_t i = n; i < n + kExpPadding; ++i) x[i] = 0.0;
   k.exp(x, n);
+}
+
+void run_expf(const Kernels& k, float* x, std::size_t n) {
+  for (std::size_t i = n; i < n + kExpFloatPadding; ++i) x[i] = 0.0f;
+  k.expf(x, n);
 }
 
 void run_atan2(const Kernels& k, double* y, double* x, std::size_t n) {
@@ -118,6 +139,14 @@ void exp_in_place(double* x, std::size_t n) {
 #endif
 }
 
+void exp_in_place(float* x, std::size_t n) {
+#ifdef GMNF_HAVE_LIBMVEC
+  run_expf(chosen(), x, n);
+#else
+  for (std::size_t k = 0; k < n; ++k) x[k] = std::exp(x[k]);
+#endif
+}
+
 void atan2_in_place(double* y, double* x, std::size_t n) {
 #ifdef GMNF_HAVE_LIBMVEC
   run_atan2(chosen(), y, x, n);
@@ -132,6 +161,20 @@ bool exp_in_place_lanes(double* x, std::size_t n, int lanes) {
   const Kernels k = kernels_for(lanes);
   if (!k.exp) return false;
   run_exp(k, x, n);
+  return true;
+#else
+  (void)x;
+  (void)n;
+  (void)lanes;
+  return false;
+#endif
+}
+
+bool exp_in_place_lanes(float* x, std::size_t n, int lanes) {
+#ifdef GMNF_HAVE_LIBMVEC
+  const Kernels k = kernels_for(lanes);
+  if (!k.expf) return false;
+  run_expf(k, x, n);
   return true;
 #else
   (void)x;

@@ -338,7 +338,7 @@ void filter_in_place(std::vector<Vec3>& positions, GuidedFilterSetup::Data& s, b
                                range_normals ? lanes((*range_normals)[js], range_scale) : Lanes4{},
                                lanes(normals[js], areas[js] * kernel_area_scale)};
         }
-        std::vector<double> weight(static_cast<std::size_t>(faces_per_exp) * largest_neighborhood + kExpPadding);
+        std::vector<float> weight(static_cast<std::size_t>(faces_per_exp) * largest_neighborhood + kExpFloatPadding);
         // |n_old x n_new| and n_old . n_new of the block's faces, then their angle.
         std::vector<double> turn_sin(static_cast<std::size_t>(faces_per_exp) + kExpPadding);
         std::vector<double> turn_cos(static_cast<std::size_t>(faces_per_exp) + kExpPadding);
@@ -355,15 +355,14 @@ void filter_in_place(std::vector<Vec3>& positions, GuidedFilterSetup::Data& s, b
               const KernelPoint& pj = kernel_points[static_cast<std::size_t>(*j)];
               const Lanes4 dp = pi.position - pj.position, dr = pi.range - pj.range;
               const Lanes4 squared = dp * dp + dr * dr;
-              weight[static_cast<std::size_t>(j - entries)] = -static_cast<double>(squared[0] + squared[1] + squared[2]);
+              weight[static_cast<std::size_t>(j - entries)] = -(squared[0] + squared[1] + squared[2]);
             }
           }
           exp_in_place(weight.data(), static_cast<std::size_t>(neighborhoods.end(block_end - 1) - entries));
           for (std::size_t i = block_begin; i < block_end; ++i) {
             Lanes4 sum{};
             for (const int* j = neighborhoods.begin(i); j != neighborhoods.end(i); ++j)
-              sum += static_cast<float>(weight[static_cast<std::size_t>(j - entries)]) *
-                     kernel_points[static_cast<std::size_t>(*j)].weighted_normal;
+              sum += weight[static_cast<std::size_t>(j - entries)] * kernel_points[static_cast<std::size_t>(*j)].weighted_normal;
             const Vec3 total(sum[0], sum[1], sum[2]);
             const double length = total.norm();
             const Vec3 next = length > 0.0 ? Vec3(total / length) : normals[i];
