@@ -229,15 +229,19 @@ int print_limits(const std::vector<std::string>& files, GuidedFilterParams param
         // positions (24 B per vertex), triangles 12, normals read + written 48, targets 24, areas 8, centroids 24;
         // cross product, norm, division, centroid, fold tests
         {"normals", 24 * vertices_per_face + 12 + 48 + 24 + 8 + 24, 45},
-        // normals 24 + areas 8 read, face ring indices 4 per entry, patch records written and read (H, normal: 2 x 32),
-        // guidance written 24; per ring face: a normal sum and the range/saliency terms (about 12 flops)
-        {"guidance", 24 + 8 + 4 * ring + 64 + 24, 12 * ring * 2},
-        // kernel records written and read (72 B each), N_i indices 4 per entry, filtered written 24, normals read 24;
-        // per neighbour: two squared distances (16), the exponent (3), exp (about 20), the weighted sum (6)
-        {"filtering", 72 * 2 + 4 * m + 24 + 24, 45 * m},
-        // per sweep: vertex -> face lists (3 x 4 B), incident corner pairs (3 x 8 B), normals 24, positions read and
-        // written (48 per vertex); per incidence 17 flops, per vertex 5
-        {"vertex update", sweeps * (12 + 24 + 24 + 48 * vertices_per_face), sweeps * (3 * 17 + 5 * vertices_per_face)},
+        // normals 24 + areas 8 read, the 16-byte member records written and read, face ring indices 4 per entry,
+        // patch records (H and mean, 16 B) written and read, guidance written 24; per ring face: a normal sum and
+        // the range/saliency terms (about 12 flops; the diameters' squared distances run in single precision)
+        {"guidance", 24 + 8 + 2 * 16 + 4 * ring + 2 * 16 + 24, 12 * ring * 2},
+        // kernel records written and read (48 B each, single precision), N_i indices 4 per entry, filtered written
+        // 24, normals read 24; per neighbour: two squared distances (16), the exponent (3), exp (about 20), the
+        // weighted sum (6)
+        {"filtering", 48 * 2 + 4 * m + 24 + 24, 45 * m},
+        // per sweep (single precision): triangles 12, normals 24, face terms written and read (2 x 16), vertex ->
+        // face lists (3 x 4 B), per vertex its 48-byte sweep record and its move read and written (2 x 16); per
+        // face 14 flops, per incidence 3, per vertex 24
+        {"vertex update", sweeps * (12 + 24 + 2 * 16 + 12 + (48 + 32) * vertices_per_face),
+         sweeps * (14 + 3 * 3 + 24 * vertices_per_face)},
     };
     const double iterations = std::max(1, report.normal_iterations_run);
     for (int p = 0; p < 4; ++p) {
