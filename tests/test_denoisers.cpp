@@ -188,9 +188,11 @@ TEST_CASE("every method leaves a noise-free plane in place", "[denoisers]") {
     CHECK(report.faces == plane.triangles.size());
     double moved = 0.0;
     for (std::size_t v = 0; v < positions.size(); ++v) moved = std::max(moved, (positions[v] - plane.positions[v]).norm());
-    // Round-off only: the guided filter's bilateral sums run in single
-    // precision (its filtered normals are within about 1e-7 of the plane's).
-    CHECK(moved < 1e-7 * diagonal);
+    // Round-off only. The guided filter's local scheme (guided, guided-auto,
+    // bilateral-normal) sums Eq. 4 in single precision: its filtered normals
+    // are within about 1e-7 of the plane's (measured 9e-9 of the diagonal).
+    const bool single_precision_sums = m.name == "guided" || m.name == "guided-auto" || m.name == "bilateral-normal";
+    CHECK(moved < (single_precision_sums ? 1e-7 : 1e-9) * diagonal);
   }
 }
 

@@ -156,6 +156,34 @@ void check_large_patch_path(const TriangleSoup& s) {
   for (std::size_t k = 0; k < w_pairwise.patch.size(); ++k) CHECK(w_by_corners.patch[k][3] == w_pairwise.patch[k][3]);
   CHECK(chosen_by_corners == chosen_pairwise);
   CHECK(by_corners == pairwise);
+  // A threshold inside the range of patch sizes: large and small patches
+  // interleave (each small patch's diameter is taken after the next small
+  // patch's members are gathered, from the other of two buffers), on one
+  // thread and on two (whose chunks start elsewhere).
+  std::vector<std::size_t> sizes(a.face_count);
+  for (std::size_t k = 0; k < a.face_count; ++k) sizes[k] = a.face_ring.count(k) + 1;
+  const std::size_t smallest = *std::min_element(sizes.begin(), sizes.end());
+  const std::size_t largest = *std::max_element(sizes.begin(), sizes.end());
+  if (smallest == largest) return;
+  std::vector<std::size_t> sorted = sizes;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+  const std::size_t threshold = std::min(sorted[sorted.size() / 2], largest - 1);
+  std::size_t switches = 0;  // consecutive patches of different kinds
+  for (std::size_t k = 1; k < sizes.size(); ++k) switches += (sizes[k] > threshold) != (sizes[k - 1] > threshold);
+  CHECK(switches > 0);
+  for (int threads : {1, 2}) {
+    std::vector<Vec3> mixed;
+    std::vector<int> chosen_mixed;
+    GuidanceWorkspace w_mixed;
+    w_mixed.large_patch = threshold;
+    patch_guidance_normals(normals, areas, s.triangles, a, patches, mixed, w_mixed, threads, &chosen_mixed);
+    INFO("large_patch " << threshold << ", " << threads << " threads, " << switches << " switches");
+    std::size_t differing = 0;
+    for (std::size_t k = 0; k < w_pairwise.patch.size(); ++k) differing += w_mixed.patch[k][3] != w_pairwise.patch[k][3];
+    CHECK(differing == 0);
+    CHECK(chosen_mixed == chosen_pairwise);
+    CHECK(mixed == pairwise);
+  }
 }
 
 /// Two apexes over a ring of n vertices (a double cone, closed), the ring

@@ -167,6 +167,7 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
   for (long long f = 0; f < face_count; ++f) area_max = std::max(area_max, areas[static_cast<std::size_t>(f)]);
   int area_exponent = 0;
   if (area_max > 0.0 && std::isfinite(area_max)) std::frexp(area_max, &area_exponent);
+  area_exponent = std::max(area_exponent, -1000);  // a scale of at most 2^1000
   const double area_scale = std::ldexp(1.0, -area_exponent);
   resize_huge(guidance, static_cast<std::size_t>(face_count));
   if (chosen_patch) chosen_patch->resize(static_cast<std::size_t>(face_count));
@@ -271,14 +272,18 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
       w.patch[k] = Lanes4{static_cast<float>(unit.x()), static_cast<float>(unit.y()), static_cast<float>(unit.z()),
                           static_cast<float>(phi_patch * max_saliency / (kSaliencyEpsilon + sum_saliency))};
     };
+    // The buffer the next small patch gathers into: the other one than the
+    // waiting patch's (large patches between them take none).
+    int free_buffer = 0;
     struct Waiting {  // a small patch whose diameter is still to be taken
       std::size_t k = 0, m = 0;
+      int buffer = 0;
       Vec3 unit;
       double max_saliency = 0, sum_saliency = 0;
       bool any = false;
     } waiting;
     auto finish_waiting = [&] {
-      const float* x = member_buffers[waiting.k & 1].data();
+      const float* x = member_buffers[static_cast<std::size_t>(waiting.buffer)].data();
       record(waiting.k, waiting.unit, max_pairwise_squared_distance(x, x + stride, x + 2 * stride, waiting.m),
              waiting.max_saliency, waiting.sum_saliency);
       waiting.any = false;
@@ -286,7 +291,7 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
 #pragma omp for schedule(static) nowait
     for (long long k = 0; k < face_count; ++k) {
       const std::size_t ks = static_cast<std::size_t>(k);
-      float* const member_x = member_buffers[ks & 1].data();
+      float* const member_x = member_buffers[static_cast<std::size_t>(free_buffer)].data();
       float* const member_y = member_x + stride;
       float* const member_z = member_y + stride;
       std::size_t m = 0;
@@ -302,7 +307,7 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
       };
       auto add_to_mean = [&](int f) {
         const Lanes4 member = w.face[static_cast<std::size_t>(f)];
-        if (member[3] >= 0.0f) mean += member[3] * member;
+        if (!(member[3] < 0.0f)) mean += member[3] * member;  // the test of add_face
       };
       float max_squared = 0.0f;  // Phi(P)^2, large patches only
       const bool large = adjacency.face_ring.count(ks) + 1 > w.large_patch;
@@ -368,7 +373,8 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
         continue;
       }
       if (waiting.any) finish_waiting();
-      waiting = {ks, m, unit, max_saliency, sum_saliency, true};
+      waiting = {ks, m, free_buffer, unit, max_saliency, sum_saliency, true};
+      free_buffer ^= 1;
     }
     if (waiting.any) finish_waiting();
 #pragma omp barrier

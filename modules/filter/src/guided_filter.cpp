@@ -204,6 +204,7 @@ void filter_in_place(std::vector<Vec3>& positions, GuidedFilterSetup::Data& s, b
   const double largest_area = areas.empty() ? 0.0 : *std::max_element(areas.begin(), areas.end());
   int area_exponent = 0;
   if (largest_area > 0.0 && std::isfinite(largest_area)) std::frexp(largest_area, &area_exponent);
+  area_exponent = std::max(area_exponent, -1000);  // a scale of at most 2^1000
   const double kernel_area_scale = std::ldexp(1.0, -area_exponent);
   report.patch_seconds = (build ? s.patch_seconds : 0.0) + seconds_since(phase);
   report.setup_seconds = seconds_since(start);
@@ -322,9 +323,13 @@ void filter_in_place(std::vector<Vec3>& positions, GuidedFilterSetup::Data& s, b
       {
         OrderedSums<2>::Accumulator turned(change);
         // What a neighbour j contributes, packed per face so that each loop
-        // below reads one record per j. The scales are kept below 1e18 so
-        // that squared differences stay finite in single precision (a sigma
-        // so small only ever gives weights of 0 away from the face itself).
+        // below reads one record per j. Each scale is held to 1e18: a range
+        // difference (unit normals) then stays finite in single precision
+        // whatever sigma_r; a position stays finite while the mesh's extent
+        // is below 3e38 sigma_s (a sigma_s under 1e-18 units widens the
+        // spatial kernel instead). The positions' rounding makes each
+        // weight's relative error about 1e-7 times the mesh's extent over
+        // sigma_s.
         const double position_scale = std::min(std::sqrt(-spatial_factor), 1e18);
         const double range_scale = std::min(std::sqrt(-range_factor), 1e18);
         auto lanes = [](const Vec3& v, double scale) {

@@ -28,10 +28,6 @@ inline Vec3 area_vector(const Vec3* positions, const Triangle& t) {
   return triangle_area_vector(positions[t[0]], positions[t[1]], positions[t[2]]);
 }
 
-inline Lanes4 to_lanes(const Vec3& v) {
-  return Lanes4{static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z()), 0.0f};
-}
-
 // Eq. 6 as published (the hot path of the guided filter), in a form that
 // reads less per sweep. With c_j = (a + b + v) / 3 for face j's corners,
 //   n_j (n_j . (c_j - v)) = (q_j - 3 n_j n_j^T v) / 3,   q_j = n_j (n_j . (a + b + v)),
@@ -132,7 +128,8 @@ void paper_update(std::vector<Vec3>& positions, const std::vector<Triangle>& tri
           pull += w.face_term[static_cast<std::size_t>(*f)].pull;
         }
         // (I - M_v / |F_v|) d from its diagonal and off-diagonal (xy, yz, zx).
-        // A vertex that stays put: the identity, no move, 1 / (3 |F_v|) = 0, so d stays 0.
+        // A vertex that stays put: the identity, no move, 1 / (3 |F_v|) = 0, so
+        // d stays 0 (while its faces' pulls are finite: moves near 1e38 would not be).
         const Lanes4 d = current[vi];
         const Lanes4 o = m.off_diagonal;
         Lanes4 moved = m.first_move + m.diagonal * d + o * __builtin_shufflevector(d, d, 1, 2, 0, 3) +

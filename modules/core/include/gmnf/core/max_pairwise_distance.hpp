@@ -2,9 +2,9 @@
 // The largest squared distance over all pairs of a small set of vectors, in
 // single precision: the patch diameter of the guided filter (Zhang et al.
 // 2015, Eq. 8), Phi(P) = max_{f_j, f_k in P} |n_j - n_k|, is its square root.
-// Differences are exact to the inputs' precision, so a flat patch gives 0
-// exactly and a nearly flat one its small diameter to about 1e-7 relative
-// (a dot product near 1 would lose it: 2 - 2 n_j . n_k cancels).
+// A flat patch gives 0 exactly, and a diameter carries the error of the
+// inputs' rounding to single precision, about 1e-7 absolute, not more (a
+// dot product near 1 would lose it: 2 - 2 n_j . n_k cancels).
 #include <cstddef>
 
 namespace gmnf {

@@ -45,9 +45,9 @@ struct GuidanceWorkspace {
   /// every patch around a face and then the mean of the one it chose, which
   /// is then in the same record.
   std::vector<Lanes4> patch;
-  /// Per face, as a patch member: its normal (lanes 0-2) and its area over
-  /// the mean area (lane 3; -1 for a face of zero area or normal, which no
-  /// patch takes), in single precision.
+  /// Per face, as a patch member: its normal (lanes 0-2) and its area times
+  /// the power of two that brings the largest area to [1/2, 1) (lane 3; -1
+  /// for a face of zero area or normal, which no patch takes), in single precision.
   std::vector<Lanes4> face;
   std::vector<float> vertex_max_squared_distance;  ///< per vertex of many faces: max |n_a - n_b|^2 over its faces' pairs
   /// Patches of more members than this take Phi(P) from their corners' face

@@ -1,7 +1,6 @@
 #pragma once
 /// Vertex positions from filtered face normals (Zhang et al. 2015, Eq. 6;
 /// the iterative scheme of Sun et al. 2007 as used by Zheng et al. 2011).
-#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
