@@ -598,15 +598,18 @@ TEST_CASE("every shipped pipeline validates", "[pipeline]") {
   const auto files = shipped_pipelines();
   for (const char* name : {"demo.yaml", "scan_denoise.yaml", "synthetic_eval.yaml", "reference_eval.yaml"})
     CHECK(std::find(files.begin(), files.end(), fs::path(GMNF_SOURCE_DIR) / "pipelines" / name) != files.end());
+  // The two that read ../shared/data validate in the [shared] case below.
   for (const fs::path& file : files)
-    if (file.filename() != "reference_eval.yaml") require_valid(file, out.path());
+    if (file.filename() != "reference_eval.yaml" && file.filename() != "scan_benchmark.yaml")
+      require_valid(file, out.path());
 }
 
-TEST_CASE("reference_eval.yaml validates against ../shared/data", "[pipeline][shared]") {
+TEST_CASE("reference_eval.yaml and scan_benchmark.yaml validate against ../shared/data", "[pipeline][shared]") {
   GMNF_REQUIRE_SHARED_DATA();
   test::TempDir out;
   CurrentDir cd(GMNF_SOURCE_DIR);
   require_valid(fs::path(GMNF_SOURCE_DIR) / "pipelines/reference_eval.yaml", out.path());
+  require_valid(fs::path(GMNF_SOURCE_DIR) / "pipelines/scan_benchmark.yaml", out.path());
 }
 
 TEST_CASE("demo.yaml runs end to end into a temporary folder", "[pipeline]") {
