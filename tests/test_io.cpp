@@ -262,6 +262,13 @@ TEST_CASE("OBJ polygons, slash forms and negative indices", "[io]") {
   CHECK(data.soup.triangles[0] == Triangle{0, 1, 2});
   CHECK(data.soup.triangles[1] == Triangle{0, 2, 3});
   CHECK(data.soup.triangles[2] == Triangle{1, 4, 2});
+  // The same through the checked reader (a '+' sign makes the fast path hand
+  // the file over): negative indices count back from the vertices read so far there too.
+  write_text(dir / "plus.obj",
+             "v +0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\nv 2 0 0\nf -4 -1 -3\n");
+  const MeshFileData checked = read_mesh_file(dir / "plus.obj");
+  REQUIRE(checked.soup.triangles.size() == 3);
+  CHECK(checked.soup.triangles[2] == Triangle{1, 4, 2});
 }
 
 TEST_CASE("PLY big-endian float is read, and OFF with comments and colour columns gives its positions and faces",
