@@ -156,48 +156,36 @@ void atan2_in_place(double* y, double* x, std::size_t n) {
 }
 
 namespace detail {
-bool exp_in_place_lanes(double* x, std::size_t n, int lanes) {
 #ifdef GMNF_HAVE_LIBMVEC
+namespace {
+// Runs `run` on the kernels of `lanes` doubles; false when this CPU lacks
+// them (kernels_for gives a whole set or an empty one).
+template <typename Run>
+bool run_with_lanes(int lanes, const Run& run) {
   const Kernels k = kernels_for(lanes);
   if (!k.exp) return false;
-  run_exp(k, x, n);
+  run(k);
   return true;
-#else
-  (void)x;
-  (void)n;
-  (void)lanes;
-  return false;
-#endif
+}
+}  // namespace
+
+bool exp_in_place_lanes(double* x, std::size_t n, int lanes) {
+  return run_with_lanes(lanes, [&](const Kernels& k) { run_exp(k, x, n); });
 }
 
 bool exp_in_place_lanes(float* x, std::size_t n, int lanes) {
-#ifdef GMNF_HAVE_LIBMVEC
-  const Kernels k = kernels_for(lanes);
-  if (!k.expf) return false;
-  run_expf(k, x, n);
-  return true;
-#else
-  (void)x;
-  (void)n;
-  (void)lanes;
-  return false;
-#endif
+  return run_with_lanes(lanes, [&](const Kernels& k) { run_expf(k, x, n); });
 }
 
 bool atan2_in_place_lanes(double* y, double* x, std::size_t n, int lanes) {
-#ifdef GMNF_HAVE_LIBMVEC
-  const Kernels k = kernels_for(lanes);
-  if (!k.atan2) return false;
-  run_atan2(k, y, x, n);
-  return true;
-#else
-  (void)y;
-  (void)x;
-  (void)n;
-  (void)lanes;
-  return false;
-#endif
+  return run_with_lanes(lanes, [&](const Kernels& k) { run_atan2(k, y, x, n); });
 }
+#else
+// Without libmvec there are no vector kernels to choose.
+bool exp_in_place_lanes(double*, std::size_t, int) { return false; }
+bool exp_in_place_lanes(float*, std::size_t, int) { return false; }
+bool atan2_in_place_lanes(double*, double*, std::size_t, int) { return false; }
+#endif
 }  // namespace detail
 
 }  // namespace gmnf

@@ -165,10 +165,7 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
   double area_max = 0.0;
 #pragma omp parallel for schedule(static) num_threads(team) reduction(max : area_max)
   for (long long f = 0; f < face_count; ++f) area_max = std::max(area_max, areas[static_cast<std::size_t>(f)]);
-  int area_exponent = 0;
-  if (area_max > 0.0 && std::isfinite(area_max)) std::frexp(area_max, &area_exponent);
-  area_exponent = std::max(area_exponent, -1000);  // a scale of at most 2^1000
-  const double area_scale = std::ldexp(1.0, -area_exponent);
+  const double area_scale = single_precision_scale(area_max);
   resize_huge(guidance, static_cast<std::size_t>(face_count));
   if (chosen_patch) chosen_patch->resize(static_cast<std::size_t>(face_count));
   const std::size_t largest_patch = adjacency.face_ring.max_count() + 1;
@@ -192,10 +189,8 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
     for (long long f = 0; f < face_count; ++f) {
       const std::size_t fs = static_cast<std::size_t>(f);
       const Vec3& n = normals[fs];
-      w.face[fs] = valid_face(static_cast<int>(f))
-                       ? Lanes4{static_cast<float>(n.x()), static_cast<float>(n.y()), static_cast<float>(n.z()),
-                                static_cast<float>(areas[fs] * area_scale)}
-                       : Lanes4{0.0f, 0.0f, 0.0f, -1.0f};
+      w.face[fs] = valid_face(static_cast<int>(f)) ? to_lanes(n, static_cast<float>(areas[fs] * area_scale))
+                                                   : Lanes4{0.0f, 0.0f, 0.0f, -1.0f};
     }
     // A corner's faces that count (non-zero area and normal): ids and one
     // array per coordinate, padded for max_pairwise_squared_distance.
@@ -269,8 +264,7 @@ void patch_guidance_normals(const std::vector<Vec3>& normals, const std::vector<
     std::array<std::vector<float>, 2> member_buffers{std::vector<float>(3 * stride), std::vector<float>(3 * stride)};
     auto record = [&](std::size_t k, const Vec3& unit, float max_squared, double max_saliency, double sum_saliency) {
       const double phi_patch = std::sqrt(static_cast<double>(max_squared));  // Phi(P)
-      w.patch[k] = Lanes4{static_cast<float>(unit.x()), static_cast<float>(unit.y()), static_cast<float>(unit.z()),
-                          static_cast<float>(phi_patch * max_saliency / (kSaliencyEpsilon + sum_saliency))};
+      w.patch[k] = to_lanes(unit, static_cast<float>(phi_patch * max_saliency / (kSaliencyEpsilon + sum_saliency)));
     };
     // The buffer the next small patch gathers into: the other one than the
     // waiting patch's (large patches between them take none).

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <limits>
 
 #include <omp.h>
@@ -192,20 +191,15 @@ void filter_in_place(std::vector<Vec3>& positions, GuidedFilterSetup::Data& s, b
     Lanes4 position, range, weighted_normal;
   };
   std::vector<KernelPoint> kernel_points;
-  if (params.scheme == Scheme::Local) resize_huge(kernel_points, face_count);
-  Vec3 lowest = positions.empty() ? Vec3::Zero() : positions[0], highest = lowest;
-  for (const Vec3& p : positions) {
-    lowest = lowest.cwiseMin(p);
-    highest = highest.cwiseMax(p);
+  // The local scheme's origin o, and its factor for A_j (from the input's largest area).
+  Vec3 kernel_origin = Vec3::Zero();
+  double kernel_area_scale = 1.0;
+  if (params.scheme == Scheme::Local) {
+    resize_huge(kernel_points, face_count);
+    const BoundingBox box = bounding_box(positions);
+    kernel_origin = 0.5 * (box.min + box.max);
+    kernel_area_scale = single_precision_scale(areas.empty() ? 0.0 : *std::max_element(areas.begin(), areas.end()));
   }
-  const Vec3 kernel_origin = 0.5 * (lowest + highest);
-  // A_j scaled by the power of two that brings the input's largest area to
-  // [1/2, 1) (an exact factor, whatever the mesh's units).
-  const double largest_area = areas.empty() ? 0.0 : *std::max_element(areas.begin(), areas.end());
-  int area_exponent = 0;
-  if (largest_area > 0.0 && std::isfinite(largest_area)) std::frexp(largest_area, &area_exponent);
-  area_exponent = std::max(area_exponent, -1000);  // a scale of at most 2^1000
-  const double kernel_area_scale = std::ldexp(1.0, -area_exponent);
   report.patch_seconds = (build ? s.patch_seconds : 0.0) + seconds_since(phase);
   report.setup_seconds = seconds_since(start);
 
@@ -332,16 +326,12 @@ void filter_in_place(std::vector<Vec3>& positions, GuidedFilterSetup::Data& s, b
         // sigma_s.
         const double position_scale = std::min(std::sqrt(-spatial_factor), 1e18);
         const double range_scale = std::min(std::sqrt(-range_factor), 1e18);
-        auto lanes = [](const Vec3& v, double scale) {
-          return Lanes4{static_cast<float>(scale * v.x()), static_cast<float>(scale * v.y()),
-                        static_cast<float>(scale * v.z()), 0.0f};
-        };
 #pragma omp for schedule(static)
         for (long long j = 0; j < faces; ++j) {
           const std::size_t js = static_cast<std::size_t>(j);
-          kernel_points[js] = {lanes(centroids[js] - kernel_origin, position_scale),
-                               range_normals ? lanes((*range_normals)[js], range_scale) : Lanes4{},
-                               lanes(normals[js], areas[js] * kernel_area_scale)};
+          kernel_points[js] = {to_lanes(position_scale * (centroids[js] - kernel_origin)),
+                               range_normals ? to_lanes(range_scale * (*range_normals)[js]) : Lanes4{},
+                               to_lanes((areas[js] * kernel_area_scale) * normals[js])};
         }
         std::vector<float> weight(static_cast<std::size_t>(faces_per_exp) * largest_neighborhood + kExpFloatPadding);
         // |n_old x n_new| and n_old . n_new of the block's faces, then their angle.

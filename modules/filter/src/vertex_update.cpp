@@ -101,7 +101,7 @@ void paper_update(std::vector<Vec3>& positions, const std::vector<Triangle>& tri
       auto f = [](double x) { return static_cast<float>(x); };
       m.diagonal = Lanes4{f(1.0 - whole * xx), f(1.0 - whole * yy), f(1.0 - whole * zz), f(third)};
       m.off_diagonal = Lanes4{f(-whole * xy), f(-whole * yz), f(-whole * zx), 0.0f};
-      m.first_move = w.move[vi] = Lanes4{f(third * pull.x()), f(third * pull.y()), f(third * pull.z()), 0.0f};
+      m.first_move = w.move[vi] = to_lanes(third * pull);
     }
     // Each thread keeps its own copy of the two buffers' roles and swaps them
     // after every sweep; the barriers at the end of each loop order the steps.
@@ -113,8 +113,7 @@ void paper_update(std::vector<Vec3>& positions, const std::vector<Triangle>& tri
       for (long long f = 0; f < face_count; ++f) {
         const std::size_t fs = static_cast<std::size_t>(f);
         const Triangle& t = triangles[fs];
-        const Vec3& normal = normals[fs];
-        const Lanes4 n{static_cast<float>(normal.x()), static_cast<float>(normal.y()), static_cast<float>(normal.z()), 0.0f};
+        const Lanes4 n = to_lanes(normals[fs]);
         const Lanes4 along = n * (current[t[0]] + current[t[1]] + current[t[2]]);
         w.face_term[fs].pull = n * (along[0] + along[1] + along[2]);
       }
