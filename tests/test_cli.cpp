@@ -364,24 +364,21 @@ TEST_CASE("gmnf denoise --auto: the chooser's parameters, its measurements and t
   CHECK(j["auto"]["probes"][0]["scores"].size() >= j["auto"]["probes"][0]["best_iterations"].get<std::size_t>());
   CHECK(j["auto"]["probe_faces"] == noisy.triangles.size());  // below the sample's size
   CHECK(j["auto"]["choose_seconds"].get<double>() > 0.0);
-  // The count the report gives is the one run: the whiteness test's when the
-  // narrow kernel won (a test after every iteration), else the best probe's.
+  // The count the report gives is the one run: the most (75) when the narrow
+  // kernel won among several or its probe was still falling, else the best
+  // probe's; no whiteness test either way.
   CHECK(j["vertex_update"] == "no-turnover");
-  if (j["auto"]["count_by_whiteness"].get<bool>()) {
-    CHECK(j["auto"]["normal_iterations"] == 75);
-    CHECK(j["sigma_r"] == 0.2);
-    CHECK(j["normal_iterations_run"].get<int>() <= 75);
-    CHECK(j["residual_correlation"].size() == j["normal_iterations_run"].get<std::size_t>());
-  } else {
-    const nlohmann::json* chosen = nullptr;
-    for (const nlohmann::json& probe : j["auto"]["probes"])
-      if (probe["sigma_r"] == j["sigma_r"]) chosen = &probe;
-    REQUIRE(chosen != nullptr);
-    const int count = (*chosen)["still_falling"].get<bool>() ? 75 : (*chosen)["best_iterations"].get<int>();
-    CHECK(j["auto"]["normal_iterations"] == count);
-    CHECK(j["normal_iterations_run"] == count);
-    CHECK(j["residual_correlation"].empty());
-  }
+  CHECK_FALSE(j["auto"]["count_by_whiteness"].get<bool>());
+  const nlohmann::json* chosen = nullptr;
+  for (const nlohmann::json& probe : j["auto"]["probes"])
+    if (probe["sigma_r"] == j["sigma_r"]) chosen = &probe;
+  REQUIRE(chosen != nullptr);
+  const bool narrow_won = j["sigma_r"] == 0.2 && j["auto"]["probes"].size() > 1;
+  const int count =
+      narrow_won || (*chosen)["still_falling"].get<bool>() ? 75 : (*chosen)["best_iterations"].get<int>();
+  CHECK(j["auto"]["normal_iterations"] == count);
+  CHECK(j["normal_iterations_run"] == count);
+  CHECK(j["residual_correlation"].empty());
   // The same as the C++ call.
   const TriangleSoup input = read_mesh_file(dir / "in.ply").soup;
   std::vector<Vec3> expected = input.positions;

@@ -1479,7 +1479,7 @@ TriangleSoup auto_filtered(const TriangleSoup& noisy, AutoMethod method, AutoPar
 }
 }  // namespace
 
-TEST_CASE("auto (recorrupted): a wide kernel for a smooth sphere, the narrow one and the whiteness count for CAD",
+TEST_CASE("auto (recorrupted): a wide kernel for a smooth sphere, the narrow one and the most iterations for CAD",
           "[filter]") {
   // A coarse sphere at low noise: the whiteness rule's narrow kernel facets
   // it (docs/auto_parameters.md: 6.0 degrees against 0.6), the probes must
@@ -1499,7 +1499,7 @@ TEST_CASE("auto (recorrupted): a wide kernel for a smooth sphere, the narrow one
   CHECK(probed < 0.5 * whitened);
   CHECK(probed < 0.5 * delta_deg(noisy_sphere, sphere));
 
-  // CAD shapes: the narrow kernel and the whiteness count, no worse than the
+  // CAD shapes: the narrow kernel and the most iterations, no worse than the
   // whiteness rule, which was made for them. The block is the case of the
   // "narrowest kept" rule (docs/auto_parameters.md): its narrowest probe is
   // still falling at the cap, a wider one scores lower there, the widest
@@ -1515,8 +1515,8 @@ TEST_CASE("auto (recorrupted): a wide kernel for a smooth sphere, the narrow one
     INFO((shape == Shape::Block ? "block" : "fandisk") << ": probes " << probed_cad << " deg (sigma_r "
          << cad.params.sigma_r << "), whiteness " << whitened_cad << " deg");
     CHECK(cad.params.sigma_r == AutoRules{}.sigma_r_candidates.front());
-    CHECK(cad.count_by_whiteness);
-    CHECK(cad.params.stop_when_residual_white);
+    CHECK_FALSE(cad.count_by_whiteness);
+    CHECK_FALSE(cad.params.stop_when_residual_white);
     CHECK(cad.params.normal_iterations == AutoRules{}.max_normal_iterations);
     CHECK(probed_cad < 1.02 * whitened_cad);
     cads.push_back(cad);

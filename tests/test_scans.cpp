@@ -16,6 +16,7 @@
 #include "gmnf/filter/boundary_drift.hpp"
 #include "gmnf/filter/guided_filter.hpp"
 #include "gmnf/core/geometry.hpp"
+#include "gmnf/filter/auto_parameters.hpp"
 #include "gmnf/generate/scan.hpp"
 #include "gmnf/generate/shapes.hpp"
 #include "gmnf/io/cloud_io.hpp"
@@ -754,6 +755,44 @@ TEST_CASE("gmnf compare measures a scan against its original by closest correspo
   p.correspondence = Correspondence::Closest;
   const double expected = evaluate(read_mesh_file(dir / "den.ply").soup, truth, p).mean_angle_deg;
   CHECK(delta == Approx(expected).epsilon(1e-6));
+}
+
+TEST_CASE("auto on low-noise CAD scans: the narrow kernel's most iterations, where the whiteness test stopped early",
+          "[scans][filter]") {
+  // The rule until 2026-12-25 let the whiteness test set the narrow kernel's
+  // count; on scans of CAD shapes at low noise it stopped after 8 to 21
+  // iterations, 0.2 to 0.9 degrees worse than 75 (docs/auto_parameters.md).
+  for (const Shape shape : {Shape::Block, Shape::Cube}) {
+    const TriangleSoup truth = make_shape(shape, 10000);
+    ScanParams sp;
+    sp.points = 8000;
+    sp.noise = 0.0005;
+    sp.seed = 1;
+    const TriangleSoup scan = to_soup(triangulate(simulate_scan(truth, sp)).mesh);
+    EvaluationParams closest;
+    closest.correspondence = Correspondence::Closest;
+    auto filtered_delta = [&](const GuidedFilterParams& p, FilterReport* report) {
+      std::vector<Vec3> x = scan.positions;
+      *report = guided_filter(x, scan.triangles, p);
+      return evaluate(TriangleSoup{x, scan.triangles}, truth, closest).mean_angle_deg;
+    };
+    const AutoParameters chosen = choose_parameters(scan.positions, scan.triangles);
+    AutoRules whiteness_rules;
+    whiteness_rules.method = AutoMethod::Whiteness;
+    const AutoParameters whiteness = choose_parameters(scan.positions, scan.triangles, {}, whiteness_rules);
+    FilterReport by_probes, by_whiteness;
+    const double probed = filtered_delta(chosen.params, &by_probes);
+    const double whitened = filtered_delta(whiteness.params, &by_whiteness);
+    INFO((shape == Shape::Block ? "block" : "cube") << ": auto " << probed << " deg after "
+         << by_probes.normal_iterations_run << ", whiteness " << whitened << " deg after "
+         << by_whiteness.normal_iterations_run);
+    CHECK(chosen.params.sigma_r == AutoRules{}.sigma_r_candidates.front());
+    CHECK_FALSE(chosen.count_by_whiteness);
+    CHECK_FALSE(chosen.params.stop_when_residual_white);
+    CHECK(by_probes.normal_iterations_run == AutoRules{}.max_normal_iterations);
+    CHECK(by_whiteness.normal_iterations_run < 40);
+    CHECK(probed < 0.9 * whitened);
+  }
 }
 
 TEST_CASE("limit_boundary_drift scales boundary displacements back to the interior's quantile", "[scans][filter]") {

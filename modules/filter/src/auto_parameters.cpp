@@ -560,19 +560,23 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
           ? std::to_string(rules.max_normal_iterations) +
                 ", the most (the probe's score was still falling at its last iteration)"
           : std::to_string(best.best_iterations) + ", the probe's best count";
-  // The whiteness test takes noise independent per vertex for white: with
-  // noise spanning several edges it would stop at once.
   if (best.sigma_r == rules.sigma_r_candidates.front() && rules.sigma_r_candidates.size() > 1 &&
       out.recorruption_passes == 0) {
-    // The narrowest kernel won: a CAD-like shape, whose normals keep improving
-    // after its positions do; the whiteness test decides the count.
+    // The narrowest kernel won: a piecewise-flat (CAD-like) shape, whose
+    // normals keep improving long after its positions stop (faces that
+    // straddle a crease straighten as their corners slide onto it), so the
+    // probe's own count is too low; the most is run. Until 2026-12-25 the
+    // whiteness test decided it: on the CAD scans of the scan benchmark it
+    // stopped after 9 to 39 iterations where 75 to 150 were best
+    // (docs/auto_parameters.md, "The count when the narrow kernel wins").
+    // With recorrupting noise averaged over the neighbours the probe's count
+    // stands, as before (no CAD input measured there chose the narrow kernel).
     p.normal_iterations = rules.max_normal_iterations;
-    stop_when_white(p, rules);
-    out.count_by_whiteness = true;
-    count_text = whiteness_text(rules) +
+    count_text = std::to_string(rules.max_normal_iterations) +
+                 ", the most" +
                  (narrowest_kept ? " (the narrowest sigma_r still improved at its probe's last iteration and a "
-                                   "wider one scored worse)"
-                                 : " (the narrowest sigma_r scored lowest)");
+                                   "wider one scored worse: a piecewise-flat shape)"
+                                 : " (the narrowest sigma_r scored lowest: a piecewise-flat shape)");
   }
   out.reason = "recorrupted probes (noise RMS " + number_text(evidence.noise_rms) + " mean edge lengths" +
                smoothing_text + "; best score per sigma_r " + probes_text(out.probes) + "): sigma_r " +

@@ -224,7 +224,8 @@ std::vector<Field<GuidedFilterParams>> guided_auto_fields() {
   using P = GuidedFilterParams;
   return {field("normal_iterations", &P::normal_iterations, "at most this many normal iterations (>= 0)"),
           field("white_threshold", &P::residual_white_threshold,
-                "stop once the residual's correlation between edge neighbours reaches this, in [-1, 1]"),
+                "where the whiteness test sets the count (no noise measured): stop once the residual's "
+                "correlation between edge neighbours reaches this, in [-1, 1]"),
           field("vertex_iterations", &P::vertex_iterations, "vertex update steps per iteration, Eq. 6 (>= 0)"),
           field("sigma_s", &P::sigma_s_scale, "spatial kernel width in mean adjacent-centroid distances (> 0)"),
           field("radius", &P::radius_scale, "geometric neighbourhood radius, same unit (> 0)"),

@@ -26,14 +26,16 @@
 /// filter keeps lowering the normal error for many iterations after the
 /// positions stop improving (faces that straddle a crease straighten as
 /// their vertices slide onto it), so when the narrowest candidate sigma_r
-/// wins, the count is left to the whiteness test (residual_whiteness.hpp),
-/// which stops where what the filter removes from the input stops looking
-/// like noise. The narrowest sigma_r is also chosen when its probe still
-/// improves at its last iteration and a wider kernel scores worse: a
+/// wins, the most iterations are run (AutoRules::max_normal_iterations), not
+/// the probe's count. The narrowest sigma_r is also chosen when its probe
+/// still improves at its last iteration and a wider kernel scores worse: a
 /// piecewise-flat shape keeps improving under a narrow kernel and a wide one
 /// rounds its creases, while a smooth shape scores better under every wider
-/// kernel (AutoRules::sigma_r_candidates). AutoMethod::Whiteness is that
-/// test alone with AutoRules::sigma_r (cheaper: no probe runs).
+/// kernel (AutoRules::sigma_r_candidates). Until 2026-12-25 the whiteness
+/// test (residual_whiteness.hpp) set the narrow kernel's count; of the 16 CAD
+/// inputs measured where it stopped before 75, it stopped too early on 13
+/// (docs/auto_parameters.md). AutoMethod::Whiteness is that test alone, with
+/// AutoRules::sigma_r (cheaper: no probe runs).
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -89,8 +91,8 @@ struct AutoRules {
   /// Recorrupted: a probe runs at most this many iterations. When its score
   /// is still falling at the last one, its best count is taken to be
   /// max_normal_iterations (smooth shapes want many iterations of a wide
-  /// kernel; CAD shapes, whose count the whiteness test decides, are told
-  /// apart from the others well before).
+  /// kernel; CAD shapes, which get max_normal_iterations of the narrow one,
+  /// are told apart from the others well before).
   int max_probe_iterations = 30;
   std::uint64_t seed = 1;  ///< Recorrupted: of the recorrupting noise
   /// Recorrupted: meshes with more faces are probed on a sample of this many
@@ -102,9 +104,8 @@ struct AutoRules {
   /// Whiteness: sigma_r of the run the whiteness test stops; narrow, so that
   /// creases stay sharp over many iterations.
   double sigma_r = 0.2;
-  /// Whiteness, and Recorrupted when the narrowest candidate wins: the sign
-  /// correlation at which the residual counts as white. Slightly above
-  /// 0: creases on CAD shapes keep a small positive correlation (vertices
+  /// Whiteness: the sign correlation at which the residual counts as white.
+  /// Slightly above 0: creases on CAD shapes keep a small positive correlation (vertices
   /// sliding onto them) long before the filter stops helping there.
   double white_threshold = 0.04;
   /// Value correlation at which the residual counts as white: 0, the
@@ -158,8 +159,8 @@ struct AutoParameters {
   std::vector<RecorruptionProbe> probes; ///< Recorrupted: in the order run (see sigma_r_candidates)
   std::size_t probe_faces = 0;           ///< Recorrupted: faces of the mesh the probes ran on
   std::size_t probe_scored_vertices = 0; ///< Recorrupted: vertices their scores averaged over
-  /// Recorrupted: the count comes from the whiteness test (the narrowest
-  /// sigma_r won), not from the probe.
+  /// The count comes from the whiteness test (AutoMethod::Whiteness, or no
+  /// noise measured), not from the probes.
   bool count_by_whiteness = false;
   double choose_seconds = 0.0;           ///< the whole call, probes included
   std::string reason;                    ///< one line per choice
@@ -171,9 +172,9 @@ struct AutoParameters {
 ///   narrowest when its probe was still falling at its last iteration and a
 ///   wider candidate scored worse than it; the count is that probe's best
 ///   count (max_normal_iterations when it was still falling), or, when the
-///   narrowest of several candidates is chosen, up to
-///   rules.max_normal_iterations with stop_when_residual_white (with a
-///   single candidate, its probe's count);
+///   narrowest of several candidates is chosen (and the recorrupting noise
+///   is independent per vertex), rules.max_normal_iterations (with a single
+///   candidate, its probe's count);
 /// - Whiteness: sigma_r is rules.sigma_r and the count up to
 ///   rules.max_normal_iterations with stop_when_residual_white (thresholds
 ///   rules.white_threshold and rules.white_value_threshold);
