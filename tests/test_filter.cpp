@@ -1646,6 +1646,28 @@ TEST_CASE("auto (recorrupted): the noise RMS follows the noise added, and the ch
   CHECK(choose_parameters(noisy.positions, noisy.triangles, one, other).probes.front().scores != a.probes.front().scores);
 }
 
+TEST_CASE("auto (recorrupted): the recorrupting noise is not the noise add_noise draws with the same seed",
+          "[filter]") {
+  // Both draw one normal sample per vertex in vertex order along the vertex
+  // normals. With one stream for both, an input made with the probes' seed
+  // had y2 = y - z close to the clean mesh: the probes scored against the
+  // truth (first score 1.65 against 2.4 with any other seed, on Fandisk0.3's
+  // original at noise 0.1). The scores must not depend on that seed.
+  const TriangleSoup truth = make_shape(Shape::Fandisk, 3000);
+  const std::uint64_t probe_seed = AutoRules{}.seed;
+  std::vector<double> first_scores;
+  for (const std::uint64_t seed : {probe_seed, probe_seed + 1, probe_seed + 2}) {
+    const TriangleSoup noisy = noisy_copy(truth, 0.1, seed);
+    const AutoParameters a = choose_parameters(noisy.positions, noisy.triangles);
+    REQUIRE_FALSE(a.probes.empty());
+    first_scores.push_back(a.probes.front().scores.front());
+  }
+  INFO("first scores: seed " << probe_seed << " " << first_scores[0] << ", the next seeds " << first_scores[1] << " "
+       << first_scores[2]);
+  CHECK(first_scores[0] == Approx(first_scores[1]).epsilon(0.05));
+  CHECK(first_scores[0] == Approx(first_scores[2]).epsilon(0.05));
+}
+
 TEST_CASE("auto: noise that spans several edges is recorrupted alike, a smooth clean surface is not", "[filter]") {
   // A flat grid (no curvature to correlate the residuals), heights white or
   // averaged with the neighbours' eight times (noise a few edges wide).

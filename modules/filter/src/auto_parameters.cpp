@@ -362,6 +362,22 @@ GuidedFilterParams probe_params(const GuidedFilterParams& base, const AutoRules&
   return p;
 }
 
+// The seed of the recorrupting noise's stream: rules.seed through the
+// SplitMix64 finalizer (Steele, Lea, Flood, "Fast splittable pseudorandom
+// number generators", OOPSLA 2014), salted. add_noise() draws one normal
+// sample per vertex in vertex order from RandomStream(seed), along the vertex
+// normals, as the probes do: with the same seed as the input's noise, z was
+// that noise scaled, y2 = y - z nearly the clean mesh, and the probes scored
+// against the ground truth (scores of 0.2 to 0.4 instead of about 2 on
+// meshes made by `gmnf noise --seed 1`, until 2026-12-25).
+std::uint64_t recorruption_seed(std::uint64_t seed) {
+  std::uint64_t z = seed ^ 0x7265636F72727570ull;  // "recorrup"
+  z += 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
 // One probe: the filter with `sigma_r` on y1, scored against y2 after every
 // iteration, until probe_patience says the best count is behind it.
 
@@ -449,7 +465,7 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
 
   // y1 = y + z and y2 = y - z, z ~ N(0, s^2) along the vertex normals, drawn
   // for every vertex in order, then the probes' mesh: the whole mesh or its sample.
-  RandomStream random(rules.seed);
+  RandomStream random(recorruption_seed(rules.seed));
   std::vector<Vec3> z(positions.size(), Vec3::Zero());
   for (std::size_t v = 0; v < positions.size(); ++v)
     if (evidence.vertex_normals[v].squaredNorm() > 0.0)  // unused, or no area: not recorrupted, not scored

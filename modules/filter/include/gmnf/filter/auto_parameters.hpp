@@ -94,7 +94,9 @@ struct AutoRules {
   /// kernel; CAD shapes, which get max_normal_iterations of the narrow one,
   /// are told apart from the others well before).
   int max_probe_iterations = 30;
-  std::uint64_t seed = 1;  ///< Recorrupted: of the recorrupting noise
+  /// Recorrupted: of the recorrupting noise (its stream is salted, so that
+  /// it never repeats the noise add_noise() draws with the same seed).
+  std::uint64_t seed = 1;
   /// Recorrupted: meshes with more faces are probed on a sample of this many
   /// (at least 2,500): up to 16 compact pieces of at least 2,500 faces (runs
   /// of the Morton order of the face centroids) spread over the mesh, scored
