@@ -897,6 +897,7 @@ std::map<std::string, DirectCall> direct_calls() {
     p.max_angle = o.number("max_angle");
     p.fold_angle = o.number("fold_angle");
     p.fold_angle_min = o.number("fold_angle_min");
+    p.point_fold_angle = o.number("point_fold_angle");
     p.max_hole_edges = static_cast<std::size_t>(o.integer("max_hole_edges"));
     p.min_component_faces = static_cast<std::size_t>(o.integer("min_component_faces"));
     p.threads = static_cast<int>(o.integer("threads"));
@@ -968,6 +969,7 @@ TEST_CASE("every stage option reaches its algorithm: non-default values change t
       {"filters.triangulate.min_component_faces", "40"},
       {"filters.triangulate.fold_angle", "30"},
       {"filters.triangulate.fold_angle_min", "20"},
+      {"filters.triangulate.point_fold_angle", "30"},  // below the fold angle used on this cloud: more faces go
       {"filters.triangulate.max_hole_edges", "0"},
       {"filters.normals.normal_radius", "0.08"},
       {"filters.sun07.threshold", "0.9"},

@@ -303,6 +303,44 @@ TEST_CASE("find_folded_faces marks a face turned over and its partner, nothing o
   CHECK_THROWS_AS(find_folded_faces(grid.positions, grid.triangles, up, labels, 200.0), Error);
 }
 
+TEST_CASE("find_folded_faces: the test against the point normals has its own, lower angle", "[scans]") {
+  // A flat grid whose faces all agree with their neighbours; the point
+  // normals of one face's three corners lean 85 degrees away. Only that face
+  // is more than 80 degrees from its corners' mean normal (a neighbour shares
+  // at most two of them: about 60 degrees).
+  const TriangleSoup grid = test::grid(6, 1.0);
+  const std::vector<int> labels = one_component(grid);
+  std::vector<Vec3> normals(grid.positions.size(), Vec3::UnitZ());
+  const std::size_t leaning = 12;
+  const double tilt = 85.0 * 3.14159265358979323846 / 180.0;
+  for (int v : grid.triangles[leaning]) normals[static_cast<std::size_t>(v)] = Vec3(std::sin(tilt), 0.0, std::cos(tilt));
+  auto marked = [&](const std::vector<char>& folded) {
+    std::vector<std::size_t> faces;
+    for (std::size_t f = 0; f < folded.size(); ++f)
+      if (folded[f]) faces.push_back(f);
+    return faces;
+  };
+  CHECK(marked(find_folded_faces(grid.positions, grid.triangles, normals, labels, 90.0)).empty());
+  CHECK(marked(find_folded_faces(grid.positions, grid.triangles, normals, labels, 90.0, 80.0)) ==
+        std::vector<std::size_t>{leaning});
+  // Through the rule, as triangulate() calls it: the fold angle fixed at 90,
+  // the point normals' test at the default 80, or at 90 when asked.
+  FoldAngleRule rule;
+  rule.fold_angle_min = 90.0;
+  FoldAngleChoice choice;
+  const std::vector<char> by_rule = find_folded_faces(grid.positions, grid.triangles, normals, labels, rule, &choice);
+  CHECK(choice.fold_angle_used == 90.0);
+  CHECK(choice.point_fold_angle_used == 80.0);
+  CHECK(marked(by_rule) == std::vector<std::size_t>{leaning});
+  CHECK(by_rule[leaning] == kFoldedAgainstPoints);
+  rule.point_fold_angle = 90.0;
+  CHECK(marked(find_folded_faces(grid.positions, grid.triangles, normals, labels, rule)).empty());
+  // Never above the fold angle: on a clean surface the rule's angle is 60.
+  CHECK(choose_fold_angle(grid.positions, grid.triangles).point_fold_angle_used == 60.0);
+  rule.point_fold_angle = 200.0;
+  CHECK_THROWS_AS(choose_fold_angle(grid.positions, grid.triangles, rule), Error);
+}
+
 TEST_CASE("fill_holes closes small holes in the orientation of their neighbours and leaves the rest", "[scans]") {
   TriangleSoup grid = test::grid(8, 1.0);
   // Two holes: one interior face, and a 4 x 4 vertex patch (18 faces, 12 edges around it).

@@ -60,6 +60,7 @@ nlohmann::ordered_json report_json(const TriangulateOptions& o, const Triangulat
           {"faces_folded", r.faces_folded},
           {"folds_kept", r.folds_kept},
           {"fold_angle_used", r.fold_angle_used},
+          {"point_fold_angle_used", r.point_fold_angle_used},
           {"face_deviation_p90", std::isfinite(r.face_deviation_p90) ? nlohmann::ordered_json(r.face_deviation_p90)
                                                                      : nlohmann::ordered_json(nullptr)},
           {"boundary_loops_before", r.boundary_loops_before},
@@ -115,6 +116,7 @@ void print_text(const nlohmann::ordered_json& j) {
   else
     std::printf("  %-22s %.3g deg (face deviation p90 %.3g deg)\n", "fold angle used",
                 j["fold_angle_used"].get<double>(), j["face_deviation_p90"].get<double>());
+  std::printf("  %-22s %.3g deg\n", "point fold angle used", j["point_fold_angle_used"].get<double>());
   line("boundary loops before", "boundary_loops_before");
   line("holes filled", "holes_filled");
   line("components removed", "components_removed");
@@ -193,6 +195,10 @@ const RegisterCommand registration(40, "triangulate", [](CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--fold-angle-min", p.fold_angle_min,
                   "on scans with little noise the fold angle drops towards this (deg; >= --fold-angle: fixed)")
+      ->check(CLI::Range(0.0, 180.0))
+      ->capture_default_str();
+  sub->add_option("--point-fold-angle", p.point_fold_angle,
+                  "the test against the points' normals uses at most this angle (deg; the fold angle when lower)")
       ->check(CLI::Range(0.0, 180.0))
       ->capture_default_str();
   sub->add_option("--max-hole-edges", p.max_hole_edges, "close boundary loops of at most this many edges (0: none)")

@@ -47,6 +47,8 @@ FoldAngleChoice fold_angle_from(const FaceSurroundings& s, const FoldAngleRule& 
   if (!(rule.quantile > 0.0 && rule.quantile <= 1.0)) throw Error("quantile must be in (0, 1]", "", "choose_fold_angle");
   if (!(rule.factor >= 0.0 && std::isfinite(rule.factor)))
     throw Error("factor must be finite and not negative", "", "choose_fold_angle");
+  if (!(rule.point_fold_angle >= 0.0 && rule.point_fold_angle <= 180.0))
+    throw Error("point_fold_angle must be in [0, 180] degrees", "", "choose_fold_angle");
   std::vector<double> deviation;
   deviation.reserve(s.area_normal.size());
   for (std::size_t f = 0; f < s.area_normal.size(); ++f) {
@@ -57,6 +59,7 @@ FoldAngleChoice fold_angle_from(const FaceSurroundings& s, const FoldAngleRule& 
   FoldAngleChoice choice;
   if (deviation.empty()) {
     choice.fold_angle_used = rule.fold_angle;
+    choice.point_fold_angle_used = std::min(rule.fold_angle, rule.point_fold_angle);
     choice.face_deviation_p90 = std::numeric_limits<double>::quiet_NaN();
     return choice;
   }
@@ -67,20 +70,26 @@ FoldAngleChoice fold_angle_from(const FaceSurroundings& s, const FoldAngleRule& 
   choice.face_deviation_p90 = *at;
   choice.fold_angle_used =
       std::min(rule.fold_angle, std::max(rule.fold_angle_min, rule.factor * choice.face_deviation_p90));
+  choice.point_fold_angle_used = std::min(choice.fold_angle_used, rule.point_fold_angle);
   return choice;
 }
 
 std::vector<char> folded_faces_from(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
                                     const std::vector<Vec3>& point_normals, const std::vector<int>& component_of_face,
                                     const std::vector<std::pair<std::uint64_t, int>>& uses,
-                                    const FaceSurroundings& surroundings, double fold_angle_deg) {
+                                    const FaceSurroundings& surroundings, double fold_angle_deg,
+                                    double point_fold_angle_deg) {
   const std::size_t face_count = triangles.size();
   if (component_of_face.size() != face_count) throw Error("find_folded_faces: one component label per face needed");
   if (!point_normals.empty() && point_normals.size() != positions.size())
     throw Error("find_folded_faces: one point normal per vertex needed");
   if (!(fold_angle_deg >= 0.0 && fold_angle_deg <= 180.0))
     throw Error("fold_angle must be in [0, 180] degrees", "", "find_folded_faces");
+  if (point_fold_angle_deg < 0.0) point_fold_angle_deg = fold_angle_deg;
+  if (!(point_fold_angle_deg <= 180.0))
+    throw Error("point_fold_angle must be in [0, 180] degrees", "", "find_folded_faces");
   const double cos_limit = std::cos(fold_angle_deg * 3.14159265358979323846 / 180.0);
+  const double cos_points_limit = std::cos(point_fold_angle_deg * 3.14159265358979323846 / 180.0);
   const std::vector<Vec3>& area_normal = surroundings.area_normal;
   const std::vector<Vec3>& around = surroundings.around;
 
@@ -100,15 +109,16 @@ std::vector<char> folded_faces_from(const std::vector<Vec3>& positions, const st
       if (agreement[component_of_face[f]] < 0.0) corner_mean[f] = -corner_mean[f];
   }
 
-  // cos(angle(a, b)) < cos_limit, for non-zero a and b.
-  auto beyond = [&](const Vec3& a, const Vec3& b) {
+  // cos(angle(a, b)) < cos_of_the_angle, for non-zero a and b.
+  auto beyond_angle = [](const Vec3& a, const Vec3& b, double cos_of_the_angle) {
     const double norms = a.norm() * b.norm();
-    return norms > 0.0 && std::isfinite(norms) && a.dot(b) < cos_limit * norms;
+    return norms > 0.0 && std::isfinite(norms) && a.dot(b) < cos_of_the_angle * norms;
   };
+  auto beyond = [&](const Vec3& a, const Vec3& b) { return beyond_angle(a, b, cos_limit); };
   std::vector<char> folded(face_count, 0);
   for (std::size_t f = 0; f < face_count; ++f)
     folded[f] = (beyond(area_normal[f], around[f]) ? kFoldedAgainstNeighbours : 0) |
-                (beyond(area_normal[f], corner_mean[f]) ? kFoldedAgainstPoints : 0);
+                (beyond_angle(area_normal[f], corner_mean[f], cos_points_limit) ? kFoldedAgainstPoints : 0);
   // The partner of a fold goes too: the face a folded face lies turned over
   // against. Without it, the hole left would be the folded face's own outline
   // around its partner, which no face can close without folding again.
@@ -134,10 +144,11 @@ FoldAngleChoice choose_fold_angle(const std::vector<Vec3>& positions, const std:
 
 std::vector<char> find_folded_faces(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
                                     const std::vector<Vec3>& point_normals,
-                                    const std::vector<int>& component_of_face, double fold_angle_deg) {
+                                    const std::vector<int>& component_of_face, double fold_angle_deg,
+                                    double point_fold_angle_deg) {
   const auto uses = detail::sorted_edge_uses(triangles);
   return folded_faces_from(positions, triangles, point_normals, component_of_face, uses,
-                           face_surroundings(positions, triangles, uses), fold_angle_deg);
+                           face_surroundings(positions, triangles, uses), fold_angle_deg, point_fold_angle_deg);
 }
 
 std::vector<char> find_folded_faces(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
@@ -149,7 +160,7 @@ std::vector<char> find_folded_faces(const std::vector<Vec3>& positions, const st
   const FoldAngleChoice chosen = fold_angle_from(surroundings, rule);
   if (choice) *choice = chosen;
   return folded_faces_from(positions, triangles, point_normals, component_of_face, uses, surroundings,
-                           chosen.fold_angle_used);
+                           chosen.fold_angle_used, chosen.point_fold_angle_used);
 }
 
 namespace {

@@ -54,6 +54,7 @@ void validate(const TriangulateParams& p) {
   if (!(p.max_angle > 60.0 && p.max_angle <= 180.0)) fail("max_angle must be in (60, 180]");
   if (!(p.fold_angle >= 0.0 && p.fold_angle <= 180.0)) fail("fold_angle must be in [0, 180]");
   if (!(p.fold_angle_min >= 0.0 && p.fold_angle_min <= 180.0)) fail("fold_angle_min must be in [0, 180]");
+  if (!(p.point_fold_angle >= 0.0 && p.point_fold_angle <= 180.0)) fail("point_fold_angle must be in [0, 180]");
   if (p.max_hole_edges > kMaxHoleEdges)
     fail("max_hole_edges must be at most " + std::to_string(kMaxHoleEdges) +
          " (hole filling's time grows as the third power of a loop's edges)");
@@ -340,15 +341,18 @@ TriangulateResult triangulate(const PointCloud& cloud, const TriangulateParams& 
   // back where their hole could not be closed.
   std::size_t kept_faces = soup.triangles.size();
   r.fold_angle_used = params.fold_angle;  // 180: no fold removal, nothing measured
+  r.point_fold_angle_used = params.fold_angle;
   r.face_deviation_p90 = std::numeric_limits<double>::quiet_NaN();
   if (params.fold_angle < 180.0) {
     FoldAngleRule rule;
     rule.fold_angle = params.fold_angle;
     rule.fold_angle_min = params.fold_angle_min;
+    rule.point_fold_angle = params.point_fold_angle;
     FoldAngleChoice fold;
     const std::vector<char> folded =
         find_folded_faces(soup.positions, soup.triangles, normals, component_of_face, rule, &fold);
     r.fold_angle_used = fold.fold_angle_used;
+    r.point_fold_angle_used = fold.point_fold_angle_used;
     r.face_deviation_p90 = fold.face_deviation_p90;
     // A folded face stays out; a fold partner (the face a folded one lies
     // turned over against, itself in line with its surroundings) may go back

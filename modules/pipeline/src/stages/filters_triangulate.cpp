@@ -30,6 +30,8 @@ void register_filters_triangulate(StageRegistry& registry) {
                     "(deg); 180: none"),
       double_option("fold_angle_min", 60.0, 0.0, 180.0,
                     "with little noise the fold angle drops towards this (deg); >= fold_angle: fixed"),
+      double_option("point_fold_angle", TriangulateParams{}.point_fold_angle, 0.0, 180.0,
+                    "the test against the points' normals uses at most this angle (deg; the fold angle when lower)"),
       int_option("max_hole_edges", 100, 0, static_cast<long long>(kMaxHoleEdges), "close boundary loops of at most this many edges; 0: none"),
       int_option("min_component_faces", 20, 0, 1000000000, "remove components with fewer faces; 0 keeps all"),
       int_option("threads", 0, 0, 4096, "OpenMP threads; 0: the default")};
@@ -53,6 +55,7 @@ void register_filters_triangulate(StageRegistry& registry) {
     p.max_angle = ctx.number("max_angle");
     p.fold_angle = ctx.number("fold_angle");
     p.fold_angle_min = ctx.number("fold_angle_min");
+    p.point_fold_angle = ctx.number("point_fold_angle");
     p.max_hole_edges = static_cast<std::size_t>(ctx.integer("max_hole_edges"));
     p.min_component_faces = static_cast<std::size_t>(ctx.integer("min_component_faces"));
     p.threads = static_cast<int>(ctx.integer("threads"));
@@ -75,6 +78,7 @@ void register_filters_triangulate(StageRegistry& registry) {
     ctx.parameter("boundary_loops", r.boundary_loops);
     ctx.parameter("faces_folded", r.faces_folded);
     ctx.parameter("fold_angle_used", r.fold_angle_used);
+    ctx.parameter("point_fold_angle_used", r.point_fold_angle_used);
     if (std::isfinite(r.face_deviation_p90)) ctx.parameter("face_deviation_p90", r.face_deviation_p90);
     ctx.parameter("holes_filled", r.holes_filled);
     ctx.parameter("components_reversed", r.components_reversed);

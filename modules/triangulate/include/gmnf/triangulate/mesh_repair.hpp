@@ -24,6 +24,8 @@ namespace gmnf {
 /// the same angle) are marked too: removing both leaves a hole whose outline
 /// is not twisted, so that fill_holes() can close it.
 /// `point_normals` may be empty (then only the neighbour test applies).
+/// `point_fold_angle_deg` is the angle of the second test (negative: the same
+/// as `fold_angle_deg`).
 /// Why find_folded_faces() marked a face (bits; 0: not folded).
 constexpr char kFoldedAgainstNeighbours = 1;  ///< beyond the angle from its edge neighbours
 constexpr char kFoldedAgainstPoints = 2;      ///< beyond the angle from its corners' point normals
@@ -31,7 +33,8 @@ constexpr char kFoldPartner = 4;              ///< a folded face lies turned ove
 
 std::vector<char> find_folded_faces(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
                                     const std::vector<Vec3>& point_normals,
-                                    const std::vector<int>& component_of_face, double fold_angle_deg = 90.0);
+                                    const std::vector<int>& component_of_face, double fold_angle_deg = 90.0,
+                                    double point_fold_angle_deg = -1.0);
 
 /// How choose_fold_angle() sets the angle triangulate() gives
 /// find_folded_faces(): the less the faces of a mesh deviate from their
@@ -50,11 +53,19 @@ struct FoldAngleRule {
   double fold_angle_min = 60.0;  ///< the least, degrees; at or above fold_angle: fold_angle, fixed
   double quantile = 0.9;         ///< of the faces' deviations (nearest rank), in (0, 1]
   double factor = 2.0;           ///< the angle is this many times the quantile
+  /// The most for the test against the corners' point normals, degrees
+  /// (TriangulateParams::point_fold_angle): the point normals, fitted over a
+  /// dozen neighbours, stay close to the surface where a noisy face's edge
+  /// neighbours do not.
+  double point_fold_angle = 80.0;
 };
 
 /// What choose_fold_angle() chose, with what it measured.
 struct FoldAngleChoice {
   double fold_angle_used = 90.0;  ///< the angle to give find_folded_faces(), degrees
+  /// The angle of its test against the point normals: the lower of
+  /// fold_angle_used and FoldAngleRule::point_fold_angle, degrees.
+  double point_fold_angle_used = 80.0;
   /// FoldAngleRule::quantile (the 90th percentile by default) of the faces'
   /// deviations, degrees (faces with an edge neighbour and an area only);
   /// NaN when there is none.

@@ -59,6 +59,14 @@ struct TriangulateParams {
   /// deviation from their edge neighbours, clamped to [fold_angle_min,
   /// fold_angle]); at or above fold_angle, fold_angle is used as it is.
   double fold_angle_min = 60.0;
+  /// The test against the corners' point normals uses at most this angle
+  /// (degrees; the fold angle when that is lower). A noisy face leans with
+  /// its edge neighbours, but the point normals (fitted over normal_k
+  /// neighbours) stay close to the surface. At noise 0.002 x the bounding-box
+  /// diagonal, 80 instead of 90 took the faces against the original from 0.35
+  /// to 1.20 % down to 0.18 to 0.86 % on 40,000-point scans of nine shapes,
+  /// for 1 to 2 % fewer faces (docs/reference.md, "Folds and holes").
+  double point_fold_angle = 80.0;
   /// Close boundary loops of at most this many edges (fill_holes()): the holes
   /// greedy projection and the fold removal leave; 0 fills none. The default
   /// closes the gaps of a randomly (uniformly) sampled surface, where greedy
@@ -113,6 +121,7 @@ struct TriangulateReport {
   std::size_t faces_folded = 0;         ///< folded faces and fold partners removed (fold_angle_used), not put back
   std::size_t folds_kept = 0;           ///< fold partners put back: their hole could not be closed
   double fold_angle_used = 0.0;         ///< the angle find_folded_faces() was given (choose_fold_angle()); fold_angle when 180
+  double point_fold_angle_used = 0.0;   ///< its angle against the point normals: the lower of fold_angle_used and point_fold_angle
   /// choose_fold_angle()'s measure of the noise, degrees; NaN when nothing was
   /// measured (fold_angle 180, or no face with an edge neighbour)
   double face_deviation_p90 = 0.0;
