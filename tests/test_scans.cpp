@@ -320,9 +320,14 @@ TEST_CASE("find_folded_faces: the test against the point normals has its own, lo
       if (folded[f]) faces.push_back(f);
     return faces;
   };
-  CHECK(marked(find_folded_faces(grid.positions, grid.triangles, normals, labels, 90.0)).empty());
-  CHECK(marked(find_folded_faces(grid.positions, grid.triangles, normals, labels, 90.0, 80.0)) ==
-        std::vector<std::size_t>{leaning});
+  CHECK(marked(find_folded_faces(grid.positions, grid.triangles, normals, labels, 90.0, 90.0)).empty());
+  CHECK(marked(find_folded_faces(grid.positions, grid.triangles, normals, labels, 90.0)) ==
+        std::vector<std::size_t>{leaning});  // the default point fold angle, 80
+  // Capped at the fold angle, as the rule caps it; outside [0, 180]: an error.
+  CHECK(find_folded_faces(grid.positions, grid.triangles, normals, labels, 90.0, 170.0) ==
+        find_folded_faces(grid.positions, grid.triangles, normals, labels, 90.0, 90.0));
+  CHECK_THROWS_AS(find_folded_faces(grid.positions, grid.triangles, normals, labels, 90.0, -1.0), Error);
+  CHECK_THROWS_AS(find_folded_faces(grid.positions, grid.triangles, normals, labels, 90.0, 181.0), Error);
   // Through the rule, as triangulate() calls it: the fold angle fixed at 90,
   // the point normals' test at the default 80, or at 90 when asked.
   FoldAngleRule rule;
@@ -337,8 +342,10 @@ TEST_CASE("find_folded_faces: the test against the point normals has its own, lo
   CHECK(marked(find_folded_faces(grid.positions, grid.triangles, normals, labels, rule)).empty());
   // Never above the fold angle: on a clean surface the rule's angle is 60.
   CHECK(choose_fold_angle(grid.positions, grid.triangles).point_fold_angle_used == 60.0);
-  rule.point_fold_angle = 200.0;
-  CHECK_THROWS_AS(choose_fold_angle(grid.positions, grid.triangles, rule), Error);
+  for (const double bad : {200.0, -1.0}) {
+    rule.point_fold_angle = bad;
+    CHECK_THROWS_AS(choose_fold_angle(grid.positions, grid.triangles, rule), Error);
+  }
 }
 
 TEST_CASE("fill_holes closes small holes in the orientation of their neighbours and leaves the rest", "[scans]") {
@@ -668,6 +675,7 @@ TEST_CASE("noise-free scans with the fold angle chosen from the noise have fewer
     const PointCloud cloud = simulate_scan(truth, sp);
     TriangulateParams fixed;
     fixed.fold_angle_min = fixed.fold_angle;
+    fixed.point_fold_angle = fixed.fold_angle;  // both tests at 90, as the figures above were measured
     const TriangulateResult at_90 = triangulate(cloud, fixed);
     const TriangulateResult chosen = triangulate(cloud);
     CHECK(at_90.report.fold_angle_used == 90.0);
@@ -732,9 +740,10 @@ TEST_CASE("choose_fold_angle: its minimum on a clean surface, the fold angle on 
         find_folded_faces(folded_grid.positions, folded_grid.triangles, up, labels, rule, &once);
     const FoldAngleChoice apart = choose_fold_angle(folded_grid.positions, folded_grid.triangles, rule);
     CHECK(once.fold_angle_used == apart.fold_angle_used);
+    CHECK(once.point_fold_angle_used == apart.point_fold_angle_used);
     CHECK(once.face_deviation_p90 == apart.face_deviation_p90);
-    CHECK(together ==
-          find_folded_faces(folded_grid.positions, folded_grid.triangles, up, labels, apart.fold_angle_used));
+    CHECK(together == find_folded_faces(folded_grid.positions, folded_grid.triangles, up, labels,
+                                        apart.fold_angle_used, apart.point_fold_angle_used));
     CHECK(std::count_if(together.begin(), together.end(), [](char f) { return f != 0; }) > 0);
   }
 
@@ -743,6 +752,7 @@ TEST_CASE("choose_fold_angle: its minimum on a clean surface, the fold angle on 
   const FoldAngleChoice lone = choose_fold_angle(one, {Triangle{0, 1, 2}}, rule);
   CHECK(std::isnan(lone.face_deviation_p90));
   CHECK(lone.fold_angle_used == 90.0);
+  CHECK(lone.point_fold_angle_used == rule.point_fold_angle);
   for (auto bad : {+[](FoldAngleRule& r) { r.fold_angle_min = -1.0; }, +[](FoldAngleRule& r) { r.fold_angle = 200.0; },
                    +[](FoldAngleRule& r) { r.quantile = 0.0; }, +[](FoldAngleRule& r) { r.factor = -1.0; }}) {
     FoldAngleRule r;

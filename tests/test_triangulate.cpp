@@ -528,9 +528,18 @@ TEST_CASE("gmnf triangulate writes a mesh and a JSON report", "[triangulate][cli
   // A noise-free plane: its faces barely deviate, so the fold angle is at its minimum.
   CHECK(j["fold_angle_used"].get<double>() == Approx(60.0));
   CHECK(j["face_deviation_p90"].get<double>() < 5.0);
+  CHECK(j["point_fold_angle_used"].get<double>() == Approx(60.0));  // never above the fold angle
   const MeshReadResult read = read_mesh(dir / "plane.ply");
   CHECK(read.mesh.n_faces() == j["faces"].get<std::size_t>());
   CHECK(read.faces.faces_refused == 0);
+  // --point-fold-angle below the fold angle is the one used; 180 turns the repair off.
+  const std::string again = test::gmnf_binary() + " triangulate " + (dir / "plane.xyz").string() + " " +
+                            (dir / "again.ply").string() + " --json --min-angle 5 --max-angle 150";
+  REQUIRE(test::run_command(again + " --point-fold-angle 45", &output) == 0);
+  CHECK(nlohmann::json::parse(output.substr(output.find('{')))["point_fold_angle_used"].get<double>() == 45.0);
+  REQUIRE(test::run_command(again + " --fold-angle 180", &output) == 0);
+  CHECK(nlohmann::json::parse(output.substr(output.find('{')))["point_fold_angle_used"].get<double>() == 180.0);
+  CHECK(test::run_command(again + " --point-fold-angle 200") == 2);
 
   // Usage errors exit 2, bad input 1.
   CHECK(test::run_command(test::gmnf_binary() + " triangulate " + (dir / "plane.xyz").string() + " " +

@@ -299,8 +299,9 @@ const RegisterCommand registration(30, "denoise", [](CLI::App& app) {
                   "2500 (0: the whole mesh)")
       ->capture_default_str();
   sub->add_option("--white-threshold", o->params.residual_white_threshold,
-                  "with --auto-method whiteness: stop once the residual's sign correlation between edge neighbours "
-                  "reaches this (and its value correlation reaches 0)")
+                  "with --auto-method whiteness (or --auto on a mesh without measurable noise): stop once the "
+                  "residual's sign correlation between edge neighbours reaches this (and its value correlation "
+                  "reaches 0)")
       ->check(CLI::Range(-1.0, 1.0))
       ->capture_default_str();
   sub->add_flag("--stop-when-converged", o->stop_when_converged,

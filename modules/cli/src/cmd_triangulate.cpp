@@ -189,8 +189,8 @@ const RegisterCommand registration(40, "triangulate", [](CLI::App& app) {
       ->capture_default_str();
   sub->add_flag("--keep-duplicates", o->keep_duplicates, "do not remove exact duplicate points");
   sub->add_option("--fold-angle", p.fold_angle,
-                  "remove faces whose normal is more than the fold angle, at most this, from their neighbours' or "
-                  "points' (deg; 180: none)")
+                  "remove faces whose normal is more than the fold angle, at most this, from their neighbours' "
+                  "(deg; 180: no repair at all)")
       ->check(CLI::Range(0.0, 180.0))
       ->capture_default_str();
   sub->add_option("--fold-angle-min", p.fold_angle_min,
@@ -198,7 +198,7 @@ const RegisterCommand registration(40, "triangulate", [](CLI::App& app) {
       ->check(CLI::Range(0.0, 180.0))
       ->capture_default_str();
   sub->add_option("--point-fold-angle", p.point_fold_angle,
-                  "the test against the points' normals uses at most this angle (deg; the fold angle when lower)")
+                  "remove faces more than this (or the fold angle when lower) from their points' normals (deg)")
       ->check(CLI::Range(0.0, 180.0))
       ->capture_default_str();
   sub->add_option("--max-hole-edges", p.max_hole_edges, "close boundary loops of at most this many edges (0: none)")

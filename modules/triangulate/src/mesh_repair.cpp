@@ -85,9 +85,9 @@ std::vector<char> folded_faces_from(const std::vector<Vec3>& positions, const st
     throw Error("find_folded_faces: one point normal per vertex needed");
   if (!(fold_angle_deg >= 0.0 && fold_angle_deg <= 180.0))
     throw Error("fold_angle must be in [0, 180] degrees", "", "find_folded_faces");
-  if (point_fold_angle_deg < 0.0) point_fold_angle_deg = fold_angle_deg;
-  if (!(point_fold_angle_deg <= 180.0))
+  if (!(point_fold_angle_deg >= 0.0 && point_fold_angle_deg <= 180.0))
     throw Error("point_fold_angle must be in [0, 180] degrees", "", "find_folded_faces");
+  point_fold_angle_deg = std::min(point_fold_angle_deg, fold_angle_deg);
   const double cos_limit = std::cos(fold_angle_deg * 3.14159265358979323846 / 180.0);
   const double cos_points_limit = std::cos(point_fold_angle_deg * 3.14159265358979323846 / 180.0);
   const std::vector<Vec3>& area_normal = surroundings.area_normal;

@@ -26,12 +26,12 @@ void register_filters_triangulate(StageRegistry& registry) {
       double_option("min_angle", 10.0, 0.0, 180.0, "smallest triangle angle aimed for (deg)"),
       double_option("max_angle", 120.0, 0.0, 180.0, "largest triangle angle allowed (deg)"),
       double_option("fold_angle", 90.0, 0.0, 180.0,
-                    "remove faces more than the fold angle, at most this, from their neighbours' or points' normals "
-                    "(deg); 180: none"),
+                    "remove faces more than the fold angle, at most this, from their neighbours' normals (deg); "
+                    "180: no repair at all"),
       double_option("fold_angle_min", 60.0, 0.0, 180.0,
                     "with little noise the fold angle drops towards this (deg); >= fold_angle: fixed"),
       double_option("point_fold_angle", TriangulateParams{}.point_fold_angle, 0.0, 180.0,
-                    "the test against the points' normals uses at most this angle (deg; the fold angle when lower)"),
+                    "remove faces more than this (or the fold angle when lower) from their points' normals (deg)"),
       int_option("max_hole_edges", 100, 0, static_cast<long long>(kMaxHoleEdges), "close boundary loops of at most this many edges; 0: none"),
       int_option("min_component_faces", 20, 0, 1000000000, "remove components with fewer faces; 0 keeps all"),
       int_option("threads", 0, 0, 4096, "OpenMP threads; 0: the default")};

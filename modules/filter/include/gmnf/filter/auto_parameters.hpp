@@ -103,11 +103,13 @@ struct AutoRules {
   /// away from their cut (two rings); 0: always the whole mesh. Bounds the
   /// probes' cost on large meshes.
   std::size_t probe_faces = 50000;
-  /// Whiteness: sigma_r of the run the whiteness test stops; narrow, so that
-  /// creases stay sharp over many iterations.
+  /// Whiteness (and Recorrupted when no noise is measured): sigma_r of the
+  /// run the whiteness test stops; narrow, so that creases stay sharp over
+  /// many iterations.
   double sigma_r = 0.2;
-  /// Whiteness: the sign correlation at which the residual counts as white.
-  /// Slightly above 0: creases on CAD shapes keep a small positive correlation (vertices
+  /// Whiteness (and Recorrupted when no noise is measured): the sign
+  /// correlation at which the residual counts as white. Slightly above 0:
+  /// creases on CAD shapes keep a small positive correlation (vertices
   /// sliding onto them) long before the filter stops helping there.
   double white_threshold = 0.04;
   /// Value correlation at which the residual counts as white: 0, the

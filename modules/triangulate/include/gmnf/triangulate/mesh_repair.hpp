@@ -9,10 +9,12 @@ namespace gmnf {
 
 /// Faces of `triangles` that fold over their surroundings, one set of the
 /// bits below per face (0: not folded). A face is folded
-/// when its normal makes more than `fold_angle_deg` with
-///  - the area-weighted mean normal of its edge neighbours (faces sharing an
-///    edge with it), i.e. it lies turned over against the faces around it, or
-///  - the mean of its three corners' point normals, each read with the sign
+/// when its normal makes more than
+///  - `fold_angle_deg` with the area-weighted mean normal of its edge
+///    neighbours (faces sharing an edge with it), i.e. it lies turned over
+///    against the faces around it, or
+///  - the lower of `fold_angle_deg` and `point_fold_angle_deg` with the mean
+///    of its three corners' point normals, each read with the sign
 ///    that agrees with the face's component (`component_of_face`, one sign
 ///    per component: the one that most of its area agrees with), i.e. it
 ///    faces away from the surface the points were sampled on.
@@ -24,8 +26,10 @@ namespace gmnf {
 /// the same angle) are marked too: removing both leaves a hole whose outline
 /// is not twisted, so that fill_holes() can close it.
 /// `point_normals` may be empty (then only the neighbour test applies).
-/// `point_fold_angle_deg` is the angle of the second test (negative: the same
-/// as `fold_angle_deg`).
+/// The point normals, fitted over a dozen neighbours, stay close to the
+/// surface where a noisy face leans with its neighbours, hence the second,
+/// lower angle (FoldAngleRule::point_fold_angle). Throws gmnf::Error for an
+/// angle outside [0, 180].
 /// Why find_folded_faces() marked a face (bits; 0: not folded).
 constexpr char kFoldedAgainstNeighbours = 1;  ///< beyond the angle from its edge neighbours
 constexpr char kFoldedAgainstPoints = 2;      ///< beyond the angle from its corners' point normals
@@ -34,7 +38,7 @@ constexpr char kFoldPartner = 4;              ///< a folded face lies turned ove
 std::vector<char> find_folded_faces(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
                                     const std::vector<Vec3>& point_normals,
                                     const std::vector<int>& component_of_face, double fold_angle_deg = 90.0,
-                                    double point_fold_angle_deg = -1.0);
+                                    double point_fold_angle_deg = 80.0);
 
 /// How choose_fold_angle() sets the angle triangulate() gives
 /// find_folded_faces(): the less the faces of a mesh deviate from their
@@ -76,8 +80,9 @@ struct FoldAngleChoice {
 FoldAngleChoice choose_fold_angle(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
                                   const FoldAngleRule& rule = {});
 
-/// find_folded_faces() at the angle choose_fold_angle() chooses, the faces'
-/// surroundings built once for both; `choice` (may be null) receives it.
+/// find_folded_faces() at the two angles choose_fold_angle() chooses
+/// (FoldAngleChoice), the faces' surroundings built once for both; `choice`
+/// (may be null) receives them.
 std::vector<char> find_folded_faces(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles,
                                     const std::vector<Vec3>& point_normals,
                                     const std::vector<int>& component_of_face, const FoldAngleRule& rule,

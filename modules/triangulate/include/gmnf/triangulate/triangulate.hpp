@@ -50,9 +50,10 @@ struct TriangulateParams {
 
   // --- mesh repair
   /// Remove faces folded over their surroundings: normal more than the fold
-  /// angle (degrees) from their edge neighbours' or from their points'
-  /// normals (find_folded_faces()). The fold angle is at most fold_angle; 180
-  /// keeps every face.
+  /// angle (degrees) from their edge neighbours' normals, or more than the
+  /// lower of it and point_fold_angle from their points' normals
+  /// (find_folded_faces()). The fold angle is at most fold_angle; 180 keeps
+  /// every face (no repair, whatever point_fold_angle is).
   double fold_angle = 90.0;
   /// The fold angle drops towards this on a surface sampled with little
   /// noise (choose_fold_angle(): twice the 90th percentile of the faces'
@@ -121,7 +122,9 @@ struct TriangulateReport {
   std::size_t faces_folded = 0;         ///< folded faces and fold partners removed (fold_angle_used), not put back
   std::size_t folds_kept = 0;           ///< fold partners put back: their hole could not be closed
   double fold_angle_used = 0.0;         ///< the angle find_folded_faces() was given (choose_fold_angle()); fold_angle when 180
-  double point_fold_angle_used = 0.0;   ///< its angle against the point normals: the lower of fold_angle_used and point_fold_angle
+  /// The angle of its test against the point normals: the lower of
+  /// fold_angle_used and point_fold_angle; fold_angle when 180 (no repair).
+  double point_fold_angle_used = 0.0;
   /// choose_fold_angle()'s measure of the noise, degrees; NaN when nothing was
   /// measured (fold_angle 180, or no face with an edge neighbour)
   double face_deviation_p90 = 0.0;
