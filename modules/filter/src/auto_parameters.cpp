@@ -586,7 +586,9 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
     // stopped after 9 to 39 iterations where 75 to 150 were best
     // (docs/auto_parameters.md, "The count when the narrow kernel wins").
     // With recorrupting noise averaged over the neighbours the probe's count
-    // stands, as before (no CAD input measured there chose the narrow kernel).
+    // stands, as before; where the narrow kernel won there on the inputs
+    // measured (scans of Fandisk0.3 and Block0.4 at noise 0 to 0.0002), its
+    // probe was still falling, so that count is the most as well.
     p.normal_iterations = rules.max_normal_iterations;
     count_text = std::to_string(rules.max_normal_iterations) +
                  ", the most" +
