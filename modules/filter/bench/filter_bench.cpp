@@ -99,11 +99,10 @@ std::string model_name(const std::string& file, int subdivide) {
 
 // --auto: what choosing costs, for each method of AutoRules (the
 // recorrupted probes are filter runs of their own, inside "choose"). For
-// each mesh: choose_parameters, the filter
-// with the chosen parameters (with the whiteness method, the test each
-// iteration), then the same parameters without the test for the iteration
-// count that ran. The
-// cost is the choice plus the test's own seconds (FilterReport::
+// each mesh: choose_parameters, the filter with the chosen parameters (with
+// the whiteness method, the test each iteration), then the same parameters
+// without the test for the iteration count that ran. The cost is the choice
+// plus the test's own seconds (FilterReport::
 // residual_test_seconds), also in units of the fixed run's time per
 // iteration; "difference" is the choice plus the difference of the two runs,
 // the same cost measured the other way (noisier: two runs' spread).

@@ -59,17 +59,16 @@ FoldAngleChoice fold_angle_from(const FaceSurroundings& s, const FoldAngleRule& 
   FoldAngleChoice choice;
   if (deviation.empty()) {
     choice.fold_angle_used = rule.fold_angle;
-    choice.point_fold_angle_used = std::min(rule.fold_angle, rule.point_fold_angle);
     choice.face_deviation_p90 = std::numeric_limits<double>::quiet_NaN();
-    return choice;
+  } else {
+    // Nearest rank: the smallest value with at least `quantile` of them at or below it.
+    const double rank = std::ceil(rule.quantile * static_cast<double>(deviation.size()));
+    const auto at = deviation.begin() + static_cast<std::ptrdiff_t>(std::max(rank, 1.0) - 1.0);
+    std::nth_element(deviation.begin(), at, deviation.end());
+    choice.face_deviation_p90 = *at;
+    choice.fold_angle_used =
+        std::min(rule.fold_angle, std::max(rule.fold_angle_min, rule.factor * choice.face_deviation_p90));
   }
-  // Nearest rank: the smallest value with at least `quantile` of them at or below it.
-  const double rank = std::ceil(rule.quantile * static_cast<double>(deviation.size()));
-  const auto at = deviation.begin() + static_cast<std::ptrdiff_t>(std::max(rank, 1.0) - 1.0);
-  std::nth_element(deviation.begin(), at, deviation.end());
-  choice.face_deviation_p90 = *at;
-  choice.fold_angle_used =
-      std::min(rule.fold_angle, std::max(rule.fold_angle_min, rule.factor * choice.face_deviation_p90));
   choice.point_fold_angle_used = std::min(choice.fold_angle_used, rule.point_fold_angle);
   return choice;
 }
