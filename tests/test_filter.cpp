@@ -1687,23 +1687,27 @@ TEST_CASE("auto: noise that spans several edges is recorrupted alike, a smooth c
     for (std::size_t v = 0; v < n; ++v) m.positions[v].z() = scale * z[v];
     return m;
   };
-  std::vector<double> smooth = height;
-  for (int pass = 0; pass < 8; ++pass) {
-    std::vector<double> next(n);
-    for (std::size_t v = 0; v < n; ++v) {
-      double sum = 0.0;
-      for (int u : neighbours[v]) sum += smooth[static_cast<std::size_t>(u)];
-      next[v] = 0.5 * smooth[v] + 0.5 * sum / static_cast<double>(neighbours[v].size());
+  auto averaged = [&](int passes) {
+    std::vector<double> smooth = height;
+    for (int pass = 0; pass < passes; ++pass) {
+      std::vector<double> next(n);
+      for (std::size_t v = 0; v < n; ++v) {
+        double sum = 0.0;
+        for (int u : neighbours[v]) sum += smooth[static_cast<std::size_t>(u)];
+        next[v] = 0.5 * smooth[v] + 0.5 * sum / static_cast<double>(neighbours[v].size());
+      }
+      smooth.swap(next);
     }
-    smooth.swap(next);
-  }
-  const TriangleSoup white = with_heights(height, 0.1), wide = with_heights(smooth, 0.3);
+    return smooth;
+  };
+  const TriangleSoup white = with_heights(height, 0.1), wide = with_heights(averaged(8), 0.3);
   const AutoRules rules;
   const AutoParameters a = choose_parameters(white.positions, white.triangles, {}, rules);
   const AutoParameters b = choose_parameters(wide.positions, wide.triangles, {}, rules);
   INFO("white " << a.residual_correlation << ", averaged " << b.residual_correlation);
   CHECK(a.residual_correlation < 0.0);
-  CHECK(a.residual_profile.empty());  // not measured below correlated_residual
+  REQUIRE(a.residual_profile.size() == 6);
+  CHECK(a.residual_profile[1] > 0.0);  // white: negative between neighbours, positive two rings apart
   CHECK(a.recorruption_passes == 0);
   CHECK(b.residual_correlation > rules.correlated_residual);
   REQUIRE(b.residual_profile.size() == 6);
@@ -1713,10 +1717,25 @@ TEST_CASE("auto: noise that spans several edges is recorrupted alike, a smooth c
   // Averaged noise recorrupted alike takes more iterations than white
   // recorrupting noise would have (which stops after one or two).
   AutoRules white_only = rules;
-  white_only.correlated_residual = 2.0;  // never above: z independent per vertex
+  white_only.correlated_residual = 2.0;   // never above,
+  white_only.negative_correlation = 2.0;  // never below: z independent per vertex
   const AutoParameters c = choose_parameters(wide.positions, wide.triangles, {}, white_only);
   CHECK(c.recorruption_passes == 0);
   CHECK(b.params.normal_iterations > c.params.normal_iterations);
+  // Noise averaged once correlates little between neighbours (below
+  // correlated_residual), but its residual turns negative two rings apart:
+  // recorrupted alike all the same, it takes more iterations than white
+  // recorrupting noise gives it.
+  const TriangleSoup once = with_heights(averaged(1), 0.2);
+  const AutoParameters e = choose_parameters(once.positions, once.triangles, {}, rules);
+  const AutoParameters f = choose_parameters(once.positions, once.triangles, {}, white_only);
+  INFO("averaged once " << e.residual_correlation << ", two rings apart " << e.residual_profile.at(1));
+  CHECK(e.residual_correlation < rules.correlated_residual);
+  CHECK(e.residual_profile.at(1) < -rules.negative_correlation);
+  CHECK(e.recorruption_passes >= 1);
+  CHECK(e.reason.find("negative") != std::string::npos);
+  CHECK(f.recorruption_passes == 0);
+  CHECK(e.params.normal_iterations > f.params.normal_iterations);
   // A smooth surface without noise correlates its residuals far beyond six
   // rings (curvature): taken for the shape, the recorruption stays white.
   const TriangleSoup sphere = make_shape(Shape::Icosphere, 5000);

@@ -175,7 +175,11 @@ MeshEvidence mesh_evidence(const std::vector<Vec3>& positions, const std::vector
 // mean of r_v^2, from breadth-first searches out of an even sample of about
 // 4,000 vertices (all of them on smaller meshes).
 constexpr int kProfileRings = 6;
-std::vector<double> residual_profile(const MeshEvidence& e, const CsrLists& rings) {
+struct ResidualProfile {
+  std::vector<double> correlation;  // index d - 1
+  std::vector<long long> pairs;     // vertex pairs d rings apart it averaged over
+};
+ResidualProfile residual_profile(const MeshEvidence& e, const CsrLists& rings) {
   const std::size_t n = e.residuals.size();
   std::vector<double> sum(kProfileRings + 1, 0.0);
   std::vector<long long> pairs(kProfileRings + 1, 0);
@@ -205,13 +209,31 @@ std::vector<double> residual_profile(const MeshEvidence& e, const CsrLists& ring
     }
     for (int b : visited) depth[static_cast<std::size_t>(b)] = -1;
   }
-  std::vector<double> profile(kProfileRings, 0.0);
+  ResidualProfile profile;
+  profile.correlation.assign(kProfileRings, 0.0);
+  profile.pairs.assign(pairs.begin() + 1, pairs.end());
   for (int d = 1; d <= kProfileRings; ++d)
     if (pairs[static_cast<std::size_t>(d)] > 0 && e.mean_square_residual > 0.0)
-      profile[static_cast<std::size_t>(d - 1)] =
+      profile.correlation[static_cast<std::size_t>(d - 1)] =
           sum[static_cast<std::size_t>(d)] / static_cast<double>(pairs[static_cast<std::size_t>(d)]) /
           e.mean_square_residual;
   return profile;
+}
+
+// The first ring d >= 2 at which the residuals correlate negatively beyond
+// what the sample can tell from zero (below -max(floor, 2 / sqrt(pairs))),
+// 0 when none. The residual is a one-ring Laplacian of the noise: for noise
+// independent per vertex it correlates negatively with the neighbours' and
+// positively two rings apart (they share neighbours); the residual of a
+// shape's curvature correlates positively out to its extent. Noise averaged
+// over a ring or two turns the sign once more, two to four rings apart.
+int negative_ring(const ResidualProfile& profile, double floor) {
+  for (std::size_t i = 1; i < profile.correlation.size(); ++i) {
+    if (profile.pairs[i] <= 0) continue;
+    const double bound = std::max(floor, 2.0 / std::sqrt(static_cast<double>(profile.pairs[i])));
+    if (profile.correlation[i] < -bound) return static_cast<int>(i) + 1;
+  }
+  return 0;
 }
 
 // For the field a on the vertices with a residual: the RMS of its one-ring
@@ -477,27 +499,48 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
   // apart tells noise from shape: noise decorrelates within a few rings
   // (4 to 6 rings apart its correlation is below rules.decorrelated_fraction
   // of the neighbours'), a smooth surface's residual (curvature, the
-  // triangulation's pattern) keeps a tail. For noise, z is averaged with the
-  // neighbours as many times (1, 2, 4, ..., 32) as brings its own residual's
-  // neighbour correlation closest to the input's, then scaled so that its
-  // residual has the input's RMS (the estimate z matched before).
+  // triangulation's pattern) keeps a tail. Noise averaged over only a ring or
+  // two correlates little between neighbours, but its residual turns
+  // negative two or three rings apart (negative_ring), which neither noise
+  // independent per vertex nor a shape does. For such noise, z is averaged
+  // with the neighbours as many times (0, 1, 2, 4, ..., 32) as brings its own
+  // residual's neighbour correlation closest to the input's, then scaled so
+  // that its residual has the input's RMS (the estimate z matched before).
   std::string smoothing_text;
-  if (evidence.residual_correlation > rules.correlated_residual) {
+  {
     const CsrLists rings = vertex_neighbors(triangles, vertex_face_lists(triangles, positions.size()));
-    out.residual_profile = residual_profile(evidence, rings);
+    const ResidualProfile profile = residual_profile(evidence, rings);
+    out.residual_profile = profile.correlation;
     const double far_correlation = *std::min_element(out.residual_profile.begin() + 3, out.residual_profile.end());
-    if (!(far_correlation < rules.decorrelated_fraction * out.residual_profile.front())) {
-      smoothing_text = "; the residuals correlate between neighbours (" + number_text(evidence.residual_correlation) +
-                       ") and still by " + number_text(far_correlation) + " or more 4 to " + std::to_string(kProfileRings) +
-                       " rings apart: taken for the shape (a smooth surface with little noise), so the recorrupting "
-                       "noise is independent per vertex";
+    const bool correlated = evidence.residual_correlation > rules.correlated_residual;
+    const bool decorrelates = far_correlation < rules.decorrelated_fraction * out.residual_profile.front();
+    const int sign_ring = negative_ring(profile, rules.negative_correlation);
+    std::string why;
+    if (correlated && decorrelates)
+      why = "the input's " + number_text(evidence.residual_correlation) + ", which 4 to " +
+            std::to_string(kProfileRings) + " rings apart falls below " + number_text(rules.decorrelated_fraction) +
+            " of that: noise spanning several edges";
+    else if (sign_ring > 0)
+      why = "the input's " + number_text(evidence.residual_correlation) + ", whose correlation " +
+            std::to_string(sign_ring) + " rings apart is negative (" +
+            number_text(out.residual_profile[static_cast<std::size_t>(sign_ring - 1)]) +
+            "): noise spanning a ring or more";
+    if (why.empty()) {
+      if (correlated)
+        smoothing_text = "; the residuals correlate between neighbours (" + number_text(evidence.residual_correlation) +
+                         ") and still by " + number_text(far_correlation) + " or more 4 to " +
+                         std::to_string(kProfileRings) +
+                         " rings apart: taken for the shape (a smooth surface with little noise), so the recorrupting "
+                         "noise is independent per vertex";
     } else {
       std::vector<double> field(positions.size(), 0.0), best_field;
       for (std::size_t v = 0; v < positions.size(); ++v) field[v] = z[v].dot(evidence.vertex_normals[v]);
       double best_gap = std::numeric_limits<double>::infinity(), best_rms = 0.0, best_correlation = 0.0;
       int done = 0;
-      for (int passes : {1, 2, 4, 8, 16, 32}) {
-        average_with_neighbors(field, rings, passes - done);
+      // 0 passes (independent per vertex) is a candidate too: where only the
+      // sign of the profile said so, white recorrupting noise may still match best.
+      for (int passes : {0, 1, 2, 4, 8, 16, 32}) {
+        if (passes > done) average_with_neighbors(field, rings, passes - done);
         done = passes;
         const FieldResidual r = field_residual(field, rings, evidence);
         const double gap = std::abs(r.correlation - evidence.residual_correlation);
@@ -513,10 +556,10 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
         const double scale = noise_sigma / best_rms;
         for (std::size_t v = 0; v < positions.size(); ++v) z[v] = scale * best_field[v] * evidence.vertex_normals[v];
         smoothing_text = "; recorrupting noise averaged with the neighbours " + std::to_string(out.recorruption_passes) +
-                         " times (its residual's neighbour correlation " + number_text(best_correlation) +
-                         ", the input's " + number_text(evidence.residual_correlation) +
-                         ", which 4 to " + std::to_string(kProfileRings) + " rings apart falls below " +
-                         number_text(rules.decorrelated_fraction) + " of that: noise spanning several edges)";
+                         " times (its residual's neighbour correlation " + number_text(best_correlation) + ", " + why + ")";
+      } else {
+        smoothing_text = "; recorrupting noise independent per vertex (its residual's neighbour correlation " +
+                         number_text(best_correlation) + " matched " + why + " best unaveraged)";
       }
     }
   }

@@ -72,6 +72,20 @@ struct AutoRules {
   /// their correlation 4, 5 or 6 rings apart falls below this fraction of
   /// their correlation between neighbours.
   double decorrelated_fraction = 0.15;
+  /// Recorrupted: whatever the correlation between neighbours, the noise is
+  /// taken to span a ring or more, and the recorrupting noise is matched to
+  /// it as above (averaged 0, 1, 2, 4, ... times), when the residuals
+  /// correlate negatively 2 to 6 rings apart: below -max(this, 2 /
+  /// sqrt(pairs)). The residual is a one-ring Laplacian of the noise: noise
+  /// independent per vertex correlates negatively between neighbours and
+  /// positively two rings apart, a shape's curvature positively out to its
+  /// extent; noise averaged over a ring or two (`gmnf noise --spread 1`, 2)
+  /// turns negative two or three rings apart, where its correlation between
+  /// neighbours (-0.08 to 0.19 measured) is below correlated_residual.
+  /// Two rings apart, 110 inputs with noise independent per vertex measured
+  /// +0.016 or more, 10 with noise averaged once or twice -0.029 or less
+  /// (docs/auto_parameters.md).
+  double negative_correlation = 0.01;
   /// Recorrupted: the sigma_r tried, in ascending order. When the first (the
   /// narrowest) still improves at its probe's last iteration, the others are
   /// tried (the widest first, then ascending) until one scores worse than
@@ -153,9 +167,9 @@ struct AutoParameters {
   /// about +0.4 on the low-noise inputs measured, +0.5 and more where the
   /// noise spans several edges (AutoRules::correlated_residual).
   double residual_correlation = 0.0;
-  /// Recorrupted, above AutoRules::correlated_residual: the correlation of the
-  /// same residuals between vertices d = 1 .. 6 rings apart (index d - 1),
-  /// from an even sample of about 4,000 vertices; empty otherwise.
+  /// Recorrupted, with noise measured: the correlation of the same residuals
+  /// between vertices d = 1 .. 6 rings apart (index d - 1), from an even
+  /// sample of about 4,000 vertices; empty otherwise.
   std::vector<double> residual_profile;
   /// Recorrupted: how many times the recorrupting noise was averaged with
   /// the neighbours (0: not, noise independent per vertex).
