@@ -1718,7 +1718,8 @@ TEST_CASE("auto: noise that spans several edges is recorrupted alike, a smooth c
   // recorrupting noise would have (which stops after one or two).
   AutoRules white_only = rules;
   white_only.correlated_residual = 2.0;   // never above,
-  white_only.negative_correlation = 2.0;  // never below: z independent per vertex
+  white_only.negative_correlation = 2.0;  // never below,
+  white_only.below_white_correlation = 2.0;  // never that far below white noise's: z independent per vertex
   const AutoParameters c = choose_parameters(wide.positions, wide.triangles, {}, white_only);
   CHECK(c.recorruption_passes == 0);
   CHECK(b.params.normal_iterations > c.params.normal_iterations);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <numeric>
 
@@ -179,14 +180,18 @@ struct ResidualProfile {
   std::vector<double> correlation;  // index d - 1
   std::vector<long long> pairs;     // vertex pairs d rings apart it averaged over
 };
-ResidualProfile residual_profile(const MeshEvidence& e, const CsrLists& rings) {
-  const std::size_t n = e.residuals.size();
-  std::vector<double> sum(kProfileRings + 1, 0.0);
+// The profiles of several residual fields in one pass (the same vertex
+// pairs; a field is NaN where the first one is).
+std::vector<ResidualProfile> residual_profiles(const std::vector<const std::vector<double>*>& fields,
+                                               const std::vector<double>& mean_squares, const CsrLists& rings) {
+  const std::vector<double>& first = *fields.front();
+  const std::size_t n = first.size(), k = fields.size();
+  std::vector<double> sum(k * (kProfileRings + 1), 0.0);
   std::vector<long long> pairs(kProfileRings + 1, 0);
   std::vector<int> depth(n, -1), visited, frontier, next;
   const std::size_t stride = std::max<std::size_t>(1, n / 4000);
   for (std::size_t v = 0; v < n; v += stride) {
-    if (std::isnan(e.residuals[v])) continue;
+    if (std::isnan(first[v])) continue;
     frontier.assign(1, static_cast<int>(v));
     visited.assign(1, static_cast<int>(v));
     depth[v] = 0;
@@ -200,24 +205,27 @@ ResidualProfile residual_profile(const MeshEvidence& e, const CsrLists& rings) {
             visited.push_back(*b);
           }
       for (int b : next) {
-        const double r = e.residuals[static_cast<std::size_t>(b)];
-        if (std::isnan(r)) continue;
-        sum[static_cast<std::size_t>(d)] += e.residuals[v] * r;
+        const std::size_t u = static_cast<std::size_t>(b);
+        if (std::isnan(first[u])) continue;
+        for (std::size_t f = 0; f < k; ++f)
+          sum[f * (kProfileRings + 1) + static_cast<std::size_t>(d)] += (*fields[f])[v] * (*fields[f])[u];
         ++pairs[static_cast<std::size_t>(d)];
       }
       frontier.swap(next);
     }
     for (int b : visited) depth[static_cast<std::size_t>(b)] = -1;
   }
-  ResidualProfile profile;
-  profile.correlation.assign(kProfileRings, 0.0);
-  profile.pairs.assign(pairs.begin() + 1, pairs.end());
-  for (int d = 1; d <= kProfileRings; ++d)
-    if (pairs[static_cast<std::size_t>(d)] > 0 && e.mean_square_residual > 0.0)
-      profile.correlation[static_cast<std::size_t>(d - 1)] =
-          sum[static_cast<std::size_t>(d)] / static_cast<double>(pairs[static_cast<std::size_t>(d)]) /
-          e.mean_square_residual;
-  return profile;
+  std::vector<ResidualProfile> out(k);
+  for (std::size_t f = 0; f < k; ++f) {
+    out[f].correlation.assign(kProfileRings, 0.0);
+    out[f].pairs.assign(pairs.begin() + 1, pairs.end());
+    for (int d = 1; d <= kProfileRings; ++d)
+      if (pairs[static_cast<std::size_t>(d)] > 0 && mean_squares[f] > 0.0)
+        out[f].correlation[static_cast<std::size_t>(d - 1)] =
+            sum[f * (kProfileRings + 1) + static_cast<std::size_t>(d)] /
+            static_cast<double>(pairs[static_cast<std::size_t>(d)]) / mean_squares[f];
+  }
+  return out;
 }
 
 // The first ring d >= 2 at which the residuals correlate negatively beyond
@@ -509,7 +517,26 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
   std::string smoothing_text;
   {
     const CsrLists rings = vertex_neighbors(triangles, vertex_face_lists(triangles, positions.size()));
-    const ResidualProfile profile = residual_profile(evidence, rings);
+    // The input's residual profile, and that of the white recorrupting noise
+    // z on this mesh (its one-ring residual, where the input's is measured).
+    std::vector<double> white_residual(positions.size(), std::numeric_limits<double>::quiet_NaN());
+    double white_square = 0.0;
+    std::size_t white_used = 0;
+    for (std::size_t v = 0; v < positions.size(); ++v) {
+      if (std::isnan(evidence.residuals[v]) || rings.count(v) == 0) continue;
+      double around = 0.0;
+      for (const int* u = rings.begin(v); u != rings.end(v); ++u)
+        around += z[static_cast<std::size_t>(*u)].dot(evidence.vertex_normals[static_cast<std::size_t>(*u)]);
+      white_residual[v] = z[v].dot(evidence.vertex_normals[v]) - around / static_cast<double>(rings.count(v));
+      white_square += white_residual[v] * white_residual[v];
+      ++white_used;
+    }
+    const std::vector<ResidualProfile> profiles = residual_profiles(
+        {&evidence.residuals, &white_residual},
+        {evidence.mean_square_residual, white_used > 0 ? white_square / static_cast<double>(white_used) : 0.0}, rings);
+    const ResidualProfile& profile = profiles[0];
+    const ResidualProfile& white = profiles[1];
+    const double below_white = white.correlation[1] - profile.correlation[1];
     out.residual_profile = profile.correlation;
     const double far_correlation = *std::min_element(out.residual_profile.begin() + 3, out.residual_profile.end());
     const bool correlated = evidence.residual_correlation > rules.correlated_residual;
@@ -520,6 +547,10 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
       why = "the input's " + number_text(evidence.residual_correlation) + ", which 4 to " +
             std::to_string(kProfileRings) + " rings apart falls below " + number_text(rules.decorrelated_fraction) +
             " of that: noise spanning several edges";
+    else if (sign_ring == 0 && below_white > rules.below_white_correlation)
+      why = "the input's " + number_text(evidence.residual_correlation) + ", whose correlation two rings apart (" +
+            number_text(profile.correlation[1]) + ") is " + number_text(below_white) +
+            " below that of noise independent per vertex on this mesh: noise spanning a ring or more";
     else if (sign_ring > 0)
       why = "the input's " + number_text(evidence.residual_correlation) + ", whose correlation " +
             std::to_string(sign_ring) + " rings apart is negative (" +

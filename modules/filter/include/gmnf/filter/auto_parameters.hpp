@@ -86,6 +86,13 @@ struct AutoRules {
   /// +0.016 or more, 10 with noise averaged once or twice -0.029 or less
   /// (docs/auto_parameters.md).
   double negative_correlation = 0.01;
+  /// Recorrupted: the same when the residuals' correlation two rings apart
+  /// is more than this below that of white recorrupting noise on the same
+  /// mesh (a shape only raises it): -0.024 at most on the 117 inputs with
+  /// noise independent per vertex measured, -0.034 or less on the 27 with
+  /// noise averaged once or twice, among them shared originals whose
+  /// irregular triangulation keeps the correlation itself near zero.
+  double below_white_correlation = 0.03;
   /// Recorrupted: the sigma_r tried, in ascending order. When the first (the
   /// narrowest) still improves at its probe's last iteration, the others are
   /// tried (the widest first, then ascending) until one scores worse than
