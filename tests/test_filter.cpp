@@ -1737,6 +1737,13 @@ TEST_CASE("auto: noise that spans several edges is recorrupted alike, a smooth c
   CHECK(e.reason.find("negative") != std::string::npos);
   CHECK(f.recorruption_passes == 0);
   CHECK(e.params.normal_iterations > f.params.normal_iterations);
+  // Without the sign test, the comparison with white noise on the same mesh
+  // finds it too: two rings apart its correlation is far below white's.
+  AutoRules no_sign = rules;
+  no_sign.negative_correlation = 2.0;
+  const AutoParameters g = choose_parameters(once.positions, once.triangles, {}, no_sign);
+  CHECK(g.recorruption_passes >= 1);
+  CHECK(g.reason.find("below that of noise independent per vertex") != std::string::npos);
   // A smooth surface without noise correlates its residuals far beyond six
   // rings (curvature): taken for the shape, the recorruption stays white.
   const TriangleSoup sphere = make_shape(Shape::Icosphere, 5000);
