@@ -82,16 +82,17 @@ struct AutoRules {
   /// extent; noise averaged over a ring or two (`gmnf noise --spread 1`, 2)
   /// turns negative two or three rings apart, where its correlation between
   /// neighbours (-0.08 to 0.19 measured) is below correlated_residual.
-  /// Two rings apart, 110 inputs with noise independent per vertex measured
-  /// +0.016 or more, 10 with noise averaged once or twice -0.029 or less
-  /// (docs/auto_parameters.md).
+  /// Two rings apart, 108 inputs with noise independent per vertex measured
+  /// +0.016 or more, 22 with noise averaged once or twice (noise 0.3, 0.5)
+  /// -0.027 or less (docs/auto_parameters.md).
   double negative_correlation = 0.01;
   /// Recorrupted: the same when the residuals' correlation two rings apart
   /// is more than this below that of white recorrupting noise on the same
-  /// mesh (a shape only raises it): -0.024 at most on the 117 inputs with
-  /// noise independent per vertex measured, -0.034 or less on the 27 with
-  /// noise averaged once or twice, among them shared originals whose
-  /// irregular triangulation keeps the correlation itself near zero.
+  /// mesh (a shape only raises it): 0.024 below at most on the 108 inputs
+  /// with noise independent per vertex measured, 0.034 or more below on the
+  /// 26 with noise averaged once or twice (noise 0.3, 0.5), among them
+  /// shared originals whose irregular triangulation keeps the correlation
+  /// itself near zero.
   double below_white_correlation = 0.03;
   /// Recorrupted: the sigma_r tried, in ascending order. When the first (the
   /// narrowest) still improves at its probe's last iteration, the others are
