@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <numeric>
 
@@ -547,15 +546,18 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
       why = "the input's " + number_text(evidence.residual_correlation) + ", which 4 to " +
             std::to_string(kProfileRings) + " rings apart falls below " + number_text(rules.decorrelated_fraction) +
             " of that: noise spanning several edges";
-    else if (sign_ring == 0 && below_white > rules.below_white_correlation)
-      why = "the input's " + number_text(evidence.residual_correlation) + ", whose correlation two rings apart (" +
-            number_text(profile.correlation[1]) + ") is " + number_text(below_white) +
-            " below that of noise independent per vertex on this mesh: noise spanning a ring or more";
     else if (sign_ring > 0)
       why = "the input's " + number_text(evidence.residual_correlation) + ", whose correlation " +
             std::to_string(sign_ring) + " rings apart is negative (" +
             number_text(out.residual_profile[static_cast<std::size_t>(sign_ring - 1)]) +
             "): noise spanning a ring or more";
+    else if (below_white > std::max(rules.below_white_correlation,
+                                    3.0 / std::sqrt(static_cast<double>(std::max<long long>(1, profile.pairs[1])))))
+      // The difference of two estimates over the same pairs: on small meshes
+      // (fewer than 10,000 pairs two rings apart) their spread sets the bar.
+      why = "the input's " + number_text(evidence.residual_correlation) + ", whose correlation two rings apart (" +
+            number_text(profile.correlation[1]) + ") is " + number_text(below_white) +
+            " below that of noise independent per vertex on this mesh: noise spanning a ring or more";
     if (why.empty()) {
       if (correlated)
         smoothing_text = "; the residuals correlate between neighbours (" + number_text(evidence.residual_correlation) +

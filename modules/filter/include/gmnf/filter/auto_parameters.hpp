@@ -87,12 +87,12 @@ struct AutoRules {
   /// -0.027 or less (docs/auto_parameters.md).
   double negative_correlation = 0.01;
   /// Recorrupted: the same when the residuals' correlation two rings apart
-  /// is more than this below that of white recorrupting noise on the same
-  /// mesh (a shape only raises it): 0.024 below at most on the 108 inputs
-  /// with noise independent per vertex measured, 0.034 or more below on the
-  /// 26 with noise averaged once or twice (noise 0.3, 0.5), among them
-  /// shared originals whose irregular triangulation keeps the correlation
-  /// itself near zero.
+  /// is more than this (or 3 / sqrt(pairs), if larger) below that of white
+  /// recorrupting noise on the same mesh (a shape only raises it): 0.024
+  /// below at most on the 108 inputs with noise independent per vertex
+  /// measured, 0.034 or more below on the 26 with noise averaged once or
+  /// twice (noise 0.3, 0.5), among them shared originals whose irregular
+  /// triangulation keeps the correlation itself near zero.
   double below_white_correlation = 0.03;
   /// Recorrupted: the sigma_r tried, in ascending order. When the first (the
   /// narrowest) still improves at its probe's last iteration, the others are
