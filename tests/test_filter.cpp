@@ -1709,6 +1709,16 @@ TEST_CASE("auto: noise that spans several edges is recorrupted alike, a smooth c
   REQUIRE(a.residual_profile.size() == 6);
   CHECK(a.residual_profile[1] > 0.0);  // white: negative between neighbours, positive two rings apart
   CHECK(a.recorruption_passes == 0);
+  CHECK(a.reason.find("spanning") == std::string::npos);  // no test suspected correlated noise
+  // Made to suspect it (the first test passed whatever the profile: every
+  // correlation above -1, every far correlation below 10 x |the near one|),
+  // the matching still keeps white recorrupting noise for white noise.
+  AutoRules suspicious = rules;
+  suspicious.correlated_residual = -1.0;
+  suspicious.decorrelated_fraction = -10.0;
+  const AutoParameters a2 = choose_parameters(white.positions, white.triangles, {}, suspicious);
+  CHECK(a2.recorruption_passes == 0);
+  CHECK(a2.reason.find("matched best") != std::string::npos);
   CHECK(b.residual_correlation > rules.correlated_residual);
   REQUIRE(b.residual_profile.size() == 6);
   CHECK(b.residual_profile[5] < rules.decorrelated_fraction * b.residual_profile[0]);

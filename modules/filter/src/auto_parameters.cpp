@@ -233,7 +233,8 @@ std::vector<ResidualProfile> residual_profiles(const std::vector<const std::vect
 // independent per vertex it correlates negatively with the neighbours' and
 // positively two rings apart (they share neighbours); the residual of a
 // shape's curvature correlates positively out to its extent. Noise averaged
-// over a ring or two turns the sign once more, two to four rings apart.
+// over a ring or two turns the sign once more, two or three rings apart
+// (rings 2 to 6 are checked).
 int negative_ring(const ResidualProfile& profile, double floor) {
   for (std::size_t i = 1; i < profile.correlation.size(); ++i) {
     if (profile.pairs[i] <= 0) continue;
@@ -509,7 +510,9 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
   // triangulation's pattern) keeps a tail. Noise averaged over only a ring or
   // two correlates little between neighbours, but its residual turns
   // negative two or three rings apart (negative_ring), which neither noise
-  // independent per vertex nor a shape does. For such noise, z is averaged
+  // independent per vertex nor a shape does; where the triangulation is
+  // irregular it stays near zero two rings apart, well below the white
+  // recorrupting noise's on the same mesh. For such noise, z is averaged
   // with the neighbours as many times (0, 1, 2, 4, ..., 32) as brings its own
   // residual's neighbour correlation closest to the input's, then scaled so
   // that its residual has the input's RMS (the estimate z matched before).
@@ -571,7 +574,8 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
       double best_gap = std::numeric_limits<double>::infinity(), best_rms = 0.0, best_correlation = 0.0;
       int done = 0;
       // 0 passes (independent per vertex) is a candidate too: where only the
-      // sign of the profile said so, white recorrupting noise may still match best.
+      // sign of the profile or the comparison with white noise said so, white
+      // recorrupting noise may still match best.
       for (int passes : {0, 1, 2, 4, 8, 16, 32}) {
         if (passes > done) average_with_neighbors(field, rings, passes - done);
         done = passes;
@@ -591,8 +595,9 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
         smoothing_text = "; recorrupting noise averaged with the neighbours " + std::to_string(out.recorruption_passes) +
                          " times (its residual's neighbour correlation " + number_text(best_correlation) + ", " + why + ")";
       } else {
-        smoothing_text = "; recorrupting noise independent per vertex (its residual's neighbour correlation " +
-                         number_text(best_correlation) + " matched " + why + " best unaveraged)";
+        smoothing_text = "; noise spanning a ring or more suspected (" + why +
+                         "), but recorrupting noise independent per vertex matched best (its residual's neighbour "
+                         "correlation " + number_text(best_correlation) + ")";
       }
     }
   }

@@ -56,17 +56,19 @@ struct AutoRules {
   AutoMethod method = AutoMethod::Recorrupted;
   int max_normal_iterations = 75;  ///< upper bound of the count (>= 0; 0: no iterations, nothing probed)
   /// Recorrupted: above this residual correlation (AutoParameters::
-  /// residual_correlation) the residuals' correlation is also measured 2 to 6
-  /// rings apart (residual_profile). Where it falls to zero within them, the
-  /// input's noise spans several edges, and the recorrupting noise is
-  /// averaged with the neighbours to match (recorruption_passes): noise
+  /// residual_correlation), where the residuals' correlation 2 to 6 rings
+  /// apart (residual_profile, measured on every input with noise) falls to
+  /// zero within them, the input's noise spans several edges, and the
+  /// recorrupting noise is averaged with the neighbours to match
+  /// (recorruption_passes; negative_correlation and below_white_correlation
+  /// are the other two tests that lead there): noise
   /// independent per vertex made the probes stop after 1 or 2 iterations on
   /// the shared noisy meshes Loop-subdivided once (correlation 0.47 to 0.53)
   /// and twice (0.84 to 0.86). Where it stays positive, the correlation is the
   /// shape's (a smooth surface with little noise: the same meshes without
   /// noise, 0.73 to 0.96, still 0.13 to 0.66 six rings apart) and nothing
   /// changes. Below it (every input with noise independent per vertex
-  /// measured: at most 0.40) nothing is measured (docs/auto_parameters.md).
+  /// measured: at most 0.40) this test does not apply (docs/auto_parameters.md).
   double correlated_residual = 0.3;
   /// Recorrupted: the residuals count as decorrelated (noise, not shape) when
   /// their correlation 4, 5 or 6 rings apart falls below this fraction of
