@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <limits>
 #include <numeric>
+#include <utility>
 
 #include "denoise_common.hpp"
 #include "gmnf/neighbors/mesh_adjacency.hpp"
@@ -246,10 +247,13 @@ int negative_ring(const ResidualProfile& profile, double floor) {
 
 // For the field a on the vertices with a residual: the RMS of its one-ring
 // residual a_v - mean(a_u), each square divided by 1 + 1 / k as noise_rms
-// does, and that residual's correlation between neighbours.
+// does, and that residual's correlation between neighbours; the residual
+// itself (NaN where the input has none) and its mean square.
 struct FieldResidual {
   double rms = 0.0;
   double correlation = 0.0;
+  std::vector<double> residual;
+  double mean_square = 0.0;
 };
 FieldResidual field_residual(const std::vector<double>& a, const CsrLists& rings, const MeshEvidence& e) {
   const std::size_t n = a.size();
@@ -277,6 +281,8 @@ FieldResidual field_residual(const std::vector<double>& a, const CsrLists& rings
       }
   }
   FieldResidual out;
+  if (used > 0) out.mean_square = square / static_cast<double>(used);
+  out.residual = std::move(r);
   if (used == 0 || !(square > 0.0)) return out;
   out.rms = std::sqrt(corrected / static_cast<double>(used));
   if (pairs > 0) out.correlation = (cross / static_cast<double>(pairs)) / (square / static_cast<double>(used));
@@ -521,21 +527,12 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
     const CsrLists rings = vertex_neighbors(triangles, vertex_face_lists(triangles, positions.size()));
     // The input's residual profile, and that of the white recorrupting noise
     // z on this mesh (its one-ring residual, where the input's is measured).
-    std::vector<double> white_residual(positions.size(), std::numeric_limits<double>::quiet_NaN());
-    double white_square = 0.0;
-    std::size_t white_used = 0;
-    for (std::size_t v = 0; v < positions.size(); ++v) {
-      if (std::isnan(evidence.residuals[v]) || rings.count(v) == 0) continue;
-      double around = 0.0;
-      for (const int* u = rings.begin(v); u != rings.end(v); ++u)
-        around += z[static_cast<std::size_t>(*u)].dot(evidence.vertex_normals[static_cast<std::size_t>(*u)]);
-      white_residual[v] = z[v].dot(evidence.vertex_normals[v]) - around / static_cast<double>(rings.count(v));
-      white_square += white_residual[v] * white_residual[v];
-      ++white_used;
-    }
-    const std::vector<ResidualProfile> profiles = residual_profiles(
-        {&evidence.residuals, &white_residual},
-        {evidence.mean_square_residual, white_used > 0 ? white_square / static_cast<double>(white_used) : 0.0}, rings);
+    std::vector<double> white_field(positions.size(), 0.0);
+    for (std::size_t v = 0; v < positions.size(); ++v) white_field[v] = z[v].dot(evidence.vertex_normals[v]);
+    const FieldResidual white_residual = field_residual(white_field, rings, evidence);
+    const std::vector<ResidualProfile> profiles =
+        residual_profiles({&evidence.residuals, &white_residual.residual},
+                          {evidence.mean_square_residual, white_residual.mean_square}, rings);
     const ResidualProfile& profile = profiles[0];
     const ResidualProfile& white = profiles[1];
     const double below_white = white.correlation[1] - profile.correlation[1];
@@ -569,8 +566,7 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
                          " rings apart: taken for the shape (a smooth surface with little noise), so the recorrupting "
                          "noise is independent per vertex";
     } else {
-      std::vector<double> field(positions.size(), 0.0), best_field;
-      for (std::size_t v = 0; v < positions.size(); ++v) field[v] = z[v].dot(evidence.vertex_normals[v]);
+      std::vector<double> field = white_field, best_field;
       double best_gap = std::numeric_limits<double>::infinity(), best_rms = 0.0, best_correlation = 0.0;
       int done = 0;
       // 0 passes (independent per vertex) is a candidate too: where only the
@@ -579,7 +575,7 @@ AutoParameters choose_parameters(const std::vector<Vec3>& positions, const std::
       for (int passes : {0, 1, 2, 4, 8, 16, 32}) {
         if (passes > done) average_with_neighbors(field, rings, passes - done);
         done = passes;
-        const FieldResidual r = field_residual(field, rings, evidence);
+        const FieldResidual r = passes == 0 ? white_residual : field_residual(field, rings, evidence);
         const double gap = std::abs(r.correlation - evidence.residual_correlation);
         if (gap < best_gap && r.rms > 0.0) {
           best_gap = gap;
